@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(btf LANGUAGES C CXX VERSION 0.1.0
+        DESCRIPTION "Filtered reflection of rough surfaces: BTF synthesis with Embree and an OpenGL runtime")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BTF_WERROR "Treat compiler warnings as errors" OFF)
+option(BTF_BUILD_RUNTIME "Build the OpenGL runtime (btf-view, btf-check, GL tests)" ON)
+option(BTF_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(BTF_BUILD_BENCH "Build the benchmarks" ON)
+option(BTF_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+include(cmake/Warnings.cmake)
+include(cmake/Dependencies.cmake)
+
+add_subdirectory(core)
+add_subdirectory(synth)
+if(BTF_BUILD_RUNTIME)
+  add_subdirectory(runtime)
+  add_subdirectory(check)
+endif()
+if(BTF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BTF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

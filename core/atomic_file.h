@@ -1,0 +1,35 @@
+// Atomic output: write to a temporary file beside the target, rename over it on commit.
+// An interrupted or failed write leaves the target as it was and no temporary behind.
+#pragma once
+
+#include <filesystem>
+
+namespace btf {
+
+class AtomicFile {
+public:
+    explicit AtomicFile(std::filesystem::path target);
+    ~AtomicFile();  // removes the temporary unless commit() succeeded
+    AtomicFile(const AtomicFile&) = delete;
+    AtomicFile& operator=(const AtomicFile&) = delete;
+
+    // Where to write. Keeps the target's extension so format-by-extension writers work.
+    const std::filesystem::path& tempPath() const { return temp_; }
+    const std::filesystem::path& target() const { return target_; }
+    // Renames the temporary onto the target. Throws Error if that fails.
+    void commit();
+
+private:
+    std::filesystem::path target_;
+    std::filesystem::path temp_;
+    bool committed_ = false;
+};
+
+// Removes every live AtomicFile's temporary; called from the SIGINT/SIGTERM handler so an
+// interrupted run leaves no partial file. Async-signal-safe (unlink only).
+void removePendingTempFiles() noexcept;
+
+// Installs SIGINT/SIGTERM handlers that remove pending temporaries and exit(130).
+void installInterruptCleanup();
+
+}  // namespace btf

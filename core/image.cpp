@@ -1,0 +1,58 @@
+#include "core/image.h"
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace btf {
+
+Image readImage(const std::filesystem::path& path) {
+    if (!std::filesystem::exists(path)) throw Error("image file not found: " + path.string());
+    auto in = OIIO::ImageInput::open(path.string());
+    if (!in) throw Error("cannot read image " + path.string() + ": " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    Image image(spec.width, spec.height, spec.nchannels);
+    // OIIO converts any stored format to float; integer formats map to [0, 1].
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.data.data())) {
+        throw Error("cannot read image " + path.string() + ": " + in->geterror());
+    }
+    in->close();
+    return image;
+}
+
+void writeImage(const std::filesystem::path& path, const Image& image) {
+    if (image.empty()) throw Error("refusing to write an empty image to " + path.string());
+    AtomicFile file(path);
+    auto out = OIIO::ImageOutput::create(path.string());
+    if (!out) throw Error("cannot write " + path.string() + ": " + OIIO::geterror());
+    const std::string ext = path.extension().string();
+    const bool low_dynamic_range = ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+    OIIO::ImageSpec spec(image.width, image.height, image.channels,
+                         low_dynamic_range ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    if (!out->open(file.tempPath().string(), spec))
+        throw Error("cannot write " + path.string() + ": " + out->geterror());
+    bool ok;
+    if (low_dynamic_range) {
+        // Clamp before OIIO's conversion so NaN-free out-of-range values do not wrap.
+        std::vector<float> clamped(image.data.size());
+        std::transform(image.data.begin(), image.data.end(), clamped.begin(),
+                       [](float x) { return std::isfinite(x) ? std::clamp(x, 0.0f, 1.0f) : 0.0f; });
+        ok = out->write_image(OIIO::TypeDesc::FLOAT, clamped.data());
+    } else {
+        ok = out->write_image(OIIO::TypeDesc::FLOAT, image.data.data());
+    }
+    if (!ok || !out->close()) throw Error("cannot write " + path.string() + ": " + out->geterror());
+    file.commit();
+}
+
+long findNonFinite(const Image& image) {
+    for (size_t i = 0; i < image.data.size(); ++i)
+        if (!std::isfinite(image.data[i])) return long(i);
+    return -1;
+}
+
+}  // namespace btf

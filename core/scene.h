@@ -1,0 +1,89 @@
+// Scene: the height field, the Ta/Td/Ts textures, the lighting models and the effects to
+// simulate, loaded from a version-1 scene file (DESIGN.md, "Scene file").
+#pragma once
+
+#include "core/image.h"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace btf {
+
+enum class DiffuseModel { None = 0, Lambert = 1, OrenNayar = 2 };
+enum class SpecularModel { None = 0, BlinnPhong = 1, CookTorrance = 2 };
+enum class BorderMode { None, Black, Average, Impute };
+enum class MeanMode { Direct, Fit };
+
+// Which base surface the height field is laid on (issue 7; "plane" until then).
+enum class BaseShape { Plane, Torus, Sphere };
+
+// A texture on the height field's grid. Texel (i, j) of a W x H texture sits at
+// u = i / (W - 1), v = 1 - j / (H - 1) (the same grid as the height samples; a tiled scene
+// repeats with period 1, texel i at u = i / W). A 1 x 1 texture is a constant.
+struct Texture {
+    Image image;
+    // Bilinear sample at (u, v), clamped to the border (or wrapped when `tiled`).
+    // Writes image.channels floats to out.
+    void sample(float u, float v, bool tiled, float* out) const;
+    bool isConstant() const { return image.width == 1 && image.height == 1; }
+};
+
+struct BtfSettings {
+    int resolution = 64;                       // rectified image side R (pixels)
+    int spp = 4;                               // stratified samples per pixel
+    std::array<int, 3> components{16, 4, 4};   // PCA components for Y, Cb, Cr
+    BorderMode border = BorderMode::Average;   // empty-pixel handling (thesis 3.4)
+    int impute_passes = 0;                     // N of "impute-N"
+    MeanMode mean = MeanMode::Direct;          // mean ABRDF encoding (thesis 3.3.2)
+    uint64_t seed = 0;                         // Monte Carlo seed
+};
+
+struct Scene {
+    std::string name;
+    std::filesystem::path file;   // the scene file it was loaded from (empty if built in code)
+
+    Image height;                 // 1 channel, W x H samples in [0, 1]; see the grid above
+    float depth = 0.1f;           // thickness of the volume relative to its side
+
+    Texture ambient;              // Ta: RGB, added unlit
+    Texture diffuse;              // Td: RGB albedo + A = Oren-Nayar sigma (radians)
+    Texture specular;             // Ts: RGB (ks or F0) + A = shininess s or Beckmann m
+    DiffuseModel diffuse_model = DiffuseModel::Lambert;
+    SpecularModel specular_model = SpecularModel::None;
+
+    float light_intensity = 1.0f; // E0
+    bool shadows = true;
+    int bounces = 0;              // interreflection bounces (0 = direct light only)
+    int bounce_samples = 16;      // interreflection samples per hit
+    bool tiled = false;           // the surface repeats with period 1 (no side walls)
+    BaseShape base = BaseShape::Plane;
+    nlohmann::json base_params = nlohmann::json::object();
+
+    BtfSettings btf;
+
+    // The effective scene as JSON: the file with --set overrides applied and every default
+    // filled in. Stored in the package header; loading it again gives the same scene.
+    nlohmann::json json;
+};
+
+// Loads and validates a scene file, applying `overrides` ("KEY=VALUE", dotted keys, VALUE
+// parsed as JSON or else taken as a string) before validation. Throws Error with one line
+// naming the key or file on: an unknown key, a wrong type or value, a missing or unreadable
+// file, texture sizes that differ from the height map (1 x 1 constants excepted), or a
+// non-finite texel.
+Scene loadScene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+// The same from an already parsed JSON document; relative texture paths resolve against
+// `base_dir`.
+Scene sceneFromJson(nlohmann::json json, const std::filesystem::path& base_dir,
+                    const std::vector<std::string>& overrides = {});
+
+// Applies one "KEY=VALUE" override to a JSON document (creating objects along the path).
+void applyOverride(nlohmann::json& json, const std::string& assignment);
+
+}  // namespace btf

@@ -1,0 +1,29 @@
+# One GoogleTest executable per test file, registered with ctest.
+#   tests/core/*_test.cpp, tests/synth/*_test.cpp   label unit
+#   tests/gl/*_test.cpp                              label gl   (headless EGL on Mesa)
+#   tests/e2e/*_test.cpp                             label e2e
+# A file named *_slow_test.cpp also gets the label slow.
+function(btf_add_tests folder label)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  foreach(source ${test_sources})
+    get_filename_component(stem ${source} NAME_WE)
+    set(target test_${folder}_${stem})
+    add_executable(${target} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main btf::warnings)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${target} PRIVATE
+      BTF_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" BTF_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
+    set(labels ${label})
+    if(stem MATCHES "_slow_test$")
+      list(APPEND labels slow)
+    endif()
+    gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
+btf_add_tests(core unit btf::core)
+btf_add_tests(synth unit btf::synth)
+if(TARGET btf_runtime)
+  btf_add_tests(gl gl btf::runtime)
+  btf_add_tests(e2e e2e btf::synth btf::runtime)
+endif()

@@ -1,0 +1,22 @@
+// Helpers shared by the test suites.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace btf::test {
+
+// A fresh, empty folder under the build tree for this test (removed at the start of the
+// next run, kept afterwards for inspection).
+std::filesystem::path tempDir(const std::string& name);
+
+// Path of a file in the source tree (e.g. "scenes/plane.json").
+std::filesystem::path sourcePath(const std::string& relative);
+
+// Path of a built binary in build/bin.
+std::filesystem::path binPath(const std::string& name);
+
+// Runs a shell command, returns its exit status; stdout+stderr captured into `output`.
+int runCommand(const std::string& command, std::string* output = nullptr);
+
+}  // namespace btf::test
