@@ -6,19 +6,35 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 namespace btf {
 
+namespace {
+
+// OIIO error text can span lines; an Error is one line.
+std::string oneLine(std::string text) {
+    std::replace(text.begin(), text.end(), '\n', ' ');
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    return text;
+}
+
+}  // namespace
+
 Image readImage(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path)) throw Error("image file not found: " + path.string());
-    auto in = OIIO::ImageInput::open(path.string());
-    if (!in) throw Error("cannot read image " + path.string() + ": " + OIIO::geterror());
+    // Alpha is data here (Oren-Nayar sigma, shininess), not coverage: ask OIIO not to
+    // premultiply the colour of unassociated-alpha formats (PNG, TIFF) by it on reading.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path.string(), &config);
+    if (!in) throw Error("cannot read image " + path.string() + ": " + oneLine(OIIO::geterror()));
     const OIIO::ImageSpec& spec = in->spec();
     Image image(spec.width, spec.height, spec.nchannels);
     // OIIO converts any stored format to float; integer formats map to [0, 1].
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.data.data())) {
-        throw Error("cannot read image " + path.string() + ": " + in->geterror());
+        throw Error("cannot read image " + path.string() + ": " + oneLine(in->geterror()));
     }
     in->close();
     return image;
@@ -28,13 +44,17 @@ void writeImage(const std::filesystem::path& path, const Image& image) {
     if (image.empty()) throw Error("refusing to write an empty image to " + path.string());
     AtomicFile file(path);
     auto out = OIIO::ImageOutput::create(path.string());
-    if (!out) throw Error("cannot write " + path.string() + ": " + OIIO::geterror());
-    const std::string ext = path.extension().string();
+    if (!out) throw Error("cannot write " + path.string() + ": " + oneLine(OIIO::geterror()));
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     const bool low_dynamic_range = ext == ".png" || ext == ".jpg" || ext == ".jpeg";
     OIIO::ImageSpec spec(image.width, image.height, image.channels,
                          low_dynamic_range ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    // The alpha channel is data: without this, OIIO's PNG writer divides colour by it.
+    spec.attribute("oiio:UnassociatedAlpha", 1);
     if (!out->open(file.tempPath().string(), spec))
-        throw Error("cannot write " + path.string() + ": " + out->geterror());
+        throw Error("cannot write " + path.string() + ": " + oneLine(out->geterror()));
     bool ok;
     if (low_dynamic_range) {
         // Clamp before OIIO's conversion so NaN-free out-of-range values do not wrap.
@@ -45,7 +65,8 @@ void writeImage(const std::filesystem::path& path, const Image& image) {
     } else {
         ok = out->write_image(OIIO::TypeDesc::FLOAT, image.data.data());
     }
-    if (!ok || !out->close()) throw Error("cannot write " + path.string() + ": " + out->geterror());
+    if (!ok || !out->close())
+        throw Error("cannot write " + path.string() + ": " + oneLine(out->geterror()));
     file.commit();
 }
 
