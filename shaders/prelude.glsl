@@ -1,0 +1,67 @@
+// The GLSL/C++ bridge: lets a shader file compile both as GLSL 4.50 core and as C++17 with
+// GLM, so the lighting models exist once (DESIGN.md, "Shared lighting code"). In the manner
+// of nvpro-samples' nvvkhl/shaders/func.h and Falcor's HostDeviceShared.slangh.
+//
+// C++ use: include <glm/glm.hpp> first, then include the .glsl file inside a namespace
+// (core/lighting.h uses btf::glsl). This file includes no headers itself, because it is
+// expanded inside that namespace.
+//
+// Writing code that both languages accept:
+// - float literals carry the f suffix (1.0f): in C++ 1.0 is a double, and GLM's templates
+//   refuse mixed float/double arguments (max(0.0, x) does not compile for a float x);
+// - no implicit int/float mixing: write 2.0f * x, float(i);
+// - no swizzles beyond single components: GLM_FORCE_XYZW_ONLY leaves only .x .y .z .w, so
+//   write vec3(td) for td.rgb and td.w for td.a;
+// - no arrays, structs with constructors, or `out` keywords: use OUT(T) / INOUT(T);
+// - functions are declared BTF_INLINE (a header included by many C++ files needs inline);
+// - pow(x, y) is undefined in GLSL for x < 0, and for x = 0 with y <= 0: guard its base.
+#ifndef BTF_PRELUDE_GLSL
+#define BTF_PRELUDE_GLSL
+
+#ifdef __cplusplus
+
+using glm::ivec2;
+using glm::ivec3;
+using glm::ivec4;
+using glm::mat3;
+using glm::mat4;
+using glm::vec2;
+using glm::vec3;
+using glm::vec4;
+
+using glm::abs;
+using glm::clamp;
+using glm::cross;
+using glm::dot;
+using glm::exp;
+using glm::exp2;
+using glm::floor;
+using glm::fract;
+using glm::inversesqrt;
+using glm::length;
+using glm::log;
+using glm::log2;
+using glm::max;
+using glm::min;
+using glm::mix;
+using glm::normalize;
+using glm::pow;
+using glm::reflect;
+using glm::sqrt;
+
+#define OUT(T) T&
+#define INOUT(T) T&
+#define BTF_INLINE inline
+
+#else  // GLSL
+
+#define OUT(T) out T
+#define INOUT(T) inout T
+#define BTF_INLINE
+
+#endif
+
+const float kPi = 3.14159265358979f;
+const float kInvPi = 0.318309886183791f;
+
+#endif  // BTF_PRELUDE_GLSL
