@@ -1,0 +1,163 @@
+// Relief map: the height samples with their relaxed cone ratios and slopes, and the one
+// reconstruction of the surface (surface.md) the synthesizer shades and the relief shader
+// steps through. Cone ratios: core/relief_cones.cpp; ray stepping: core/relief_trace.cpp.
+#include "core/relief_map.h"
+
+#include "core/error.h"
+#include "core/relief_cones.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace btf {
+
+using relief::Cell;
+using relief::Grid;
+
+namespace {
+
+void validate(const Image& height, bool check_values) {
+    if (height.channels != 1)
+        throw Error("relief map: height image must have 1 channel, got " +
+                    std::to_string(height.channels));
+    if (height.width < 2 || height.height < 2)
+        throw Error("relief map: height image must be at least 2 x 2, got " +
+                    std::to_string(height.width) + " x " + std::to_string(height.height));
+    if (!check_values) return;
+    for (int j = 0; j < height.height; ++j) {
+        for (int i = 0; i < height.width; ++i) {
+            const float h = height.at(i, j);
+            if (!(h >= 0.0f && h <= 1.0f))  // also refuses NaN
+                throw Error("relief map: height sample (" + std::to_string(i) + ", " +
+                            std::to_string(j) + ") = " + std::to_string(h) +
+                            " is not a finite value in [0, 1]");
+        }
+    }
+}
+
+}  // namespace
+
+SurfaceCell ReliefMap::cellAt(float u, float v) const {
+    const Grid g{width, height, tiled, nullptr, 1};
+    const Cell c = relief::locate(g, u * float(tiled ? width : width - 1),
+                                  v * float(tiled ? height : height - 1));
+    SurfaceCell cell;
+    cell.c00 = {c.i0, g.rowOf(c.k0)};
+    cell.c10 = {c.i1, g.rowOf(c.k0)};
+    cell.c01 = {c.i0, g.rowOf(c.k1)};
+    cell.c11 = {c.i1, g.rowOf(c.k1)};
+    cell.fu = c.fu;
+    cell.fv = c.fv;
+    return cell;
+}
+
+SurfaceTriangle ReliefMap::triangleAt(float u, float v) const {
+    const SurfaceCell c = cellAt(u, v);
+    SurfaceTriangle t;
+    if (c.fu >= c.fv) {
+        t.texel = {c.c00, c.c10, c.c11};
+        t.weight = {1.0f - c.fu, c.fu - c.fv, c.fv};
+    } else {
+        t.texel = {c.c00, c.c01, c.c11};
+        t.weight = {1.0f - c.fv, c.fv - c.fu, c.fu};
+    }
+    return t;
+}
+
+float ReliefMap::heightAt(float u, float v) const {
+    const SurfaceCell c = cellAt(u, v);
+    const auto h = [&](const glm::ivec2& t) { return texels.at(t.x, t.y, kReliefHeight); };
+    return relief::triangulated(h(c.c00), h(c.c10), h(c.c01), h(c.c11), c.fu, c.fv);
+}
+
+glm::vec3 ReliefMap::normalAt(float u, float v) const {
+    const SurfaceTriangle t = triangleAt(u, v);
+    glm::vec3 n(0.0f);
+    for (int c = 0; c < 3; ++c) {
+        const float* texel = texels.texel(t.texel[c].x, t.texel[c].y);
+        n += t.weight[c] *
+             glm::normalize(glm::vec3(-texel[kReliefSlopeU], -texel[kReliefSlopeV], 1.0f));
+    }
+    // A convex blend of unit vectors with z > 0 has z > 0, so the length is never 0.
+    return glm::normalize(n);
+}
+
+float ReliefMap::coneRatioAlong(float u, float v, const glm::vec2& direction) const {
+    const SurfaceCell c = cellAt(u, v);
+    const auto at = [&](const glm::ivec2& t, int channel) { return texels.at(t.x, t.y, channel); };
+    float ratio = std::min(std::min(at(c.c00, kReliefCone), at(c.c10, kReliefCone)),
+                           std::min(at(c.c01, kReliefCone), at(c.c11, kReliefCone)));
+    // Rise per unit (u, v) distance along `direction` of the cell's two triangles.
+    const float h00 = at(c.c00, kReliefHeight), h10 = at(c.c10, kReliefHeight);
+    const float h01 = at(c.c01, kReliefHeight), h11 = at(c.c11, kReliefHeight);
+    const float su = spacingU(), sv = spacingV();
+    const float rise_low = ((h10 - h00) * direction.x / su) + ((h11 - h10) * direction.y / sv);
+    const float rise_up = ((h11 - h01) * direction.x / su) + ((h01 - h00) * direction.y / sv);
+    const float rise = std::max(rise_low, rise_up);
+    // ratio <= 1, so only a rise steeper than 1 can lower it; 1 / rise is then finite.
+    if (rise > 1.0f) ratio = std::min(ratio, 1.0f / rise);
+    return ratio;
+}
+
+float referenceConeRatio(const Image& height, bool tiled, ConeAlgorithm algorithm, int i, int j) {
+    validate(height, false);
+    if (i < 0 || i >= height.width || j < 0 || j >= height.height)
+        throw Error("relief map: sample (" + std::to_string(i) + ", " + std::to_string(j) +
+                    ") is outside the " + std::to_string(height.width) + " x " +
+                    std::to_string(height.height) + " height image");
+    const Grid g = relief::heightGrid(height, tiled);
+    return relief::plainConeRatio(g, algorithm, i, g.rowOf(j));  // rowOf is its own inverse
+}
+
+ReliefMap buildReliefMap(const Image& height, float depth, bool tiled, ConeAlgorithm algorithm) {
+    validate(height, true);
+    if (!(std::isfinite(depth) && depth > 0.0f))
+        throw Error("relief map: depth must be finite and > 0, got " + std::to_string(depth));
+    ReliefMap map;
+    map.width = height.width;
+    map.height = height.height;
+    map.tiled = tiled;
+    map.depth = depth;
+    map.texels = Image(height.width, height.height, kReliefChannels);
+    const Grid g = relief::heightGrid(height, tiled);
+    const int w = g.w;
+    const int h = g.h;
+    const float du = map.spacingU(), dv = map.spacingV();
+
+    // Slopes of the volume height per unit u and v: central differences, one-sided at the
+    // border of a non-tiled map, wrapped when tiled (surface.md).
+    const auto slope = [&](int i, int k, bool along_u) {
+        const int n = along_u ? w : h;
+        const int c = along_u ? i : k;
+        int lo = c - 1;
+        int hi = c + 1;
+        if (!tiled) {
+            lo = std::max(lo, 0);
+            hi = std::min(hi, n - 1);
+        }
+        const float a = along_u ? g.atAny(lo, k) : g.atAny(i, lo);
+        const float b = along_u ? g.atAny(hi, k) : g.atAny(i, hi);
+        return depth * (b - a) / (float(hi - lo) * (along_u ? du : dv));  // hi > lo
+    };
+
+    const std::vector<float> ratios = relief::coneRatios(g, algorithm);
+    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+        for (int k = rows.begin(); k != rows.end(); ++k) {
+            for (int i = 0; i < w; ++i) {
+                float* texel = map.texels.texel(i, g.rowOf(k));
+                texel[kReliefHeight] = g.at(i, k);
+                texel[kReliefCone] = ratios[size_t(k) * w + i];
+                texel[kReliefSlopeU] = slope(i, k, true);
+                texel[kReliefSlopeV] = slope(i, k, false);
+            }
+        }
+    });
+    return map;
+}
+
+}  // namespace btf
