@@ -3,7 +3,9 @@ file(GLOB synth_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER synth_sources EXCLUDE REGEX "_main\\.cpp$")
 add_library(btf_synth STATIC ${synth_sources})
 add_library(btf::synth ALIAS btf_synth)
-target_link_libraries(btf_synth PUBLIC btf::core embree Eigen3::Eigen btf_spectra PRIVATE btf::warnings)
+# CLI11 (header-only) for synth/cli.cpp, the command line as a library function.
+target_link_libraries(btf_synth PUBLIC btf::core embree Eigen3::Eigen btf_spectra
+                      PRIVATE CLI11::CLI11 btf::warnings)
 
 add_executable(btf-synth synth_main.cpp)
-target_link_libraries(btf-synth PRIVATE btf::synth CLI11::CLI11 btf::warnings)
+target_link_libraries(btf-synth PRIVATE btf::synth btf::warnings)

@@ -1,16 +1,7 @@
 // btf-synth: the offline pipeline (scene -> Embree -> raw BTF -> pyramid -> PCA -> package).
-#include "core/error.h"
-#include "core/log.h"
-
-#include <CLI/CLI.hpp>
-
-#include <cstdio>
+// The command line lives in synth/cli.cpp so tests can run it in-process.
+#include "synth/cli.h"
 
 int main(int argc, char** argv) {
-    CLI::App app{"btf-synth: synthesize a compressed BTF package from a scene file"};
-    std::string scene_file;
-    app.add_option("scene", scene_file, "scene file (JSON, version 1)")->required();
-    CLI11_PARSE(app, argc, argv);
-    std::fprintf(stderr, "btf-synth: not implemented yet\n");
-    return 1;
+    return btf::runSynth(argc, argv);
 }

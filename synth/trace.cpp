@@ -1,0 +1,530 @@
+#include "synth/trace.h"
+
+#include "core/error.h"
+#include "core/lighting.h"
+#include "core/log.h"
+#include "core/math.h"
+#include "core/projection.h"
+#include "core/relief_map.h"
+#include "synth/rng.h"
+#include "synth/sampling.h"
+#include "synth/shading_normals.h"
+
+#include <sys/mman.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace btf {
+namespace {
+
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
+
+struct Counters {
+    uint64_t primary = 0, shadow = 0, bounce = 0, evaluations = 0, shaded = 0, hits = 0;
+};
+
+// Per-task Counters summed across threads (integer sums: the totals do not depend on order).
+struct SharedCounters {
+    std::atomic<uint64_t> primary{0}, shadow{0}, bounce{0}, evaluations{0}, shaded{0}, hits{0};
+    void add(const Counters& c) {
+        primary += c.primary;
+        shadow += c.shadow;
+        bounce += c.bounce;
+        evaluations += c.evaluations;
+        shaded += c.shaded;
+        hits += c.hits;
+    }
+    void addTo(TraceStats* stats) const {
+        if (!stats) return;
+        stats->primary_rays += primary.load();
+        stats->shadow_rays += shadow.load();
+        stats->bounce_rays += bounce.load();
+        stats->light_evaluations += evaluations.load();
+        stats->reflectance_evaluations += shaded.load();
+        stats->hits += hits.load();
+    }
+};
+
+// A texture value as RGBA (core/scene.h's slots: Ta RGB, Td / Ts RGBA).
+glm::vec4 toRgba(const float* t, int channels) {
+    switch (channels) {
+        case 1:
+            return {t[0], t[0], t[0], 0.0f};
+        case 2:
+            return {t[0], t[0], t[0], t[1]};
+        case 3:
+            return {t[0], t[1], t[2], 0.0f};
+        default:
+            return {t[0], t[1], t[2], t[3]};
+    }
+}
+
+// One texture slot: sampled per hit, or once when constant.
+class Slot {
+public:
+    Slot(const Texture& texture, bool tiled, const char* name) : texture_(texture), tiled_(tiled) {
+        const int c = texture.image.channels;
+        if (texture.image.empty() || c < 1 || c > 16)
+            throw Error(std::string("scene: the ") + name + " texture is empty or has " +
+                        std::to_string(c) + " channels");
+        if (texture.isConstant()) constant_ = toRgba(texture.image.data.data(), c);
+    }
+    glm::vec4 at(const glm::vec2& uv) const {
+        if (constant_) return *constant_;
+        float texel[16];
+        texture_.sample(uv.x, uv.y, tiled_, texel);
+        return toRgba(texel, texture_.image.channels);
+    }
+
+private:
+    Texture texture_;
+    bool tiled_;
+    std::optional<glm::vec4> constant_;
+};
+
+// What a hit needs for shading toward any light and for continuing a path.
+struct ShadePoint {
+    glm::vec3 origin;  // spawn point of shadow and bounce rays: the hit, lifted off its plane
+    glm::vec3 ng;      // geometric normal (out of the solid, toward the ray's side)
+    glm::vec3 ns;      // shading normal
+    glm::vec3 wo;      // toward the previous path vertex (the viewer for primary hits)
+    glm::vec4 td, ts;
+    float height;     // volume height of the hit
+    bool occludable;  // a shadow ray from here can meet something
+    bool can_bounce;  // a bounce ray from here can meet something
+};
+
+// The view's rays: orthographic along -wo through the rectified image (thesis eq. 3.9).
+struct ViewSetup {
+    RectifyingProjection projection;
+    glm::vec3 down;  // primary ray direction
+    glm::vec3 wo;    // toward the viewer
+    uint64_t key;    // RNG key of the view
+};
+
+}  // namespace
+
+struct Tracer::Impl {
+    int resolution, spp, bounces, bounce_samples;
+    uint64_t seed;
+    bool shadows, tiled;
+    float e0, depth;
+    DiffuseModel diffuse_model;
+    SpecularModel specular_model;
+    HeightFieldMesh mesh;
+    std::optional<ReliefMap> relief;  // none on a flat field: every normal is +z there
+    Slot ambient, diffuse, specular;
+    float ray_offset;                 // lift of secondary ray origins off the hit's plane
+    float origin_height;              // primary rays start just above the highest point
+    int strata_columns, strata_rows;  // spp = columns x rows jittered strata per pixel
+    bool reflects_light;              // E0 > 0 and some diffuse or specular model
+
+    using PixelFn = float (*)(const Impl&, const ViewSetup&, int, int, const glm::vec3*, int,
+                              glm::vec3*, Counters&, std::vector<RecordedRay>*);
+    PixelFn render_pixel;
+
+    Impl(const Scene& s, const ReliefMap* relief_map);
+    ViewSetup viewSetup(const Direction& view) const;
+    ShadePoint shadePoint(const MeshHit& hit, const glm::vec3& wo) const;
+    glm::vec2 samplePosition(const ViewSetup& view, int pixel, int sample) const;
+};
+
+namespace {
+
+template <int kDiffuse, int kSpecular>
+glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
+    glm::vec3 r(0.0f);
+    if constexpr (kDiffuse != DIFFUSE_NONE)
+        r += glsl::diffuseReflectance(kDiffuse, p.ns, l, p.wo, p.td);
+    if constexpr (kSpecular != SPECULAR_NONE)
+        r += glsl::specularReflectance(kSpecular, p.ns, l, p.wo, p.ts);
+    return r;
+}
+
+// Adds weight * E0-scaled direct light from every light to acc (next-event estimation at
+// path vertices uses the same code with the path throughput as weight).
+template <int kDiffuse, int kSpecular>
+void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& weight,
+                 const glm::vec3* lights, int light_count, glm::vec3* acc, Counters& c,
+                 std::vector<RecordedRay>* record) {
+    if constexpr (kDiffuse == DIFFUSE_NONE && kSpecular == SPECULAR_NONE) return;
+    c.evaluations += uint64_t(light_count);
+    // Nothing lies above the highest point of the field, so no shadow ray can meet anything.
+    const bool trace_shadows = p.occludable && p.height < im.mesh.maxHeight();
+    for (int i = 0; i < light_count; ++i) {
+        const glm::vec3& l = lights[i];
+        // Every reflectance carries max(n.l, 0): no light, no shadow ray.
+        if (glm::dot(p.ns, l) <= 0.0f) continue;
+        if (p.occludable) {
+            // Light behind the triangle's own plane: the solid blocks it.
+            if (glm::dot(p.ng, l) <= 0.0f) continue;
+            if (trace_shadows) {
+                ++c.shadow;
+                if (im.mesh.occluded(p.origin, l, 0.0f, kInfinity, record)) continue;
+            }
+        }
+        ++c.shaded;
+        acc[i] += weight * reflectance<kDiffuse, kSpecular>(p, l);
+    }
+}
+
+template <int kDiffuse, int kSpecular>
+float renderPixel(const Tracer::Impl& im, const ViewSetup& view, int px, int py,
+                  const glm::vec3* lights, int light_count, glm::vec3* out, Counters& c,
+                  std::vector<RecordedRay>* record) {
+    const int pixel = py * im.resolution + px;
+    std::fill(out, out + light_count, glm::vec3(0.0f));
+    glm::vec3 ambient(0.0f);
+    int hits = 0;
+    const glm::vec3 e0(im.e0);
+    for (int s = 0; s < im.spp; ++s) {
+        const glm::vec2 xy = im.samplePosition(view, pixel, s);
+        const glm::vec3 origin = view.projection.unproject(xy, im.origin_height);
+        MeshHit hit;
+        ++c.primary;
+        if (!im.mesh.intersect(origin, view.down, 0.0f, kInfinity, &hit, record)) continue;
+        ++hits;
+        const ShadePoint p = im.shadePoint(hit, view.wo);
+        // Ta at the primary hit only (see trace.h); shade()'s clamp to >= 0.
+        ambient += glm::max(glm::vec3(im.ambient.at(hit.uv)), glm::vec3(0.0f));
+        if (!im.reflects_light) continue;  // E0 = 0 or no model: ambient only
+        shadeLights<kDiffuse, kSpecular>(im, p, e0, lights, light_count, out, c, record);
+        if (!p.can_bounce) continue;
+
+        // Interreflection paths from this hit, shared by all lights.
+        for (int j = 0; j < im.bounce_samples; ++j) {
+            Rng rng(im.seed, view.key, uint64_t(pixel), uint64_t(s),
+                    uint64_t(RngPass::BouncePath) + uint64_t(j));
+            ShadePoint x = p;
+            glm::vec3 beta = e0 / float(im.bounce_samples);
+            for (int b = 0; b < im.bounces; ++b) {
+                const Frame frame = Frame::fromNormal(x.ns);
+                const glm::vec3 wo_local = frame.toLocal(x.wo);
+                const LobeMixture lobes(im.diffuse_model, im.specular_model, x.td, x.ts);
+                const float xi_lobe = rng.uniform();
+                const glm::vec2 xi(rng.uniform(), rng.uniform());
+                glm::vec3 wi_local;
+                if (!lobes.sample(wo_local, xi_lobe, xi, &wi_local)) break;
+                const float pdf = lobes.pdf(wo_local, wi_local);
+                // pdf > 0 for every accepted draw; the test guards float underflow of a lobe
+                // far narrower than any sampled direction's distance from its peak
+                if (!(pdf > 0.0f)) break;
+                const glm::vec3 wi = glm::normalize(frame.toWorld(wi_local));
+                // Leaves below the triangle's plane: the path enters the solid.
+                if (glm::dot(wi, x.ng) <= 0.0f) break;
+                beta *= reflectance<kDiffuse, kSpecular>(x, wi) / pdf;
+                if (!(beta.x > 0.0f || beta.y > 0.0f || beta.z > 0.0f)) break;
+                ++c.bounce;
+                MeshHit next;
+                if (!im.mesh.intersect(x.origin, wi, 0.0f, kInfinity, &next, record)) break;
+                if (next.back_face) break;  // only through rounding at a crease: absorbed
+                x = im.shadePoint(next, -wi);
+                shadeLights<kDiffuse, kSpecular>(im, x, beta, lights, light_count, out, c, record);
+                if (!x.can_bounce) break;
+            }
+        }
+    }
+    c.hits += uint64_t(hits);
+    if (hits == 0) return 0.0f;
+    const float inv = 1.0f / float(hits);
+    for (int i = 0; i < light_count; ++i) out[i] = (ambient + out[i]) * inv;
+    return float(hits) / float(im.spp);
+}
+
+template <int kDiffuse>
+Tracer::Impl::PixelFn pickSpecular(SpecularModel model) {
+    switch (model) {
+        case SpecularModel::BlinnPhong:
+            return &renderPixel<kDiffuse, SPECULAR_BLINN_PHONG>;
+        case SpecularModel::CookTorrance:
+            return &renderPixel<kDiffuse, SPECULAR_COOK_TORRANCE>;
+        default:
+            return &renderPixel<kDiffuse, SPECULAR_NONE>;
+    }
+}
+
+Tracer::Impl::PixelFn pickPixelFunction(DiffuseModel diffuse, SpecularModel specular) {
+    switch (diffuse) {
+        case DiffuseModel::Lambert:
+            return pickSpecular<DIFFUSE_LAMBERT>(specular);
+        case DiffuseModel::OrenNayar:
+            return pickSpecular<DIFFUSE_OREN_NAYAR>(specular);
+        default:
+            return pickSpecular<DIFFUSE_NONE>(specular);
+    }
+}
+
+// Largest divisor of n not above sqrt(n): the strata grid closest to square.
+int strataRows(int n) {
+    int best = 1;
+    for (int r = 1; r * r <= n; ++r)
+        if (n % r == 0) best = r;
+    return best;
+}
+
+// Sizes `v` to n zeros, asking for transparent huge pages first: on this kind of (virtual)
+// machine first-touch page faults cost ~1 s per 300 MB with 4 KB pages and ~0.05 s with 2 MB
+// ones, a fifth of the default scene's whole stage. reserve() maps without touching, so the
+// advice applies before resize() writes the zeros. Harmless where THP is off.
+void resizeWithHugePages(std::vector<float>& v, size_t n) {
+    v.clear();
+    v.reserve(n);
+    constexpr uintptr_t kHugePage = uintptr_t(2) << 20;
+    const uintptr_t begin =
+        (reinterpret_cast<uintptr_t>(v.data()) + kHugePage - 1) & ~(kHugePage - 1);
+    const uintptr_t end = reinterpret_cast<uintptr_t>(v.data() + n) & ~(kHugePage - 1);
+    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    v.resize(n);
+}
+
+}  // namespace
+
+Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
+    : resolution(s.btf.resolution),
+      spp(s.btf.spp),
+      bounces(s.bounces),
+      bounce_samples(s.bounce_samples),
+      seed(s.btf.seed),
+      shadows(s.shadows),
+      tiled(s.tiled),
+      e0(std::max(s.light_intensity, 0.0f)),
+      depth(s.depth),
+      diffuse_model(s.diffuse_model),
+      specular_model(s.specular_model),
+      mesh(s.height, s.depth, s.tiled),
+      ambient(s.ambient, s.tiled, "ambient"),
+      diffuse(s.diffuse, s.tiled, "diffuse"),
+      specular(s.specular, s.tiled, "specular") {
+    if (resolution < 1 || resolution > 16384)
+        throw Error("btf.resolution must be in [1, 16384], got " + std::to_string(resolution));
+    if (spp < 1) throw Error("btf.spp must be >= 1, got " + std::to_string(spp));
+    if (bounces < 0 || bounce_samples < 1)
+        throw Error("interreflection.bounces must be >= 0 and samples >= 1");
+    if (!std::isfinite(s.light_intensity)) throw Error("light.intensity must be finite");
+    if (!mesh.flat() && (s.height.width < 2 || s.height.height < 2))
+        throw Error("height map of " + std::to_string(s.height.width) + " x " +
+                    std::to_string(s.height.height) +
+                    " samples: shading normals need at least 2 x 2");
+    if (relief_map) {
+        if (relief_map->width != s.height.width || relief_map->height != s.height.height ||
+            relief_map->tiled != s.tiled || relief_map->depth != s.depth)
+            throw Error("Tracer: the relief map given does not belong to the scene's height map");
+        if (!mesh.flat()) relief = *relief_map;
+    } else if (!mesh.flat()) {
+        // A flat field's normals are all +z (its slopes are 0): no map needed; that also
+        // covers depth 0, which buildReliefMap refuses.
+        relief = shadingNormalMap(s.height, s.depth, s.tiled);
+    }
+    // Hit points carry float rounding of |coordinates| <= 1 + depth (about 1e-7 relative);
+    // 2e-5 (1 + depth) clears that by two orders while staying far below a texel of any
+    // height field up to 4096 samples (2.4e-4).
+    ray_offset = 2e-5f * (1.0f + depth);
+    origin_height = mesh.maxHeight() + 1e-4f * (1.0f + depth);
+    strata_rows = strataRows(spp);
+    strata_columns = spp / strata_rows;
+    render_pixel = pickPixelFunction(diffuse_model, specular_model);
+    reflects_light =
+        e0 > 0.0f && (diffuse_model != DiffuseModel::None || specular_model != SpecularModel::None);
+}
+
+ViewSetup Tracer::Impl::viewSetup(const Direction& view) const {
+    ViewSetup v;
+    v.projection = rectifyingProjection(view.theta, view.phi, depth);
+    // The line of points with one image position: (u, v) - (tx, ty) h constant, so the view
+    // direction is (tx, ty, 1) normalized (this keeps the projection's grazing clamp).
+    v.wo = glm::normalize(glm::vec3(v.projection.tx, v.projection.ty, 1.0f));
+    v.down = -v.wo;
+    uint32_t theta_bits, phi_bits;
+    std::memcpy(&theta_bits, &view.theta, 4);
+    std::memcpy(&phi_bits, &view.phi, 4);
+    v.key = (uint64_t(theta_bits) << 32) | phi_bits;
+    return v;
+}
+
+glm::vec2 Tracer::Impl::samplePosition(const ViewSetup& view, int pixel, int sample) const {
+    const int px = pixel % resolution, py = pixel / resolution;
+    float fx = 0.5f, fy = 0.5f;  // one sample: the pixel centre, as the GL renderers take it
+    if (spp > 1) {
+        Rng rng(seed, view.key, uint64_t(pixel), uint64_t(sample), uint64_t(RngPass::PixelJitter));
+        const int sx = sample % strata_columns, sy = sample / strata_columns;
+        fx = (float(sx) + rng.uniform()) / float(strata_columns);
+        fy = (float(sy) + rng.uniform()) / float(strata_rows);
+    }
+    // Image x follows u; row 0 is the top (y = 1) row.
+    return {(float(px) + fx) / float(resolution), 1.0f - (float(py) + fy) / float(resolution)};
+}
+
+ShadePoint Tracer::Impl::shadePoint(const MeshHit& hit, const glm::vec3& wo) const {
+    ShadePoint p;
+    const bool wall = hit.wall != WallFace::None;
+    p.ng = hit.back_face ? -hit.normal : hit.normal;
+    if (wall || hit.back_face) {
+        p.ns = p.ng;
+    } else {
+        // The relief map's normal: the GL relief renderer reconstructs exactly this one.
+        p.ns = relief ? relief->normalAt(hit.uv.x, hit.uv.y) : glm::vec3(0.0f, 0.0f, 1.0f);
+    }
+    p.wo = wo;
+    p.td = diffuse.at(hit.uv);
+    p.ts = specular.at(hit.uv);
+    p.height = hit.position.z;
+    p.origin = hit.position + p.ng * ray_offset;
+    // Walls face away from the block: toward any light in front of them lies open space.
+    const bool surface = !wall && !hit.back_face;
+    p.occludable = shadows && surface && !mesh.flat();
+    p.can_bounce = bounces > 0 && surface && !mesh.flat();
+    return p;
+}
+
+Tracer::Tracer(const Scene& scene, TraceStats* stats, const ReliefMap* relief) {
+    Timer timer;
+    impl_ = std::make_unique<Impl>(scene, relief);
+    if (stats) stats->setup_seconds += timer.seconds();
+}
+
+Tracer::~Tracer() = default;
+
+const HeightFieldMesh& Tracer::mesh() const {
+    return impl_->mesh;
+}
+
+RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
+    const Impl& im = *impl_;
+    Timer timer;
+    std::vector<int> views = options.views;
+    if (views.empty())
+        for (int i = 0; i < kDirectionCount; ++i) views.push_back(i);
+    for (int v : views)
+        if (v < 0 || v >= kDirectionCount)
+            throw Error("view index " + std::to_string(v) + " out of range");
+
+    const int r = im.resolution;
+    RawBtf raw;
+    raw.resolution = r;
+    resizeWithHugePages(raw.rgb,
+                        size_t(kDirectionCount) * kDirectionCount * size_t(r) * size_t(r) * 3);
+    resizeWithHugePages(raw.mask, size_t(kDirectionCount) * size_t(r) * size_t(r));
+    std::array<glm::vec3, kDirectionCount> lights;
+    for (int l = 0; l < kDirectionCount; ++l) lights[size_t(l)] = direction(l).vector();
+
+    // Tasks of about 256 pixels: (view, block of rows).
+    const int rows_per_task = std::clamp(256 / r, 1, r);
+    const int tasks_per_view = (r + rows_per_task - 1) / rows_per_task;
+    std::vector<std::atomic<int>> remaining(views.size());
+    for (auto& n : remaining) n.store(tasks_per_view);
+    std::optional<Progress> progress;
+    if (options.progress) progress.emplace("trace", views.size());
+    SharedCounters counters;
+
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, views.size() * size_t(tasks_per_view), 1),
+        [&](const tbb::blocked_range<size_t>& range) {
+            std::vector<RecordedRay>* record = options.record ? &options.record->local() : nullptr;
+            Counters c;
+            std::array<glm::vec3, kDirectionCount> out;
+            for (size_t task = range.begin(); task != range.end(); ++task) {
+                const size_t vi = task / size_t(tasks_per_view);
+                const int view = views[vi];
+                const int row0 = int(task % size_t(tasks_per_view)) * rows_per_task;
+                const ViewSetup setup = im.viewSetup(direction(view));
+                float* mask = raw.viewMask(view);
+                for (int py = row0; py < std::min(r, row0 + rows_per_task); ++py) {
+                    for (int px = 0; px < r; ++px) {
+                        const size_t pixel = size_t(py) * r + px;
+                        mask[pixel] = im.render_pixel(im, setup, px, py, lights.data(),
+                                                      kDirectionCount, out.data(), c, record);
+                        for (int l = 0; l < kDirectionCount; ++l) {
+                            float* dst = raw.image(view, l) + pixel * 3;
+                            dst[0] = out[size_t(l)].x;
+                            dst[1] = out[size_t(l)].y;
+                            dst[2] = out[size_t(l)].z;
+                        }
+                    }
+                }
+                if (--remaining[vi] == 0 && progress) progress->advance();
+            }
+            counters.add(c);
+        });
+    if (progress) progress->finish();
+    if (stats) {
+        counters.addTo(stats);
+        stats->trace_seconds += timer.seconds();
+    }
+    return raw;
+}
+
+Image Tracer::renderImage(const Direction& view, const Direction& light, TraceStats* stats) const {
+    const Impl& im = *impl_;
+    if (!(light.theta >= 0.0f && light.theta <= 0.5f * kPi + 1e-5f) || !std::isfinite(light.phi))
+        throw Error("light theta " + std::to_string(degrees(light.theta)) +
+                    " degrees outside [0, 90]");
+    Timer timer;
+    const ViewSetup setup = im.viewSetup(view);
+    const glm::vec3 l = light.vector();
+    const int r = im.resolution;
+    Image image(r, r, 4);
+    SharedCounters counters;
+    tbb::parallel_for(tbb::blocked_range<int>(0, r), [&](const tbb::blocked_range<int>& rows) {
+        Counters c;
+        for (int py = rows.begin(); py != rows.end(); ++py) {
+            for (int px = 0; px < r; ++px) {
+                glm::vec3 out;
+                const float coverage = im.render_pixel(im, setup, px, py, &l, 1, &out, c, nullptr);
+                float* t = image.texel(px, py);
+                t[0] = out.x;
+                t[1] = out.y;
+                t[2] = out.z;
+                t[3] = coverage;
+            }
+        }
+        counters.add(c);
+    });
+    if (stats) {
+        counters.addTo(stats);
+        stats->trace_seconds += timer.seconds();
+    }
+    return image;
+}
+
+nlohmann::json TraceStats::toJson() const {
+    return {{"rays",
+             {{"primary", primary_rays},
+              {"shadow", shadow_rays},
+              {"bounce", bounce_rays},
+              {"total", primary_rays + shadow_rays + bounce_rays}}},
+            {"light_evaluations", light_evaluations},
+            {"reflectance_evaluations", reflectance_evaluations},
+            {"primary_hits", hits},
+            {"seconds", {{"setup", setup_seconds}, {"trace", trace_seconds}}}};
+}
+
+TraceStats& TraceStats::operator+=(const TraceStats& o) {
+    primary_rays += o.primary_rays;
+    shadow_rays += o.shadow_rays;
+    bounce_rays += o.bounce_rays;
+    light_evaluations += o.light_evaluations;
+    reflectance_evaluations += o.reflectance_evaluations;
+    hits += o.hits;
+    setup_seconds += o.setup_seconds;
+    trace_seconds += o.trace_seconds;
+    return *this;
+}
+
+RawBtf traceBtf(const Scene& scene, const TraceOptions& options, TraceStats* stats) {
+    return Tracer(scene, stats).traceBtf(options, stats);
+}
+
+Image renderImage(const Scene& scene, const Direction& view, const Direction& light,
+                  TraceStats* stats) {
+    return Tracer(scene, stats).renderImage(view, light, stats);
+}
+
+}  // namespace btf
