@@ -6,6 +6,7 @@
 #include "core/math.h"
 #include "core/scene.h"
 #include "synth/raw_io.h"
+#include "synth/stage2.h"
 #include "synth/trace.h"
 
 #include <sys/resource.h>
@@ -96,20 +97,12 @@ void writeStats(const std::string& path, const json& stats) {
     file.commit();
 }
 
-// ==== PACKAGE STAGE (stage 2: filter, compress, pack; issue 4) ==============================
-// The lead wires the package library function in here. Inputs: the scene, the raw BTF from
-// the tracer or --from-raw, the output path (NAME.btf.exr) and the stats object to add the
-// stage's figures to. It must write `output` atomically (core/atomic_file.h).
-constexpr bool kPackageStageBuilt = false;
+// The package stage (stage 2: filter, compress, pack; issue 4), writing `output` atomically.
+// Reconstruction errors are measured only when --stats asks for them (about 0.3 s).
 void runPackageStage(const Scene& scene, const RawBtf& raw, const std::string& output,
-                     json& stats) {
-    (void)scene;
-    (void)raw;
-    (void)stats;
-    throw Error("-o " + output +
-                ": package stage not built yet (use --raw-out RAW.exr or --image)");
+                     bool measure_errors, json& stats) {
+    stats["package"] = runStage2(raw, scene, output, Stage2Options{measure_errors});
 }
-// ============================================================================================
 
 void run(const Arguments& a, json& stats) {
     Timer total;
@@ -137,8 +130,6 @@ void run(const Arguments& a, json& stats) {
     if (!a.output.empty() && a.output == a.raw_out)
         throw Error("-o and --raw-out name the same file");
     const bool package = !image_mode && !a.output.empty();
-    if (package && !kPackageStageBuilt)
-        runPackageStage(Scene{}, RawBtf{}, a.output, stats);  // fails fast
     std::optional<std::pair<Direction, Direction>> pair;
     if (image_mode) pair = parseImagePair(a.image);
     if (!a.output.empty()) requireWritableFolder(a.output, "-o");
@@ -173,10 +164,13 @@ void run(const Arguments& a, json& stats) {
         RawBtfInfo info;
         raw = readRawBtf(a.from_raw, &info);
         stats["seconds"]["read_raw"] = stage.seconds();
+        // The package header records the scene's btf.resolution: a raw BTF of another
+        // resolution would contradict it.
         if (raw.resolution != scene.btf.resolution)
-            logInfo("btf-synth: note: " + a.from_raw + " has resolution " +
-                    std::to_string(raw.resolution) + ", the scene asks for " +
-                    std::to_string(scene.btf.resolution) + "; using the file's");
+            throw Error("--from-raw " + a.from_raw + " has resolution " +
+                        std::to_string(raw.resolution) + " but the scene asks for " +
+                        std::to_string(scene.btf.resolution) + " (use --set btf.resolution=" +
+                        std::to_string(raw.resolution) + ")");
     } else {
         TraceStats trace_stats;
         const Tracer tracer(scene, &trace_stats);
@@ -220,7 +214,7 @@ void run(const Arguments& a, json& stats) {
     }
     if (package) {
         stage.reset();
-        runPackageStage(scene, raw, a.output, stats);
+        runPackageStage(scene, raw, a.output, !a.stats.empty(), stats);
         stats["seconds"]["package"] = stage.seconds();
         stats["outputs"].push_back(a.output);
     }

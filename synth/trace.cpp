@@ -376,9 +376,20 @@ ShadePoint Tracer::Impl::shadePoint(const MeshHit& hit, const glm::vec3& wo) con
     p.td = diffuse.at(hit.uv);
     p.ts = specular.at(hit.uv);
     p.height = hit.position.z;
-    p.origin = hit.position + p.ng * ray_offset;
     // Walls face away from the block: toward any light in front of them lies open space.
     const bool surface = !wall && !hit.back_face;
+    if (surface) {
+        // Lift height-field hits straight up, as the GL relief renderer does: a point above
+        // the surface at its own (u, v) is above every triangle of a height field, whereas a
+        // lift along the hit triangle's normal can land inside a neighbour at a concave
+        // vertex (seen as shadows under a light straight overhead). Dividing by n_g.z keeps
+        // the distance to the hit's own plane at ray_offset; the 0.05 floor bounds the lift
+        // on cliff faces (20 x ray_offset).
+        p.origin = hit.position +
+                   glm::vec3(0.0f, 0.0f, ray_offset / std::max(p.ng.z, 0.05f));
+    } else {
+        p.origin = hit.position + p.ng * ray_offset;
+    }
     p.occludable = shadows && surface && !mesh.flat();
     p.can_bounce = bounces > 0 && surface && !mesh.flat();
     return p;

@@ -1,0 +1,150 @@
+// Spectra's truncated PCA against Eigen's dense SelfAdjointEigenSolver on the same level-0
+// matrix, in one run (issue 4 target: >= 20x faster at equal reconstruction error). Also
+// times the two Spectra operators (matrix-free and explicit Gram) that synth/pca.cpp chooses
+// between.
+//
+//   bench-pca [--raw RAW.exr | --resolution R] [--level K] [--components N]
+//             [--channel 0|1|2] [--tolerance T] [--skip-dense]
+//
+// The data is level K (default 0, the finest Laplacian level; border "average") of a raw BTF file
+// (btf-synth --raw-out), or else of a procedural shaded surface BTF (synth/synthetic_btf.h:
+// parallax, shadowing, empty block corners), R x R pixels by 81 x 81 images, in channel Y
+// unless told otherwise. --tolerance is Spectra's (default that of synth/pca.h).
+#include "synth/pca.h"
+#include "core/log.h"
+#include "synth/level_matrix.h"
+#include "synth/raw_io.h"
+#include "synth/synthetic_btf.h"
+
+#include <Eigen/Dense>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+using namespace btf;
+
+namespace {
+
+// Squared reconstruction error ||X - W E^T||^2, block by block.
+double residual(const Eigen::MatrixXf& x, const PcaResult& pca) {
+    double sum = 0.0;
+    const Eigen::Index block = 256;
+    for (Eigen::Index j = 0; j < x.cols(); j += block) {
+        const Eigen::Index n = std::min(block, x.cols() - j);
+        Eigen::MatrixXf r = x.middleCols(j, n);
+        if (pca.components() > 0)
+            r.noalias() -= pca.weights * pca.eigen.middleRows(j, n).transpose();
+        sum += r.cast<double>().squaredNorm();
+    }
+    return sum;
+}
+
+// Largest principal angle (radians) between the column spaces of two orthonormal bases.
+double largestPrincipalAngle(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) {
+    // sin of the largest angle = norm of the part of b outside span(a) (both orthonormal).
+    // The sine form is accurate for small angles, where acos of the cosines is not.
+    const Eigen::MatrixXd ad = a.cast<double>(), bd = b.cast<double>();
+    const Eigen::MatrixXd outside = bd - ad * (ad.transpose() * bd);
+    const double sine = Eigen::JacobiSVD<Eigen::MatrixXd>(outside).singularValues()(0);
+    return std::asin(std::min(1.0, sine));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int resolution = 64, components = 16, channel = 0, level = 0;
+    bool skip_dense = false;
+    std::string raw_file;
+    double tolerance = PcaOptions{}.tolerance;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--resolution" && i + 1 < argc)
+            resolution = std::atoi(argv[++i]);
+        else if (arg == "--components" && i + 1 < argc)
+            components = std::atoi(argv[++i]);
+        else if (arg == "--channel" && i + 1 < argc)
+            channel = std::atoi(argv[++i]);
+        else if (arg == "--skip-dense")
+            skip_dense = true;
+        else if (arg == "--level" && i + 1 < argc)
+            level = std::atoi(argv[++i]);
+        else if (arg == "--raw" && i + 1 < argc)
+            raw_file = argv[++i];
+        else if (arg == "--tolerance" && i + 1 < argc)
+            tolerance = std::atof(argv[++i]);
+        else {
+            std::fprintf(stderr,
+                         "usage: bench-pca [--raw RAW.exr | --resolution R] "
+                         "[--level K] [--components N] [--channel 0|1|2] [--tolerance T] "
+                         "[--skip-dense]\n");
+            return 2;
+        }
+    }
+    setLogLevel(LogLevel::Quiet);
+    Timer timer;
+    const RawBtf raw =
+        raw_file.empty() ? syntheticSurfaceBtf(resolution, 0.15f, 7) : readRawBtf(raw_file);
+    const PyramidShape shape = pyramidShape(raw.resolution);
+    const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
+    std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
+    std::array<bool, 3> channels{false, false, false};
+    channels[channel] = true;
+    if (level < 0 || level >= shape.levels()) {
+        std::fprintf(stderr, "bench-pca: --level %d: the pyramid has levels 0..%d\n", level,
+                     shape.levels() - 1);
+        return 2;
+    }
+    buildLevelMatrices(raw, shape, coverage, BorderMode::Average, level, level, channels, matrices);
+    const Eigen::MatrixXf& x = matrices[0][channel];  // the one level built
+    std::printf(
+        "level-%d matrix: %ld pixels x %ld images (channel %d) of %s, built in %.2f s; "
+        "Spectra tolerance %g\n",
+        level, long(x.rows()), long(x.cols()), channel,
+        raw_file.empty() ? "a synthetic BTF" : raw_file.c_str(), timer.seconds(), tolerance);
+    const double energy = x.cast<double>().squaredNorm();
+
+    struct Run {
+        const char* name;
+        PcaResult result;
+        double error;
+    };
+    std::vector<Run> runs;
+    for (PcaMethod method : {PcaMethod::MatrixFree, PcaMethod::GramSpectra, PcaMethod::Dense}) {
+        if (method == PcaMethod::Dense && skip_dense) continue;
+        PcaOptions options;
+        options.components = components;
+        options.method = method;
+        options.tolerance = tolerance;
+        PcaResult result = truncatedPca(x, options);
+        const double error = residual(x, result);
+        std::printf("%-13s %8.3f s  %4d components  %5ld products  relative error %.9f\n",
+                    pcaMethodName(result.method), result.seconds, result.components(),
+                    result.matrix_products, error / energy);
+        runs.push_back({pcaMethodName(method), std::move(result), error});
+    }
+    const Run& spectra = runs[0];
+    std::printf("matrix-free / gram-spectra time: %.2fx faster\n",
+                runs[1].result.seconds / spectra.result.seconds);
+    if (runs.size() == 3) {
+        const Run& dense = runs[2];
+        Timer gram_timer;
+        const Eigen::MatrixXd gram = gramMatrix(x);
+        const double gram_seconds = gram_timer.seconds();
+        std::printf(
+            "dense / matrix-free time: %.1fx faster (issue target at level 0: >= 20x); without "
+            "forming "
+            "the Gram matrix (%.2f s, double) the dense solver alone is %.1fx slower\n",
+            dense.result.seconds / spectra.result.seconds, gram_seconds,
+            (dense.result.seconds - gram_seconds) / spectra.result.seconds);
+        std::printf(
+            "reconstruction error: matrix-free %.9g, dense %.9g (relative difference "
+            "%.2e)\n",
+            spectra.error / energy, dense.error / energy,
+            (spectra.error - dense.error) / dense.error);
+        std::printf("largest principal angle matrix-free vs dense: %.3e rad\n",
+                    largestPrincipalAngle(spectra.result.eigen, dense.result.eigen));
+    }
+    return 0;
+}

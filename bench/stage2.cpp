@@ -1,0 +1,141 @@
+// Stage 2 (filter + compress + pack, synth/stage2.h) on a traced scene: wall time per step
+// and peak memory against the raw BTF's size (issue 4 targets for the default scene at 1 spp:
+// the whole pipeline <= 10 s on 2 cores, peak memory <= 1.5x the raw BTF).
+//
+//   bench-stage2 [SCENE.json] [--set KEY=VALUE ...] [--from-raw RAW.exr] [--raw-out RAW.exr]
+//                [-o OUT.btf.exr] [--no-errors]
+//
+// Default: scenes/stones.json with btf.spp=1, traced in-process (the tracer is freed before
+// stage 2, as btf-synth does), package written to a temporary file. --from-raw skips the
+// tracer, so the peak is stage 2's own (plus reading the raw file).
+#include "synth/stage2.h"
+#include "core/log.h"
+#include "core/scene.h"
+#include "synth/raw_io.h"
+#include "synth/trace.h"
+
+#include <malloc.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace btf;
+
+namespace {
+
+double peakRssMiB() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_maxrss) / 1024.0;
+}
+
+double currentRssMiB() {
+    std::ifstream statm("/proc/self/statm");
+    long pages = 0, resident = 0;
+    statm >> pages >> resident;
+    return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string scene_file = std::string(BTF_SOURCE_DIR) + "/scenes/stones.json";
+    std::vector<std::string> sets = {"btf.spp=1"};
+    std::string from_raw, raw_out, output;
+    Stage2Options options;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--set" && i + 1 < argc)
+            sets.push_back(argv[++i]);
+        else if (arg == "--from-raw" && i + 1 < argc)
+            from_raw = argv[++i];
+        else if (arg == "--raw-out" && i + 1 < argc)
+            raw_out = argv[++i];
+        else if (arg == "-o" && i + 1 < argc)
+            output = argv[++i];
+        else if (arg == "--no-errors")
+            options.measure_errors = false;
+        else if (!arg.empty() && arg[0] != '-')
+            scene_file = arg;
+        else {
+            std::fprintf(stderr,
+                         "usage: bench-stage2 [SCENE.json] [--set KEY=VALUE ...] "
+                         "[--from-raw RAW.exr] [--raw-out RAW.exr] [-o OUT.btf.exr] "
+                         "[--no-errors]\n");
+            return 2;
+        }
+    }
+    setLogLevel(LogLevel::Quiet);
+    const bool temporary_output = output.empty();
+    if (temporary_output)
+        output = (std::filesystem::temp_directory_path() /
+                  ("bench-stage2-" + std::to_string(getpid()) + ".btf.exr"))
+                     .string();
+    try {
+        Timer total;
+        const double rss_start = currentRssMiB();
+        const Scene scene = loadScene(scene_file, sets);
+        std::printf("RSS at start %.0f MiB, after loading the scene %.0f MiB\n", rss_start,
+                    currentRssMiB());
+        std::printf(
+            "scene %s: height %d x %d, R %d, spp %d, components %d/%d/%d, border %d, "
+            "mean %s\n",
+            scene.name.c_str(), scene.height.width, scene.height.height, scene.btf.resolution,
+            scene.btf.spp, scene.btf.components[0], scene.btf.components[1],
+            scene.btf.components[2], int(scene.btf.border),
+            scene.btf.mean == MeanMode::Fit ? "fit" : "direct");
+        RawBtf raw;
+        nlohmann::json stats;
+        if (!from_raw.empty()) {
+            stats = runStage2FromRaw(from_raw, scene, output, options);
+        } else {
+            Timer trace_timer;
+            {
+                const Tracer tracer(scene);
+                raw = tracer.traceBtf({false, {}, nullptr});
+            }
+            std::printf("trace:   %.2f s, RSS now %.0f MiB, peak %.0f MiB\n", trace_timer.seconds(),
+                        currentRssMiB(), peakRssMiB());
+            // Hand the tracer's freed heap back to the system, as btf-synth should before
+            // stage 2 (glibc keeps freed small blocks in its arenas otherwise).
+            malloc_trim(0);
+            std::printf("         after malloc_trim: RSS %.0f MiB\n", currentRssMiB());
+            if (!raw_out.empty()) writeRawBtf(raw_out, raw, {scene.json.dump(), scene.btf.seed});
+            stats = runStage2(raw, scene, output, options);
+        }
+        const double raw_mib = stats["raw_bytes"].get<double>() / (1024.0 * 1024.0);
+        const auto& s = stats["seconds"];
+        std::printf("stage 2: %.2f s (compress %.2f, pack %.2f, write %.2f)\n",
+                    s["total"].get<double>(), s["compress"].get<double>(), s["pack"].get<double>(),
+                    s["write"].get<double>());
+        if (stats.contains("compress")) {
+            const auto& c = stats["compress"];
+            std::printf("         filter %.2f s, pca %.2f s, fit %.2f s, error pass %.2f s\n",
+                        c["seconds"]["filter"].get<double>(), c["seconds"]["pca"].get<double>(),
+                        c["seconds"]["fit"].get<double>(), c["seconds"]["error"].get<double>());
+            std::printf("         MSE Y %.6f Cb %.6f Cr %.6f, RGB %.6f\n",
+                        c["image_mse"]["Y"].get<double>(), c["image_mse"]["Cb"].get<double>(),
+                        c["image_mse"]["Cr"].get<double>(), c["rgb_mse"].get<double>());
+        }
+        std::printf("total:   %.2f s\n", total.seconds());
+        std::printf(
+            "memory:  raw BTF %.0f MiB, peak RSS %.0f MiB = %.2fx the raw BTF "
+            "(target <= 1.5x)\n",
+            raw_mib, peakRssMiB(), peakRssMiB() / raw_mib);
+        std::printf("package: %.0f KiB of textures, file %.0f KiB\n",
+                    stats["texture_bytes"]["total"].get<double>() / 1024.0,
+                    stats["package_file_bytes"].get<double>() / 1024.0);
+        std::printf("stats:   %s\n", stats.dump().c_str());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench-stage2: %s\n", e.what());
+        if (temporary_output) std::filesystem::remove(output);
+        return 1;
+    }
+    if (temporary_output) std::filesystem::remove(output);
+    return 0;
+}

@@ -1,0 +1,182 @@
+#include "runtime/headless.h"
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/relief_map.h"
+#include "runtime/btf_renderer.h"
+#include "runtime/gl_context.h"
+#include "runtime/relief_renderer.h"
+#include "runtime/textures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace btf {
+
+Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
+    if (view.width < 1 || view.height < 1 || view.width > 16384 || view.height > 16384)
+        throw Error("image size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
+                    " outside 1x1 .. 16384x16384");
+    if (!std::isfinite(view.theta) || !std::isfinite(view.phi) || view.theta < 0.0f ||
+        view.theta >= 0.5f * kPi)
+        throw Error("view theta must be in [0, 90) degrees");
+    if (view.rectified)
+        return rectifiedCamera(view.theta, view.phi, std::max(info.depth, 0.0f), view.width,
+                               view.height);
+    const float side = info.tiled ? float(std::max(repeat, 1)) : 1.0f;
+    OrbitView o;
+    o.theta = view.theta;
+    o.phi = view.phi;
+    o.target = glm::vec3(0.5f * side, 0.5f * side, 0.5f * std::max(info.depth, 0.0f));
+    // The patch's diagonal half-width spans 80% of half the image height.
+    o.distance =
+        view.distance.value_or(0.5f * side * std::sqrt(2.0f) / (0.8f * std::tan(0.5f * o.fovy)));
+    if (!(o.distance > 0.0f) || !std::isfinite(o.distance))
+        throw Error("--distance must be a finite value > 0");
+    return orbitCamera(o, view.width, view.height);
+}
+
+HeadlessRenderer::HeadlessRenderer(const Package& package, bool debug_context) {
+    context_ = std::make_unique<GlContext>(debug_context);
+    Timer timer;
+    textures_ = std::make_unique<PackageTextures>(package);
+    glFinish();
+    upload_seconds_ = timer.seconds();
+    relief_ = std::make_unique<ReliefRenderer>(*textures_);
+    if (textures_->hasBtf()) btf_ = std::make_unique<BtfRenderer>(*textures_);
+    context_->checkErrors("uploading the package");
+}
+
+HeadlessRenderer::~HeadlessRenderer() {
+    // GL objects go before the context, deleted in it.
+    context_->makeCurrent();
+    framebuffer_.reset();
+    btf_.reset();
+    relief_.reset();
+    textures_.reset();
+}
+
+void HeadlessRenderer::draw(const Camera& camera, const RenderSettings& settings) {
+    // Another renderer's context may have been made current on this thread since.
+    context_->makeCurrent();
+    if (!framebuffer_ || framebuffer_->width() != camera.width ||
+        framebuffer_->height() != camera.height)
+        framebuffer_ = std::make_unique<FloatFramebuffer>(camera.width, camera.height);
+    framebuffer_->bind();
+    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (settings.mode == RenderMode::Relief) {
+        relief_->draw(camera, settings);
+    } else {
+        if (!btf_)
+            throw Error(std::string("--mode ") + modeName(settings.mode) +
+                        ": the package has no BTF parts");
+        btf_->draw(camera, settings);
+    }
+}
+
+Image HeadlessRenderer::render(const Camera& camera, const RenderSettings& settings) {
+    draw(camera, settings);
+    const std::vector<float> rgba = framebuffer_->readRgba();
+    context_->checkErrors("rendering");
+    Image image(camera.width, camera.height, 4);
+    image.data = rgba;
+    return image;
+}
+
+FrameTiming HeadlessRenderer::time(const Camera& camera, const RenderSettings& settings, int frames,
+                                   Image* image) {
+    if (frames < 1) throw Error("--frames must be >= 1");
+    // One untimed frame first: program compilation and driver warm-up are not frame time.
+    draw(camera, settings);
+    glFinish();
+    std::vector<double> ms;
+    for (int n = 0; n < frames; ++n) {
+        Timer timer;
+        draw(camera, settings);
+        glFinish();
+        ms.push_back(1000.0 * timer.seconds());
+    }
+    context_->checkErrors("rendering");
+    FrameTiming t;
+    t.frames = frames;
+    double sum = 0;
+    for (double m : ms) sum += m;
+    t.mean_ms = sum / double(frames);
+    t.min_ms = *std::min_element(ms.begin(), ms.end());
+    t.max_ms = *std::max_element(ms.begin(), ms.end());
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    t.median_ms = sorted[sorted.size() / 2];
+    if (image) {
+        image->width = camera.width;
+        image->height = camera.height;
+        image->channels = 4;
+        image->data = framebuffer_->readRgba();
+    }
+    return t;
+}
+
+namespace {
+
+// A texture slot as 3 or 4 channels: grey replicated, a missing alpha 0 (synth/pack.cpp and
+// synth/trace.cpp read 1- and 3-channel textures the same way).
+Image withChannels(const Image& in, int channels, const char* name) {
+    if (in.channels == channels) return in;
+    if (in.channels != 1 && in.channels != 3 && in.channels != 4)
+        throw Error(std::string("scene: texture ") + name + " has " + std::to_string(in.channels) +
+                    " channels, expected 1, 3 or 4");
+    Image out(in.width, in.height, channels);
+    for (size_t t = 0; t < in.texelCount(); ++t) {
+        const float* src = &in.data[t * size_t(in.channels)];
+        float* dst = &out.data[t * size_t(channels)];
+        for (int c = 0; c < std::min(channels, 3); ++c) dst[c] = in.channels == 1 ? src[0] : src[c];
+        if (channels == 4) dst[3] = in.channels == 4 ? src[3] : 0.0f;
+    }
+    return out;
+}
+
+const char* diffuseName(DiffuseModel m) {
+    return m == DiffuseModel::None ? "none" : m == DiffuseModel::Lambert ? "lambert" : "oren-nayar";
+}
+
+const char* specularName(SpecularModel m) {
+    return m == SpecularModel::None         ? "none"
+           : m == SpecularModel::BlinnPhong ? "blinn-phong"
+                                            : "cook-torrance";
+}
+
+}  // namespace
+
+Package surfacePackage(const Scene& scene) {
+    Package p;
+    PackageInfo& info = p.info;
+    info.resolution = scene.btf.resolution;
+    info.level_sizes = pyramidLevelSizes(std::max(scene.btf.resolution, 1));
+    info.scene_json = scene.json.is_null() ? "{}" : scene.json.dump();
+    info.seed = scene.btf.seed;
+    info.depth = scene.depth;
+    info.tiled = scene.tiled;
+    info.shadows = scene.shadows;
+    info.light_intensity = scene.light_intensity;
+    info.diffuse_model = diffuseName(scene.diffuse_model);
+    info.specular_model = specularName(scene.specular_model);
+    // As synth/pack.cpp: buildReliefMap needs depth > 0; cone ratios are in height units and
+    // independent of depth, slopes scale with it, so depth 0 is the depth-1 map without slopes.
+    const bool flat = !(scene.depth > 0.0f);
+    p.relief = buildReliefMap(scene.height, flat ? 1.0f : scene.depth, scene.tiled).texels;
+    if (flat) {
+        for (size_t t = 0; t < p.relief.texelCount(); ++t) {
+            p.relief.data[t * kReliefChannels + kReliefSlopeU] = 0.0f;
+            p.relief.data[t * kReliefChannels + kReliefSlopeV] = 0.0f;
+        }
+    }
+    p.ambient = withChannels(scene.ambient.image, 3, "ambient");
+    p.diffuse = withChannels(scene.diffuse.image, 4, "diffuse");
+    p.specular = withChannels(scene.specular.image, 4, "specular");
+    return p;
+}
+
+}  // namespace btf

@@ -1,0 +1,84 @@
+// Headless rendering of a package (btf-view --headless, btf-check, tests, benchmarks): an EGL
+// context, the package's textures, the relief / BTF / mixed renderers and a float
+// framebuffer, as one object; images come back as RGBA floats (row 0 = top, A = coverage:
+// 1 where the surface was hit, 0 elsewhere, RGB 0 there).
+#pragma once
+
+#include "core/package.h"
+#include "core/scene.h"
+#include "runtime/camera.h"
+#include "runtime/render_settings.h"
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace btf {
+
+class GlContext;
+class PackageTextures;
+class ReliefRenderer;
+class BtfRenderer;
+class FloatFramebuffer;
+
+// Where the camera is: the rectified framing of a view, or an orbit camera.
+struct ViewSpec {
+    float theta = 0.0f;  // view direction (toward the viewer), radians
+    float phi = 0.0f;
+    // Orbit camera: eye-to-centre distance in (u, v) units. Default: the patch fills about
+    // 80% of the image height.
+    std::optional<float> distance;
+    int width = 512, height = 512;
+    bool rectified = false;  // rectifiedCamera for (theta, phi) instead of the orbit camera
+};
+
+// The camera for a view of a package's surface: the orbit camera looks at the centre of the
+// patch (repeat x repeat tiles when tiled, else the unit square) at half the volume's depth.
+Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat = 1);
+
+// Per-frame wall times of `frames` frames, each ended by glFinish (ms).
+struct FrameTiming {
+    int frames = 0;
+    double mean_ms = 0, median_ms = 0, min_ms = 0, max_ms = 0;
+    double fps() const { return mean_ms > 0 ? 1000.0 / mean_ms : 0.0; }
+};
+
+class HeadlessRenderer {
+public:
+    // Creates the EGL context (Error "no EGL display" / "OpenGL 4.5 core not available: ..."),
+    // uploads the package and compiles the relief program (Error naming file:line).
+    explicit HeadlessRenderer(const Package& package, bool debug_context = false);
+    ~HeadlessRenderer();
+    HeadlessRenderer(const HeadlessRenderer&) = delete;
+    HeadlessRenderer& operator=(const HeadlessRenderer&) = delete;
+
+    // One frame, read back. Throws Error for BTF / mixed modes on a package without BTF parts,
+    // for bad settings, and for GL errors raised while drawing.
+    Image render(const Camera& camera, const RenderSettings& settings);
+
+    // Renders `frames` frames (>= 1) and times each; the image of the last one is kept in
+    // *image when given.
+    FrameTiming time(const Camera& camera, const RenderSettings& settings, int frames,
+                     Image* image = nullptr);
+
+    const PackageTextures& textures() const { return *textures_; }
+    GlContext& context() { return *context_; }
+    double uploadSeconds() const { return upload_seconds_; }
+
+private:
+    void draw(const Camera& camera, const RenderSettings& settings);
+
+    std::unique_ptr<GlContext> context_;
+    std::unique_ptr<PackageTextures> textures_;
+    std::unique_ptr<ReliefRenderer> relief_;
+    std::unique_ptr<BtfRenderer> btf_;
+    std::unique_ptr<FloatFramebuffer> framebuffer_;
+    double upload_seconds_ = 0;
+};
+
+// A package holding only what relief rendering needs, straight from a scene: the relief map
+// (as synth/pack.cpp builds it), Ta / Td / Ts and the header fields; no BTF parts. For
+// btf-check, which compares GL relief mapping against Embree without synthesizing a BTF.
+Package surfacePackage(const Scene& scene);
+
+}  // namespace btf

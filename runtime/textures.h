@@ -1,0 +1,100 @@
+// Every part of a package uploaded to the GPU as is (core/package.h): one 2D float texture
+// per part, same size, same channels, same values, bound to fixed texture units.
+//
+// Row rule (the one rule of the runtime): file row y is GL texel row y. Shaders address
+// texels with texelFetch(ivec2(x, y)) using the package's own (x, y) from core/package.h,
+// so a texel's row 0 is the file's row 0 (the v = 1 edge for images and textures), even
+// though GL would call it the bottom row. Where a shader turns (u, v) into a row it writes
+// the conversion out (shaders/relief_common.glsl: j = H - 1 - k for the relief map's grid
+// row k, Texture::sample's rows for Ta / Td / Ts; btf_common.glsl: image row = (1 - y) R).
+// No texture is ever sampled with normalized coordinates except the weight map under
+// WeightFilter::Linear, whose coordinates are clamped half a texel inside each level tile
+// (the package's tiles lie side by side; linear filtering would blend a neighbour in).
+//
+// GPU memory: each texture's size is width x height x channels x 4 bytes (32-bit float, as
+// stored in the package; table 5.3 of the thesis used 8-bit relief and colour maps). A driver
+// may pad RGB to RGBA internally; the figures are what we ask for.
+#pragma once
+
+#include "core/package.h"
+
+#include <glad/gl.h>
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace btf {
+
+// Texture units (binding points). The shaders receive them as #defines TEX_RELIEF ... (see
+// textureUnitDefines), so the numbers live only here.
+enum TextureUnit : int {
+    kUnitRelief = 0,
+    kUnitAmbient,
+    kUnitDiffuse,
+    kUnitSpecular,
+    kUnitEigen,
+    kUnitWeight,
+    kUnitMean,
+    kUnitMeanFit,
+    kUnitIndex,
+    kUnitIndexWeight,
+    kUnitProjection,
+    kUnitCount
+};
+
+// "TEX_RELIEF 0", ... for GlProgram's defines.
+std::vector<std::string> textureUnitDefines();
+
+struct TextureInfo {
+    std::string name;  // the package part's name (core/package.h)
+    int unit = -1;
+    GLuint id = 0;
+    int width = 0, height = 0, channels = 0;
+    size_t bytes = 0;  // width * height * channels * 4
+};
+
+class PackageTextures {
+public:
+    // Uploads every non-empty part of `package` (requires a current GL 4.5 context, which
+    // must outlive this object). A package without BTF parts (surfacePackage in
+    // runtime/headless.h) is fine for relief rendering: hasBtf() is then false. Throws Error
+    // if a part's channel count is not 1..4 or the upload raises a GL error.
+    explicit PackageTextures(const Package& package);
+    ~PackageTextures();
+    PackageTextures(const PackageTextures&) = delete;
+    PackageTextures& operator=(const PackageTextures&) = delete;
+
+    // Binds every texture to its unit.
+    void bind() const;
+
+    const std::vector<TextureInfo>& textures() const { return textures_; }
+    size_t totalBytes() const;
+    const PackageInfo& info() const { return info_; }
+    const PackageLayout& layout() const { return layout_; }
+    bool hasBtf() const { return has_btf_; }
+    bool hasMeanFit() const { return has_mean_fit_; }
+    // Relief-map height range (height units, [0, 1]) and size.
+    float minHeight() const { return min_height_; }
+    float maxHeight() const { return max_height_; }
+    int reliefWidth() const { return relief_width_; }
+    int reliefHeight() const { return relief_height_; }
+
+private:
+    void upload(const std::string& name, int unit, const Image& image);
+
+    std::vector<TextureInfo> textures_;
+    PackageInfo info_;
+    PackageLayout layout_;
+    bool has_btf_ = false;
+    bool has_mean_fit_ = false;
+    float min_height_ = 0.0f, max_height_ = 0.0f;
+    int relief_width_ = 0, relief_height_ = 0;
+};
+
+// Table 5.3 of the thesis (texture, channels, format, resolution, bytes, total) as text, and
+// as JSON ({"textures": [{name, channels, width, height, bytes}...], "total_bytes": N}).
+std::string textureTable(const std::vector<TextureInfo>& textures);
+nlohmann::json textureJson(const std::vector<TextureInfo>& textures);
+
+}  // namespace btf

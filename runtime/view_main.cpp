@@ -1,0 +1,320 @@
+// btf-view: renders a package (DESIGN.md "Command lines"). With --headless it draws one image
+// through EGL (no display) and writes it, optionally timing N frames; without it, the
+// interactive GLFW viewer (runtime/viewer.h).
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/math.h"
+#include "core/package.h"
+#include "runtime/gl_context.h"
+#include "runtime/headless.h"
+#include "runtime/textures.h"
+#include "runtime/viewer.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <tuple>
+
+namespace btf {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Arguments {
+    std::string package;
+    bool headless = false;
+    std::string output;
+    std::string mode = "mixed";
+    std::string interp = "full";
+    std::string filter = "nearest";
+    std::string view = "0,0";
+    std::string light = "0,0";
+    std::optional<float> distance;
+    std::optional<float> lod;
+    float lod_bias = 0.0f;
+    std::string size;
+    bool rectified = false;
+    int frames = 0;
+    std::string stats;
+    bool no_shadows = false;
+    bool show_lod = false;
+    int cone_steps = 256, binary_steps = 16, shadow_steps = 256;
+    int repeat = 1;
+    std::string components;
+    bool debug = false;
+    std::string screenshot;
+    bool no_panel = false, no_vsync = false;
+    bool quiet = false, verbose = false;
+};
+
+// "T,P" in degrees -> (theta, phi) in radians.
+std::pair<float, float> parseDirection(const std::string& text, const char* flag, float max_theta) {
+    const std::string usage =
+        std::string(flag) + ": expected THETA,PHI in degrees (e.g. 30,45), got '" + text + "'";
+    const auto comma = text.find(',');
+    if (comma == std::string::npos) throw Error(usage);
+    float theta = 0, phi = 0;
+    try {
+        size_t used_theta = 0, used_phi = 0;
+        theta = std::stof(text.substr(0, comma), &used_theta);
+        phi = std::stof(text.substr(comma + 1), &used_phi);
+        if (used_theta != comma || used_phi != text.size() - comma - 1) throw Error(usage);
+    } catch (const std::logic_error&) {  // std::invalid_argument, std::out_of_range
+        throw Error(usage);
+    }
+    if (!std::isfinite(theta) || !std::isfinite(phi) || theta < 0.0f || theta > max_theta)
+        throw Error(std::string(flag) + ": theta must be in [0, " + std::to_string(int(max_theta)) +
+                    "] degrees and phi finite, got '" + text + "'");
+    // phi wraps into [0, 360) as btf-synth --image does, so the same pair means the same rays
+    phi = std::fmod(phi, 360.0f);
+    if (phi < 0.0f) phi += 360.0f;
+    return {radians(theta), radians(phi)};
+}
+
+std::pair<int, int> parseSize(const std::string& text) {
+    const auto x = text.find('x');
+    const std::string usage = "--size: expected WxH (e.g. 1024x768), got '" + text + "'";
+    if (x == std::string::npos) throw Error(usage);
+    try {
+        size_t used_w = 0, used_h = 0;
+        const int w = std::stoi(text.substr(0, x), &used_w);
+        const int h = std::stoi(text.substr(x + 1), &used_h);
+        if (used_w != x || used_h != text.size() - x - 1 || w < 1 || h < 1) throw Error(usage);
+        return {w, h};
+    } catch (const std::logic_error&) {
+        throw Error(usage);
+    }
+}
+
+// "Y,Cb,Cr" component counts, each >= 0.
+std::array<int, 3> parseComponents(const std::string& text) {
+    const std::string usage =
+        "--components: expected Y,CB,CR counts (e.g. 8,2,2), got '" + text + "'";
+    std::array<int, 3> n{};
+    size_t start = 0;
+    for (int c = 0; c < 3; ++c) {
+        const size_t end = c < 2 ? text.find(',', start) : text.size();
+        if (end == std::string::npos) throw Error(usage);
+        try {
+            size_t used = 0;
+            n[size_t(c)] = std::stoi(text.substr(start, end - start), &used);
+            if (used != end - start || n[size_t(c)] < 0) throw Error(usage);
+        } catch (const std::logic_error&) {
+            throw Error(usage);
+        }
+        start = end + 1;
+    }
+    return n;
+}
+
+void requireWritableFolder(const std::string& path, const char* flag) {
+    const fs::path p(path);
+    const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+    if (!fs::is_directory(dir))
+        throw Error(std::string(flag) + " " + path + ": folder " + dir.string() +
+                    " does not exist");
+}
+
+double coverage(const Image& image) {
+    double sum = 0;
+    for (size_t t = 0; t < image.texelCount(); ++t) sum += image.data[t * 4 + 3];
+    return image.texelCount() ? sum / double(image.texelCount()) : 0.0;
+}
+
+int run(const Arguments& a) {
+    if (a.verbose) setLogLevel(LogLevel::Verbose);
+    if (a.quiet) setLogLevel(LogLevel::Quiet);
+    if (!a.headless) {
+        if (!a.output.empty())
+            throw Error("-o needs --headless (the window writes --screenshot PATH)");
+        if (!a.stats.empty()) throw Error("--stats needs --headless");
+    } else {
+        if (!a.screenshot.empty())
+            throw Error("--screenshot is the window's; --headless writes -o");
+        if (a.output.empty()) throw Error("--headless needs -o OUT.exr|png");
+        requireWritableFolder(a.output, "-o");
+    }
+    if (!a.stats.empty()) requireWritableFolder(a.stats, "--stats");
+    if (a.frames < 0) throw Error("--frames must be >= 0");
+
+    RenderSettings settings;
+    settings.mode = parseMode(a.mode);
+    settings.interpolation = parseInterpolation(a.interp);
+    if (a.filter == "nearest") {
+        settings.weight_filter = WeightFilter::Nearest;
+    } else if (a.filter == "linear") {
+        settings.weight_filter = WeightFilter::Linear;
+    } else {
+        throw Error("--filter: unknown filter '" + a.filter + "' (nearest or linear)");
+    }
+    const auto [light_theta, light_phi] = parseDirection(a.light, "--light", 90.0f);
+    settings.light = sphericalDirection(light_theta, light_phi);
+    settings.lod = a.lod;
+    settings.lod_bias = a.lod_bias;
+    settings.shadows = !a.no_shadows;
+    settings.show_lod = a.show_lod;
+    settings.cone_steps = a.cone_steps;
+    settings.binary_steps = a.binary_steps;
+    settings.shadow_steps = a.shadow_steps;
+    settings.repeat = a.repeat;
+    if (!a.components.empty()) settings.components = parseComponents(a.components);
+
+    if (!a.headless) {
+        ViewerOptions o;
+        o.settings = settings;
+        std::tie(o.view.theta, o.view.phi) = parseDirection(a.view, "--view", 89.0f);
+        o.view.distance = a.distance;
+        o.view.rectified = a.rectified;
+        if (!a.size.empty()) std::tie(o.view.width, o.view.height) = parseSize(a.size);
+        o.screenshot = a.screenshot;
+        o.frames = a.frames;
+        o.show_panel = !a.no_panel;
+        o.vsync = !a.no_vsync;
+        o.debug_context = a.debug;
+        return runViewer(a.package, o);
+    }
+
+    Timer total;
+    const Package package = readPackage(a.package);
+    const double read_seconds = total.seconds();
+
+    ViewSpec view;
+    const auto [view_theta, view_phi] = parseDirection(a.view, "--view", 89.0f);
+    view.theta = view_theta;
+    view.phi = view_phi;
+    view.distance = a.distance;
+    view.rectified = a.rectified;
+    if (!a.size.empty()) {
+        std::tie(view.width, view.height) = parseSize(a.size);
+    } else if (a.rectified) {
+        view.width = view.height = package.info.resolution;  // the synthesizer's image size
+    }
+    if (package.info.tiled ? a.repeat < 1 : a.repeat != 1)
+        throw Error("--repeat: a non-tiled surface is one block (1); tiled ones take N >= 1");
+    const Camera camera = makeCamera(package.info, view, a.repeat);
+
+    Timer setup;
+    HeadlessRenderer renderer(package, a.debug);
+    const double setup_seconds = setup.seconds();
+    logVerbose("btf-view: " + renderer.context().renderer() + ", " + renderer.context().version());
+    logVerbose(textureTable(renderer.textures().textures()));
+
+    Image image;
+    std::optional<FrameTiming> timing;
+    Timer render_timer;
+    if (a.frames > 0) {
+        timing = renderer.time(camera, settings, a.frames, &image);
+    } else {
+        image = renderer.render(camera, settings);
+    }
+    const double render_seconds = render_timer.seconds();
+    writeImage(a.output, image);
+    if (timing)
+        logInfo("btf-view: " + std::to_string(timing->frames) + " frames, mean " +
+                std::to_string(timing->mean_ms) + " ms (" + std::to_string(timing->fps()) +
+                " fps) at " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
+
+    if (!a.stats.empty()) {
+        json stats = {{"package", a.package},
+                      {"output", a.output},
+                      {"renderer", renderer.context().renderer()},
+                      {"gl_version", renderer.context().version()},
+                      {"egl_platform", renderer.context().platform()},
+                      {"mode", modeName(settings.mode)},
+                      {"interp", interpolationName(settings.interpolation)},
+                      {"components",
+                       {settings.components[0], settings.components[1], settings.components[2]}},
+                      {"filter", a.filter},
+                      {"view", a.view},
+                      {"light", a.light},
+                      {"rectified", a.rectified},
+                      {"width", camera.width},
+                      {"height", camera.height},
+                      {"coverage", coverage(image)},
+                      {"seconds",
+                       {{"read_package", read_seconds},
+                        {"context_upload_compile", setup_seconds},
+                        {"upload", renderer.uploadSeconds()},
+                        {"render", render_seconds},
+                        {"total", total.seconds()}}},
+                      {"gpu_memory", textureJson(renderer.textures().textures())}};
+        if (a.lod) stats["lod"] = *a.lod;
+        if (a.distance) stats["distance"] = *a.distance;
+        if (timing)
+            stats["timing"] = {{"frames", timing->frames},       {"mean_ms", timing->mean_ms},
+                               {"median_ms", timing->median_ms}, {"min_ms", timing->min_ms},
+                               {"max_ms", timing->max_ms},       {"fps", timing->fps()}};
+        AtomicFile file(a.stats);
+        {
+            std::ofstream out(file.tempPath());
+            out << stats.dump(2) << "\n";
+            if (!out) throw Error("--stats " + a.stats + ": cannot write");
+        }
+        file.commit();
+    }
+    return 0;
+}
+
+}  // namespace
+}  // namespace btf
+
+int main(int argc, char** argv) {
+    btf::Arguments a;
+    CLI::App app{"btf-view: render a BTF package (relief, BTF or mixed; headless through EGL)"};
+    app.add_option("package", a.package, "NAME.btf.exr package (btf-synth)")->required();
+    app.add_flag("--headless", a.headless, "render without a display (EGL) and write -o");
+    app.add_option("-o,--output", a.output,
+                   "image to write: .exr (RGBA float, A = coverage) or .png");
+    app.add_option("--mode", a.mode, "relief | btf | mixed (default mixed)");
+    app.add_option("--interp", a.interp,
+                   "BTF direction interpolation: nearest | mean | full | fit");
+    app.add_option("--filter", a.filter, "weight-map filter: nearest (the pyramid's) | linear");
+    app.add_option("--view", a.view, "view direction THETA,PHI in degrees (default 0,0)");
+    app.add_option("--light", a.light, "light direction THETA,PHI in degrees (default 0,0)");
+    app.add_option(
+        "--distance", a.distance,
+        "orbit camera distance to the centre (unit-square units); sets the lod unless --lod");
+    app.add_option("--lod", a.lod,
+                   "force this level of detail everywhere (the camera stays at --distance)");
+    app.add_option("--lod-bias", a.lod_bias, "added to the distance-based level of detail");
+    app.add_option("--size", a.size, "image size WxH (default 512x512; --rectified: RxR)");
+    app.add_flag("--rectified", a.rectified, "the synthesizer's rectified framing for --view");
+    app.add_option("--frames", a.frames, "time this many frames (glFinish after each)");
+    app.add_option("--stats", a.stats, "write timings, sizes and GPU memory as JSON");
+    app.add_flag("--no-shadows", a.no_shadows, "no shadow rays (relief)");
+    app.add_flag("--show-lod", a.show_lod, "false-colour level of detail instead of radiance");
+    app.add_option("--cone-steps", a.cone_steps, "relaxed cone steps per primary ray (256)");
+    app.add_option("--binary-steps", a.binary_steps, "binary search steps (16)");
+    app.add_option("--shadow-steps", a.shadow_steps, "relaxed cone steps per shadow ray (256)");
+    app.add_option("--repeat", a.repeat, "tiled surfaces: draw N x N tiles (1)");
+    app.add_option("--components", a.components,
+                   "component preset Y,CB,CR: sum at most this many eigen-ABRDFs (e.g. 8,2,2)");
+    app.add_flag("--gl-debug", a.debug, "synchronous GL debug context");
+    app.add_option("--screenshot", a.screenshot,
+                   "window: after --frames frames (default 1) write the surface image "
+                   "(.exr|.png, as --headless -o) and exit");
+    app.add_flag("--no-panel", a.no_panel, "window: start with the panel hidden (key H)");
+    app.add_flag("--no-vsync", a.no_vsync, "window: do not wait for vertical sync");
+    app.add_flag("-q,--quiet", a.quiet, "errors only");
+    app.add_flag("-v,--verbose", a.verbose, "more messages (GL renderer, texture table)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        return btf::run(a);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "btf-view: %s\n", e.what());
+        return 1;
+    }
+}

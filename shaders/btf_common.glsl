@@ -1,0 +1,227 @@
+// BTF decompression (thesis 4.1, algorithms 3 and 4): direction indices, the rectifying
+// projection per view, mean + weighted eigen-ABRDFs per pyramid level, YCbCr -> RGB.
+//
+// Package layout: core/package.h (eigen texel (81 k + light, 81 g + view); weight tile (k, g)
+// at level_tile[k].xy + (g s_k, 0), pixel (px, py) of level k at tile + (px, py), py = 0 the
+// image's top row; mean texel (light, view); projection texels (0, view) = (sx, sy, tx),
+// (1, view) = (ty, ox, oy); index maps over phi (x) and theta (y, row 0 = theta 0)).
+// Uploaded as is (runtime/textures.h), read with texelFetch.
+#ifndef BTF_BTF_COMMON_GLSL
+#define BTF_BTF_COMMON_GLSL
+
+#include "relief_common.glsl"
+#include "ycbcr.glsl"
+
+#define MAX_LEVELS 16
+
+// Mirrors runtime/btf_renderer.h's BtfUniforms (std140).
+layout(std140, binding = 1) uniform Btf {
+    ivec4 btf_shape;               // x levels L, y groups G, z resolution R
+    ivec4 first_group;             // xyz: first texel group of Y, Cb, Cr
+    ivec4 group_count;             // xyz: groups of Y, Cb, Cr
+    ivec4 level_tile[MAX_LEVELS];  // xy origin of the level's group-0 weight tile, z size s_k
+};
+
+layout(binding = TEX_EIGEN) uniform sampler2D eigen_map;
+layout(binding = TEX_WEIGHT) uniform sampler2D weight_map;
+layout(binding = TEX_MEAN) uniform sampler2D mean_map;
+layout(binding = TEX_MEAN_FIT) uniform sampler2D mean_fit_map;
+layout(binding = TEX_INDEX) uniform sampler2D index_map;
+layout(binding = TEX_INDEX_WEIGHT) uniform sampler2D index_weight_map;
+layout(binding = TEX_PROJECTION) uniform sampler2D projection_map;
+
+// ---------------------------------------------------------------------------------------
+// Directions (core/directions.h): theta 0, 17, ..., 85 degrees, 1, 6, 12, 18, 20, 24 phi
+// steps, theta-major, phi ascending from 0.
+
+const int kRingCount = 6;
+const int kRingStart[6] = int[6](0, 1, 7, 19, 37, 57);
+const int kRingPhiCount[6] = int[6](1, 6, 12, 18, 20, 24);
+const float kDegree = 0.0174532925199433f;
+
+float azimuth(vec3 w) {
+    // atan(0, 0) is undefined in GLSL: a vertical direction's azimuth is arbitrary, take 0
+    if (dot(w.xy, w.xy) < 1e-24f) return 0.0f;
+    float phi = atan(w.y, w.x);
+    if (phi < 0.0f) phi += 2.0f * kPi;
+    return phi >= 2.0f * kPi ? 0.0f : phi;
+}
+
+vec3 ringDirection(int ring, int j) {
+    float theta = 17.0f * float(ring) * kDegree;
+    float phi = 2.0f * kPi * float(j) / float(kRingPhiCount[ring]);
+    return vec3(sin(theta) * cos(phi), sin(theta) * sin(phi), cos(theta));
+}
+
+// core/directions.cpp nearestOnRings: on each ring the nearest point is the one nearest in
+// azimuth, so 6 candidates decide the direction with the largest dot product.
+int nearestDirection(vec3 w) {
+    float phi = azimuth(w);
+    int best = 0;
+    float best_dot = w.z;
+    for (int k = 1; k < kRingCount; ++k) {
+        int n = kRingPhiCount[k];
+        int j = int(floor(phi * (float(n) / (2.0f * kPi)) + 0.5f)) % n;
+        float d = dot(w, ringDirection(k, j));
+        if (d > best_dot) {
+            best_dot = d;
+            best = kRingStart[k] + j;
+        }
+    }
+    return best;
+}
+
+// Thesis fig. 4.3: the three nearest directions and their barycentric weights, from the
+// index maps' texel holding (theta, phi) (theta clamped to the horizon).
+void nearestThree(vec3 w, out ivec3 index, out vec3 weight) {
+    ivec2 size = textureSize(index_map, 0);
+    float theta = acos(clamp(w.z, -1.0f, 1.0f));
+    int x = min(int(azimuth(w) / (2.0f * kPi) * float(size.x)), size.x - 1);
+    int y = clamp(int(theta / (0.5f * kPi) * float(size.y)), 0, size.y - 1);
+    // indices are exact small integers stored as floats: round, never truncate
+    index = ivec3(texelFetch(index_map, ivec2(x, y), 0).xyz + 0.5f);
+    weight = texelFetch(index_weight_map, ivec2(x, y), 0).xyz;
+}
+
+// ---------------------------------------------------------------------------------------
+// Projection and levels
+
+// Rectified image point (x, y) in [0, 1]^2 of volume point p for BTF view `view`
+// (core/projection.h: x = sx (u - tx h) + ox, y = sy (v - ty h) + oy).
+// Tiled: the BTF images show one tile's volume, and p + (m, n, 0) is the same surface point
+// for integers m, n, moving the image point by (m sx, n sy). A point that already lands in
+// the image stays (so the rectified framing reproduces the images pixel for pixel); any
+// other is moved into the middle period, [0.5 - s / 2, 0.5 + s / 2), which lies inside
+// [0, 1] because s = sx, sy <= 1 (the image covers at least the unit square).
+vec2 imagePoint(int view, vec3 p) {
+    vec3 a = texelFetch(projection_map, ivec2(0, view), 0).xyz;  // sx, sy, tx
+    vec3 b = texelFetch(projection_map, ivec2(1, view), 0).xyz;  // ty, ox, oy
+    vec2 xy = vec2(a.x * (p.x - a.z * p.z) + b.y, a.y * (p.y - b.x * p.z) + b.z);
+    if (isTiled()) {
+        vec2 s = a.xy;
+        for (int axis = 0; axis < 2; ++axis) {
+            if (xy[axis] < 0.0f || xy[axis] > 1.0f)
+                xy[axis] -= s[axis] * floor((xy[axis] - 0.5f) / s[axis] + 0.5f);
+        }
+    }
+    return xy;
+}
+
+// Level-0 pixel coordinates (continuous; column from u = 0, row from the top) of an image
+// point.
+vec2 imagePixel(vec2 xy) {
+    float r = float(btf_shape.z);
+    return vec2(xy.x * r, (1.0f - xy.y) * r);
+}
+
+// The weights of texel group g at level k for level-0 pixel position `pixel`.
+vec4 levelWeights(int k, int g, vec2 pixel) {
+    ivec4 tile = level_tile[k];
+    int size = tile.z;
+    if (hasFlag(FLAG_LINEAR_WEIGHTS)) {
+        // Level-k texel i covers level-0 pixels [2^k i, 2^k (i + 1)): its centre is at
+        // pixel / 2^k - 0.5 = i. Clamped to the tile's texel centres so the filter never
+        // reaches a neighbouring tile.
+        vec2 pos = clamp(pixel / float(1 << k) - 0.5f, vec2(0.0f), vec2(float(size - 1)));
+        vec2 coord = (vec2(tile.xy) + vec2(float(g * size), 0.0f) + pos + 0.5f) /
+                     vec2(textureSize(weight_map, 0));
+        return textureLod(weight_map, coord, 0.0f);
+    }
+    int r = btf_shape.z;
+    ivec2 p0 = clamp(ivec2(floor(pixel)), ivec2(0), ivec2(r - 1));
+    ivec2 pk = min(p0 >> k, ivec2(size - 1));
+    return texelFetch(weight_map, tile.xy + ivec2(g * size, 0) + pk, 0);
+}
+
+// sum over levels first..L-1 of sum_j d_kj e_kj (thesis eq. 4.1), level `first` scaled by
+// first_weight (thesis 4.1.3), in YCbCr.
+vec3 levelSum(int view, int light_index, vec2 pixel, int first, float first_weight) {
+    vec3 ycc = vec3(0.0f);
+    for (int k = first; k < btf_shape.x; ++k) {
+        float level_weight = k == first ? first_weight : 1.0f;
+        vec3 level = vec3(0.0f);
+        for (int c = 0; c < 3; ++c) {
+            // the component preset: groups wholly beyond it are skipped, lanes masked
+            int used = min(group_count[c], (components[c] + 3) / 4);
+            for (int n = 0; n < used; ++n) {
+                int g = first_group[c] + n;
+                vec4 e = texelFetch(eigen_map, ivec2(81 * k + light_index, 81 * g + view), 0);
+                vec4 lanes = vec4(lessThan(ivec4(0, 1, 2, 3) + 4 * n, ivec4(components[c])));
+                level[c] += dot(levelWeights(k, g, pixel) * lanes, e);
+            }
+        }
+        ycc += level_weight * level;
+    }
+    return ycc;
+}
+
+vec3 meanAt(int view, int light_index) {
+    return texelFetch(mean_map, ivec2(light_index, view), 0).xyz;
+}
+
+// core/package.h evalMeanFit (thesis eq. 3.12): ka + kd (n.l) + ks (n.h)^s, n = +z.
+vec3 fittedMean(vec3 l, vec3 v) {
+    vec3 ka = texelFetch(mean_fit_map, ivec2(0, 0), 0).xyz;
+    vec3 kd = texelFetch(mean_fit_map, ivec2(1, 0), 0).xyz;
+    vec3 ks = texelFetch(mean_fit_map, ivec2(2, 0), 0).xyz;
+    float s = texelFetch(mean_fit_map, ivec2(3, 0), 0).x;
+    float n_dot_l = clamp(l.z, 0.0f, 1.0f);
+    vec3 sum = l + v;
+    float len = length(sum);
+    // l = -v has no half vector: n, as on the CPU
+    vec3 h = len > 1e-6f ? sum / len : vec3(0.0f, 0.0f, 1.0f);
+    // base >= 0 and s >= 1: pow is defined
+    return ka + kd * n_dot_l + ks * pow(clamp(h.z, 0.0f, 1.0f), s);
+}
+
+// ---------------------------------------------------------------------------------------
+// Algorithm 3 / 4: the BTF's radiance at volume point p (on the volume's surface: the ray's
+// entry) toward unit view direction v under unit light direction l, at level of detail lod
+// (>= 0; levels floor(lod)..L-1, the finest weighted 1 - fract(lod)).
+//
+// Thesis 4.1.3 weights the finest level by lod - floor(lod), which jumps from 1 to 0 as lod
+// crosses each integer; 1 - (lod - floor(lod)) fades it out instead, continuously: all
+// levels at lod 0 ("decompress all levels for lod = 0"), only the Gaussian level at lod =
+// L - 1, the mean alone from lod = L on.
+vec3 btfRadiance(vec3 p, vec3 v, vec3 l, float lod) {
+    lod = clamp(lod, 0.0f, float(btf_shape.x));
+    int first = int(floor(lod));
+    float first_weight = 1.0f - (lod - float(first));
+    vec3 ycc = vec3(0.0f);
+#if defined(INTERP_FULL) || defined(INTERP_MEAN)
+    ivec3 views, lights;
+    vec3 view_weights, light_weights;
+    nearestThree(v, views, view_weights);
+    nearestThree(l, lights, light_weights);
+#endif
+#if defined(INTERP_FULL)
+    // algorithm 4: all nine (view, light) pairs, each view with its own projection
+    for (int i = 0; i < 3; ++i) {
+        if (view_weights[i] <= 0.0f) continue;
+        vec2 pixel = imagePixel(imagePoint(views[i], p));
+        for (int j = 0; j < 3; ++j) {
+            float w = view_weights[i] * light_weights[j];
+            if (w <= 0.0f) continue;
+            ycc += w * (meanAt(views[i], lights[j]) +
+                        levelSum(views[i], lights[j], pixel, first, first_weight));
+        }
+    }
+#else
+    int view = nearestDirection(v);
+    int light_index = nearestDirection(l);
+#if defined(INTERP_MEAN)
+    // Ma et al. 2005: only the mean interpolated, levels of the nearest pair
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            ycc += view_weights[i] * light_weights[j] * meanAt(views[i], lights[j]);
+#elif defined(INTERP_FIT)
+    ycc = fittedMean(l, v);
+#else
+    ycc = meanAt(view, light_index);
+#endif
+    ycc += levelSum(view, light_index, imagePixel(imagePoint(view, p)), first, first_weight);
+#endif
+    return ycbcrToRgb(ycc);
+}
+
+#endif  // BTF_BTF_COMMON_GLSL

@@ -1,0 +1,476 @@
+// Relief mapping of the surface volume: the frame uniforms, the surface reconstruction from the
+// relief map (the SAME surface the synthesizer's Embree mesh triangulates, notes/surface.md),
+// relaxed cone stepping + binary search, the shadow ray and relief shading.
+//
+// Relaxed cone stepping: Policarpo & Oliveira 2008, "Relaxed Cone Stepping for Relief
+// Mapping", GPU Gems 3 ch. 18, with the corrected cone ratios of thesis section 3.1.2
+// (algorithm 2); the stepping is core/relief_trace.cpp's traceRelief, line for line, and the
+// cell lookup is core/relief_map.cpp's ReliefMap::cellAt / heightAt / normalAt /
+// coneRatioAlong. Shading: thesis eq. 3.5 through lighting.glsl, with synth/trace.cpp's
+// visibility rules (light behind the hit triangle's plane or a shadow-ray hit: unlit).
+//
+// Texture conventions (runtime/textures.h): every package part is uploaded as is, file row y
+// = GL texel row y, and read with texelFetch, so "row" below is the file's row (row 0 = the
+// v = 1 edge). Relief texels are the height image's grid (core/relief_map.h) and Ta, Td, Ts
+// follow core/scene.h's Texture::sample: texel row j sits at v = 1 - j / (H - 1), or
+// v = 1 - j / H (mod 1) when tiled.
+//
+// Units: (u, v) texture space (the unit square is one tile), h volume height = depth * height.
+#ifndef BTF_RELIEF_COMMON_GLSL
+#define BTF_RELIEF_COMMON_GLSL
+
+#include "lighting.glsl"
+
+// Frame flags (FrameUniforms::models.z, runtime/surface_pass.h).
+#define FLAG_TILED 1
+#define FLAG_SHADOWS 2
+#define FLAG_FLAT 4
+#define FLAG_FORCED_LOD 8
+#define FLAG_SHOW_LOD 16
+#define FLAG_LINEAR_WEIGHTS 32
+
+// Mirrors runtime/surface_pass.h's FrameUniforms (std140).
+layout(std140, binding = 0) uniform Frame {
+    mat4 view_proj;      // volume (u, v, h) -> clip
+    mat4 inv_view_proj;  // clip -> volume
+    vec4 eye;            // xyz the eye point (perspective; the lod's distance), w = 1 perspective
+    vec4 light;          // xyz unit vector toward the light (tangent space), w = E0
+    vec4 volume;         // x depth, y patch side E (0 = unbounded tiled), z min, w max height
+    vec4 lod_params;     // lod = log2(max(distance * x + y, tiny)) + z, or w when forced
+    ivec4 models;        // x diffuse model, y specular model, z flags, w BTF resolution R
+    ivec4 steps;         // x cone steps, y binary steps, z shadow cone steps
+    ivec4 viewport;      // xy framebuffer size in pixels
+    ivec4 components;    // xyz: eigen-ABRDFs summed for Y, Cb, Cr (component preset)
+};
+
+layout(binding = TEX_RELIEF) uniform sampler2D relief_map;
+layout(binding = TEX_AMBIENT) uniform sampler2D ambient_map;
+layout(binding = TEX_DIFFUSE) uniform sampler2D diffuse_map;
+layout(binding = TEX_SPECULAR) uniform sampler2D specular_map;
+
+// Same minimum step as core/relief_map.h (kMinStepSamples, kMinStepHeight).
+const float kMinStepSamples = 1.0f / 64.0f;
+const float kMinStepHeight = 1.0f / 4096.0f;
+const float kHuge = 1e30f;
+
+bool hasFlag(int flag) {
+    return (models.z & flag) != 0;
+}
+bool isTiled() {
+    return hasFlag(FLAG_TILED);
+}
+float volumeDepth() {
+    return volume.x;
+}
+float patchSide() {
+    return volume.y;
+}
+
+// ---------------------------------------------------------------------------------------
+// Surface reconstruction (ReliefMap::cellAt and friends)
+
+struct Cell {
+    vec4 t00, t10, t01, t11;  // relief texels of the corners (height, cone, sx, sy)
+    float fu, fv;             // local coordinates in [0, 1]
+};
+
+// relief::locateAxis: x in texel units along an axis of n samples.
+void locateAxis(float x, int n, bool tiled, out int c0, out int c1, out float f) {
+    if (tiled) {
+        x -= floor(x / float(n)) * float(n);
+        c0 = min(int(x), n - 1);  // x can round up to n
+        f = clamp(x - float(c0), 0.0f, 1.0f);
+        c1 = c0 + 1 == n ? 0 : c0 + 1;
+    } else {
+        // Outside the square the surface extends flat from its border (clamp).
+        x = clamp(x, 0.0f, float(n - 1));
+        c0 = min(int(x), n - 2);
+        f = x - float(c0);
+        c1 = c0 + 1;
+    }
+}
+
+vec2 reliefSpacing() {
+    ivec2 size = textureSize(relief_map, 0);
+    return isTiled() ? 1.0f / vec2(size) : 1.0f / vec2(size - 1);
+}
+
+// Texel row of grid row k (relief::Grid::rowOf): the sample at v = k / (H - 1) is row H - 1 - k;
+// tiled, v = 1 - j / H puts v = k / H in row (H - k) mod H.
+int reliefRow(int k, int rows) {
+    if (isTiled()) return k == 0 ? 0 : rows - k;
+    return rows - 1 - k;
+}
+
+Cell reliefCell(vec2 uv) {
+    ivec2 size = textureSize(relief_map, 0);
+    bool tiled = isTiled();
+    int i0, i1, k0, k1;
+    Cell c;
+    locateAxis(uv.x * float(tiled ? size.x : size.x - 1), size.x, tiled, i0, i1, c.fu);
+    locateAxis(uv.y * float(tiled ? size.y : size.y - 1), size.y, tiled, k0, k1, c.fv);
+    int j0 = reliefRow(k0, size.y), j1 = reliefRow(k1, size.y);
+    c.t00 = texelFetch(relief_map, ivec2(i0, j0), 0);
+    c.t10 = texelFetch(relief_map, ivec2(i1, j0), 0);
+    c.t01 = texelFetch(relief_map, ivec2(i0, j1), 0);
+    c.t11 = texelFetch(relief_map, ivec2(i1, j1), 0);
+    return c;
+}
+
+// The surface.md triangulation: diagonal from corner (0,0) to (1,1). Height units.
+float cellHeight(Cell c) {
+    if (c.fu >= c.fv) return c.t00.x + c.fu * (c.t10.x - c.t00.x) + c.fv * (c.t11.x - c.t10.x);
+    return c.t00.x + c.fv * (c.t01.x - c.t00.x) + c.fu * (c.t11.x - c.t01.x);
+}
+
+float heightAt(vec2 uv) {
+    return cellHeight(reliefCell(uv));
+}
+
+// ReliefMap::coneRatioAlong: the corners' relaxed cone ratios, limited by 1 / rise of the
+// cell's own triangles along the unit horizontal direction (see core/relief_map.h for why).
+float cellConeRatio(Cell c, vec2 direction) {
+    float ratio = min(min(c.t00.y, c.t10.y), min(c.t01.y, c.t11.y));
+    vec2 spacing = reliefSpacing();
+    float rise_low = (c.t10.x - c.t00.x) * direction.x / spacing.x +
+                     (c.t11.x - c.t10.x) * direction.y / spacing.y;
+    float rise_up = (c.t11.x - c.t01.x) * direction.x / spacing.x +
+                    (c.t01.x - c.t00.x) * direction.y / spacing.y;
+    float rise = max(rise_low, rise_up);
+    // ratio <= 1, so only a rise steeper than 1 can lower it; 1 / rise is then finite
+    if (rise > 1.0f) ratio = min(ratio, 1.0f / rise);
+    return ratio;
+}
+
+vec3 vertexNormal(vec4 t) {
+    return normalize(vec3(-t.z, -t.w, 1.0f));
+}
+
+// ReliefMap::normalAt: vertex normals blended with the triangle's barycentric weights.
+vec3 cellNormal(Cell c) {
+    vec3 n;
+    if (c.fu >= c.fv) {
+        n = (1.0f - c.fu) * vertexNormal(c.t00) + (c.fu - c.fv) * vertexNormal(c.t10) +
+            c.fv * vertexNormal(c.t11);
+    } else {
+        n = (1.0f - c.fv) * vertexNormal(c.t00) + (c.fv - c.fu) * vertexNormal(c.t01) +
+            c.fu * vertexNormal(c.t11);
+    }
+    // a convex blend of unit vectors with z > 0 has z > 0: never zero length
+    return normalize(n);
+}
+
+// Plane normal of the triangle holding (fu, fv), volume units, pointing up (out of the solid),
+// as the mesh's geometric normal.
+vec3 cellGeometricNormal(Cell c) {
+    vec2 spacing = reliefSpacing();
+    float d = volumeDepth();
+    float du, dv;
+    if (c.fu >= c.fv) {
+        du = (c.t10.x - c.t00.x) * d / spacing.x;
+        dv = (c.t11.x - c.t10.x) * d / spacing.y;
+    } else {
+        du = (c.t11.x - c.t01.x) * d / spacing.x;
+        dv = (c.t01.x - c.t00.x) * d / spacing.y;
+    }
+    return normalize(vec3(-du, -dv, 1.0f));
+}
+
+// ---------------------------------------------------------------------------------------
+// Textures on the height grid: core/scene.h Texture::sample (bilinear, clamped or wrapped),
+// by hand from texelFetch so that the weights are exact floats as on the CPU.
+vec4 sampleGrid(sampler2D map, vec2 uv) {
+    ivec2 size = textureSize(map, 0);
+    int w = size.x, h = size.y;
+    int x0, x1, y0, y1;
+    float fx, fy;
+    if (isTiled()) {
+        float x = (uv.x - floor(uv.x)) * float(w);
+        float y = ((1.0f - uv.y) - floor(1.0f - uv.y)) * float(h);
+        x0 = min(int(x), w - 1);
+        y0 = min(int(y), h - 1);
+        fx = x - float(x0);
+        fy = y - float(y0);
+        x1 = (x0 + 1) % w;
+        y1 = (y0 + 1) % h;
+    } else {
+        float x = clamp(uv.x, 0.0f, 1.0f) * float(max(w - 1, 0));
+        float y = (1.0f - clamp(uv.y, 0.0f, 1.0f)) * float(max(h - 1, 0));
+        x0 = min(int(x), max(w - 2, 0));
+        y0 = min(int(y), max(h - 2, 0));
+        fx = min(x - float(x0), 1.0f);
+        fy = min(y - float(y0), 1.0f);
+        x1 = min(x0 + 1, w - 1);
+        y1 = min(y0 + 1, h - 1);
+    }
+    vec4 t00 = texelFetch(map, ivec2(x0, y0), 0), t10 = texelFetch(map, ivec2(x1, y0), 0);
+    vec4 t01 = texelFetch(map, ivec2(x0, y1), 0), t11 = texelFetch(map, ivec2(x1, y1), 0);
+    vec4 top = t00 + fx * (t10 - t00);
+    vec4 bottom = t01 + fx * (t11 - t01);
+    return top + fy * (bottom - top);
+}
+
+// ---------------------------------------------------------------------------------------
+// Rays
+
+struct Ray {
+    vec3 origin;     // volume units
+    vec3 direction;  // unit
+};
+
+// The ray through the centre of this fragment: unprojected near and far points.
+Ray fragmentRay() {
+    vec2 ndc = 2.0f * gl_FragCoord.xy / vec2(viewport.xy) - 1.0f;
+    vec4 a = inv_view_proj * vec4(ndc, -1.0f, 1.0f);
+    vec4 b = inv_view_proj * vec4(ndc, 1.0f, 1.0f);
+    Ray r;
+    r.origin = a.xyz / a.w;
+    r.direction = normalize(b.xyz / b.w - r.origin);
+    return r;
+}
+
+// Window depth of a volume point, for gl_FragDepth.
+float windowDepth(vec3 p) {
+    vec4 clip = view_proj * vec4(p, 1.0f);
+    return clamp(0.5f * clip.z / clip.w + 0.5f, 0.0f, 1.0f);
+}
+
+// Relaxed cone stepping + binary search (traceRelief). entry (u, v, h) inside the volume,
+// direction (any length, direction.z < 0). Stops at t_limit (in direction's units) or where
+// the ray leaves the volume: the bottom, or the side of the patch [0, E]^2 when bounded.
+// Returns true on a hit with the final bracket [t_lo, t_hi] (t_hit its middle).
+bool traceRelief(vec3 entry, vec3 direction, float t_limit, int cone_steps, int binary_steps,
+                 out float t_hit, out float t_lo, out float t_hi) {
+    t_hit = 0.0f;
+    t_lo = 0.0f;
+    t_hi = 0.0f;
+    if (!(direction.z < 0.0f)) return false;  // rays must descend to meet the surface
+    float depth = volumeDepth();
+    // height units: z / depth (depth > 0 here; the flat depth-0 case never steps)
+    vec3 p0 = vec3(entry.xy, entry.z / depth);
+    vec3 d = vec3(direction.xy, direction.z / depth);
+    float t_bottom = max(0.0f, p0.z / -d.z);
+    float t_end = min(t_bottom, t_limit);
+    float side = patchSide();
+    if (side > 0.0f) {
+        for (int axis = 0; axis < 2; ++axis) {
+            if (d[axis] > 0.0f) t_end = min(t_end, (side - p0[axis]) / d[axis]);
+            if (d[axis] < 0.0f) t_end = min(t_end, -p0[axis] / d[axis]);
+        }
+        t_end = max(t_end, 0.0f);
+    }
+    float run = length(d.xy);
+    vec2 horizontal = run > 0.0f ? d.xy / run : vec2(0.0f);
+    float fall = -d.z;
+    vec2 spacing = reliefSpacing();
+    float min_dt = min(run > 0.0f ? kMinStepSamples * min(spacing.x, spacing.y) / run : kHuge,
+                       kMinStepHeight / fall);
+    float t_prev = 0.0f;
+    float t = 0.0f;
+    for (int n = 0;; ++n) {
+        vec3 p = p0 + t * d;
+        Cell c = reliefCell(p.xy);
+        // land exactly on the floor, not 1 ulp above
+        float gap = (t >= t_bottom ? 0.0f : p.z) - cellHeight(c);
+        if (gap <= 0.0f) {
+            if (n == 0) return true;
+            float lo = t_prev, hi = t;
+            for (int b = 0; b < binary_steps; ++b) {
+                float mid = 0.5f * (lo + hi);
+                vec3 q = p0 + mid * d;
+                float g = (mid >= t_bottom ? 0.0f : q.z) - heightAt(q.xy);
+                if (g <= 0.0f) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            t_lo = lo;
+            t_hi = hi;
+            t_hit = 0.5f * (lo + hi);
+            return true;
+        }
+        if (n >= cone_steps || t >= t_end) return false;
+        // thesis fig. 3.3: go to where the ray leaves the relaxed cone on the surface below p;
+        // c > 0 and fall > 0, so the divisor is > 0
+        float cone = cellConeRatio(c, horizontal);
+        float dt = max(cone * gap / (run + cone * fall), min_dt);
+        t_prev = t;
+        t = min(t + dt, t_end);
+    }
+    return false;
+}
+
+// Where a ray enters the volume: the box [0, E]^2 x [0, depth] (E = patch side), or the slab
+// 0 <= h <= depth when unbounded. face: 0..3 the sides u = 0, u = E, v = 0, v = E; 4 the
+// top (or the ray starts inside); 5 the bottom.
+bool enterVolume(Ray r, out float t_enter, out int face) {
+    float depth = volumeDepth();
+    float side = patchSide();
+    float t0 = -kHuge, t1 = kHuge;
+    face = 4;
+    int axes = side > 0.0f ? 3 : 1;
+    for (int n = 0; n < axes; ++n) {
+        int axis = n == 0 ? 2 : n - 1;  // height first: ties go to the top face
+        float lo = 0.0f, hi = axis == 2 ? depth : side;
+        float o = r.origin[axis], d = r.direction[axis];
+        if (abs(d) < 1e-12f) {
+            // parallel to this slab: inside it or never
+            if (o < lo || o > hi) return false;
+            continue;
+        }
+        // entering through the low plane when moving up, the high one when moving down
+        // (decided by the sign, so a depth-0 slab is entered through its top)
+        float t_in = ((d > 0.0f ? lo : hi) - o) / d;
+        float t_out = ((d > 0.0f ? hi : lo) - o) / d;
+        int face_in = axis == 2 ? (d > 0.0f ? 5 : 4) : 2 * axis + (d > 0.0f ? 0 : 1);
+        if (t_in > t0) {
+            t0 = t_in;
+            face = face_in;
+        }
+        t1 = min(t1, t_out);
+    }
+    if (t0 > t1 || t1 < 0.0f) return false;
+    if (t0 < 0.0f) {
+        t0 = 0.0f;  // the camera is inside the volume
+        face = 4;
+    }
+    t_enter = t0;
+    return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// Primary hits
+
+struct SurfaceHit {
+    vec3 entry;     // where the ray enters the volume (the BTF renderer's lookup point)
+    vec3 position;  // the hit (volume units)
+    vec3 ng;        // geometric normal (out of the solid)
+    vec3 ns;        // shading normal
+    int wall;       // -1 height field, 0..3 side wall u = 0, u = E, v = 0, v = E
+    float error;    // half the final bracket along the ray (volume units)
+};
+
+const vec3 kWallNormals[4] = vec3[4](vec3(-1.0f, 0.0f, 0.0f), vec3(1.0f, 0.0f, 0.0f),
+                                     vec3(0.0f, -1.0f, 0.0f), vec3(0.0f, 1.0f, 0.0f));
+
+// The first surface point along the fragment's ray; false for a miss (silhouettes).
+// binary_steps: halvings of the last cone step (0 when only hit or miss matters).
+bool traceSurface(Ray r, int binary_steps, out SurfaceHit hit) {
+    float t_enter;
+    int face;
+    hit.wall = -1;
+    hit.error = 0.0f;
+    if (!enterVolume(r, t_enter, face) || face == 5) return false;
+    vec3 entry = r.origin + t_enter * r.direction;
+    float side = patchSide();
+    // rounding can put the entry a hair outside the patch; the stepping needs it inside
+    if (side > 0.0f) entry.xy = clamp(entry.xy, vec2(0.0f), vec2(side));
+    if (face == 4) entry.z = min(entry.z, volumeDepth());
+    hit.entry = entry;
+    float depth = volumeDepth();
+    if (depth <= 0.0f) {
+        // depth 0: the volume is the plane h = 0 itself
+        hit.position = vec3(entry.xy, 0.0f);
+        hit.ng = hit.ns = vec3(0.0f, 0.0f, 1.0f);
+        return true;
+    }
+    if (face < 4 && entry.z <= depth * heightAt(entry.xy)) {
+        // below the border profile: the block's side wall (surface.md)
+        hit.wall = face;
+        hit.position = entry;
+        hit.ng = hit.ns = kWallNormals[face];
+        return true;
+    }
+    float t, lo, hi;
+    if (!traceRelief(entry, r.direction, kHuge, steps.x, binary_steps, t, lo, hi)) return false;
+    hit.position = entry + t * r.direction;
+    hit.error = 0.5f * (hi - lo);
+    Cell c = reliefCell(hit.position.xy);
+    hit.ns = cellNormal(c);
+    hit.ng = cellGeometricNormal(c);
+    return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// Shadows and shading
+
+// 1 when the light reaches the height-field point `hit`, 0 when the surface is in the way
+// (synth/trace.cpp's rules: only height-field points are occludable; nothing lies above the
+// highest point).
+float lightVisibility(SurfaceHit hit, vec3 l) {
+    if (hit.wall >= 0 || !hasFlag(FLAG_SHADOWS) || hasFlag(FLAG_FLAT)) return 1.0f;
+    if (dot(hit.ng, l) <= 0.0f) return 0.0f;  // behind the triangle's plane: the solid
+    float depth = volumeDepth();
+    if (hit.position.z >= volume.w * depth) return 1.0f;
+    // Lift off the surface as the tracer does (2e-5 (1 + depth)), and at least twice the
+    // hit's own search error, so the shadow ray cannot start below its own triangle.
+    float lift = max(2e-5f * (1.0f + depth), 2.0f * hit.error);
+    vec3 q = hit.position + hit.ng * lift;
+    // A hit on (or within rounding of) a concave crease or vertex: the lift along one
+    // triangle's normal can end under a steeper neighbour, inside the solid, and the shadow
+    // ray would meet that neighbour. Lifting straight up always leaves a height field.
+    if (q.z <= depth * heightAt(q.xy)) q = hit.position + vec3(0.0f, 0.0f, lift);
+    float t, lo, hi;
+    if (l.z > 1e-6f) {
+        // Trace from the light's side down to q with the same stepping as primary rays: the
+        // relaxed cones are built for descending rays. Start where the segment q -> light
+        // leaves the volume (top, or a side of a bounded patch).
+        float s = (depth - q.z) / l.z;
+        float side = patchSide();
+        if (side > 0.0f) {
+            for (int axis = 0; axis < 2; ++axis) {
+                if (l[axis] > 0.0f) s = min(s, (side - q[axis]) / l[axis]);
+                if (l[axis] < 0.0f) s = min(s, -q[axis] / l[axis]);
+            }
+        }
+        s = max(s, 0.0f);
+        vec3 start = q + s * l;
+        if (side > 0.0f) start.xy = clamp(start.xy, vec2(0.0f), vec2(side));
+        return traceRelief(start, -l, s, steps.z, 0, t, lo, hi) ? 0.0f : 1.0f;
+    }
+    // A light at or below the horizon: the shadow ray descends (or runs level) from q and is
+    // blocked by whatever it meets before leaving the volume.
+    vec3 dir = vec3(l.xy, min(l.z, -1e-6f));
+    return traceRelief(q, dir, kHuge, steps.z, 0, t, lo, hi) ? 0.0f : 1.0f;
+}
+
+// Radiance toward `view` (unit, toward the viewer) of a surface hit: thesis eq. 3.5.
+vec3 reliefRadiance(SurfaceHit hit, vec3 view) {
+    vec2 uv = hit.position.xy;
+    if (!isTiled()) uv = clamp(uv, 0.0f, 1.0f);  // walls: textures of the border texel
+    vec3 ta = sampleGrid(ambient_map, uv).xyz;
+    vec4 td = sampleGrid(diffuse_map, uv);
+    vec4 ts = sampleGrid(specular_map, uv);
+    vec3 l = light.xyz;
+    float e0 = light.w;
+    // every reflectance carries max(n.l, 0): no light, no shadow ray
+    if (dot(hit.ns, l) > 0.0f) e0 *= lightVisibility(hit, l);
+    return shade(models.x, models.y, hit.ns, l, view, ta, td, ts, e0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Level of detail (thesis eq. 4.2): lod = log2(distance) + bias, the bias chosen so that
+// lod 0 shows the finest pyramid level's R pixels across the unit square at normal
+// incidence (thesis 4.1.3): lod_params.x = R * (pixel footprint per unit distance) for a
+// perspective camera, lod_params.y = R * pixel footprint for an orthographic one, so that
+// distance * x + y = R / (pixels per unit length).
+float fragmentLod(vec3 point) {
+    if (hasFlag(FLAG_FORCED_LOD)) return lod_params.w;
+    float distance = length(point - eye.xyz);
+    // max(): a zero footprint (a point at the eye) has no finite logarithm
+    return log2(max(distance * lod_params.x + lod_params.y, 1e-20f)) + lod_params.z;
+}
+
+// False colour for a lod value: blue (relief, lod <= -1), cyan, green (lod 0), yellow, red,
+// magenta (lod >= 4).
+vec3 lodColour(float lod) {
+    const vec3 colours[6] =
+        vec3[6](vec3(0.0f, 0.0f, 1.0f), vec3(0.0f, 1.0f, 1.0f), vec3(0.0f, 1.0f, 0.0f),
+                vec3(1.0f, 1.0f, 0.0f), vec3(1.0f, 0.0f, 0.0f), vec3(1.0f, 0.0f, 1.0f));
+    float x = clamp(lod + 1.0f, 0.0f, 4.999f);
+    int i = int(x);
+    return mix(colours[i], colours[i + 1], x - float(i));
+}
+
+#endif  // BTF_RELIEF_COMMON_GLSL

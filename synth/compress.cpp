@@ -1,0 +1,410 @@
+#include "synth/compress.h"
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/ycbcr.h"
+#include "synth/level_matrix.h"
+#include "synth/mean_fit.h"
+#include "synth/pca.h"
+#include "synth/pyramid.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace btf {
+namespace {
+
+constexpr int kViews = kDirectionCount;
+
+struct Context {
+    const PyramidShape& shape;
+    const std::vector<float>& coverage;  // true coverage pyramids of all views
+    BorderMode border;
+    // Coverage of level k in view v (s_k^2 values).
+    const float* cover(int view, int level) const {
+        return &coverage[size_t(view) * shape.total + shape.offset(level)];
+    }
+};
+
+void validate(const RawBtf& raw, const BtfSettings& settings) {
+    const int r = raw.resolution;
+    if (r < 1) throw Error("raw BTF: resolution " + std::to_string(r) + " is not positive");
+    const size_t pixels = size_t(r) * r;
+    if (raw.rgb.size() != size_t(kImageCount) * pixels * 3)
+        throw Error("raw BTF: " + std::to_string(raw.rgb.size()) + " RGB values, expected " +
+                    std::to_string(size_t(kImageCount) * pixels * 3) + " for resolution " +
+                    std::to_string(r));
+    if (raw.mask.size() != size_t(kViews) * pixels)
+        throw Error("raw BTF: " + std::to_string(raw.mask.size()) + " mask values, expected " +
+                    std::to_string(size_t(kViews) * pixels));
+    for (size_t i = 0; i < raw.mask.size(); ++i)
+        if (!(raw.mask[i] >= 0.0f && raw.mask[i] <= 1.0f))
+            throw Error("raw BTF: mask of view " + std::to_string(i / pixels) + " pixel " +
+                        std::to_string(i % pixels) + " is " + std::to_string(raw.mask[i]) +
+                        ", outside [0, 1]");
+    for (int c = 0; c < 3; ++c)
+        if (settings.components[c] < 0 || settings.components[c] > kImageCount)
+            throw Error("btf.components: " + std::to_string(settings.components[c]) + " for " +
+                        kChannelNames[c] + " is outside [0, 6561]");
+    if (settings.border == BorderMode::Impute && settings.impute_passes < 1)
+        throw Error("btf.border: impute-N needs N >= 1 PCA passes");
+}
+
+// Centres the Gaussian level's matrix on its mean ABRDF and stores mu in mean[j * 3 + c].
+void centreOnMean(Eigen::MatrixXf& x, const Context& ctx, int level, int channel,
+                  std::vector<float>& mean) {
+    const Eigen::Index p = x.rows();
+    tbb::parallel_for(0, kImageCount, [&](int j) {
+        const float* w = ctx.cover(j / kViews, level);
+        double sum = 0.0, weight = 0.0;
+        for (Eigen::Index i = 0; i < p; ++i) {
+            // Border none treats the image as it is, black border included.
+            const double wi = ctx.border == BorderMode::None ? 1.0 : double(w[i]);
+            sum += wi * x(i, j);
+            weight += wi;
+        }
+        // A view with nothing covered has no mean colour; 0 keeps it finite.
+        const float mu = weight > 0.0 ? float(sum / weight) : 0.0f;
+        x.col(j).array() -= mu;
+        mean[size_t(j) * 3 + channel] = mu;
+    });
+}
+
+// The reconstruction W E^T of the images of one view (81 columns), P x 81.
+Eigen::MatrixXf viewReconstruction(const PcaResult& pca, Eigen::Index rows, int view) {
+    if (pca.components() == 0) return Eigen::MatrixXf::Zero(rows, kViews);
+    return pca.weights * pca.eigen.middleRows(Eigen::Index(view) * kViews, kViews).transpose();
+}
+
+// Sets the empty entries of x (coverage 0 in their view) to the PCA's reconstruction.
+void imputeEmpty(Eigen::MatrixXf& x, const PcaResult& pca, const Context& ctx, int level) {
+    tbb::parallel_for(0, kViews, [&](int view) {
+        const float* cover = ctx.cover(view, level);
+        const Eigen::MatrixXf rec = viewReconstruction(pca, x.rows(), view);
+        for (int l = 0; l < kViews; ++l) {
+            auto column = x.col(Eigen::Index(view) * kViews + l);
+            for (Eigen::Index i = 0; i < x.rows(); ++i)
+                if (!(cover[i] > 0.0f)) column[i] = rec(i, l);
+        }
+    });
+}
+
+// Mean squared residual of x - W E^T over covered entries.
+double coveredResidual(const Eigen::MatrixXf& x, const PcaResult& pca, const Context& ctx,
+                       int level) {
+    std::vector<double> sums(kViews, 0.0), counts(kViews, 0.0);
+    tbb::parallel_for(0, kViews, [&](int view) {
+        const float* cover = ctx.cover(view, level);
+        const Eigen::MatrixXf rec = viewReconstruction(pca, x.rows(), view);
+        double sum = 0.0, count = 0.0;
+        for (int l = 0; l < kViews; ++l) {
+            const auto column = x.col(Eigen::Index(view) * kViews + l);
+            for (Eigen::Index i = 0; i < x.rows(); ++i)
+                if (cover[i] > 0.0f) {
+                    const double d = double(column[i]) - rec(i, l);
+                    sum += d * d;
+                    count += 1.0;
+                }
+        }
+        sums[view] = sum;
+        counts[view] = count;
+    });
+    double sum = 0.0, count = 0.0;
+    for (int v = 0; v < kViews; ++v) {
+        sum += sums[v];
+        count += counts[v];
+    }
+    return count > 0.0 ? sum / count : 0.0;
+}
+
+LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, const Context& ctx,
+                                const BtfSettings& settings, ChannelBasis& basis,
+                                std::vector<float>& mean) {
+    Timer timer;
+    LevelChannelStats stats;
+    stats.level = level;
+    stats.channel = channel;
+    stats.requested = settings.components[channel];
+    if (level + 1 == ctx.shape.levels()) centreOnMean(x, ctx, level, channel, mean);
+    stats.passes = settings.border == BorderMode::Impute ? settings.impute_passes : 1;
+    PcaOptions options;
+    options.components = settings.components[channel];
+    PcaResult pca;
+    for (int pass = 0; pass < stats.passes; ++pass) {
+        pca = truncatedPca(x, options);
+        stats.products += pca.matrix_products;
+        if (pass + 1 < stats.passes && pca.components() > 0) imputeEmpty(x, pca, ctx, level);
+    }
+    stats.kept = pca.components();
+    stats.energy = pca.energy;
+    stats.captured = pca.energy > 0.0 ? pca.eigenvalues.sum() / pca.energy : 1.0;
+    stats.mse = coveredResidual(x, pca, ctx, level);
+    stats.method = pcaMethodName(pca.method);
+    stats.note = pca.note;
+    basis.eigen = std::move(pca.eigen);
+    basis.weights = std::move(pca.weights);
+    stats.seconds = timer.seconds();
+    return stats;
+}
+
+// Channel c of the level-0 reconstruction of `count` consecutive images from `first`:
+// (R^2 x count), from levels finest .. L-1, coarse to fine with nearest upsampling.
+Eigen::MatrixXf reconstructChannel(const CompressedBtf& btf, int channel, int first, int count,
+                                   int finest, const std::vector<float>* mean_override) {
+    const int levels = btf.levelCount();
+    const std::vector<float>& mean = mean_override ? *mean_override : btf.mean;
+    Eigen::MatrixXf acc;
+    for (int k = levels - 1; k >= 0; --k) {
+        const int s = btf.level_sizes[k];
+        const ChannelBasis& b = btf.levels[k][channel];
+        Eigen::MatrixXf t = Eigen::MatrixXf::Zero(Eigen::Index(s) * s, count);
+        if (k >= finest && b.components() > 0)
+            t.noalias() = b.weights * b.eigen.middleRows(first, count).transpose();
+        if (k == levels - 1) {
+            for (int i = 0; i < count; ++i)
+                t.col(i).array() += mean[size_t(first + i) * 3 + channel];
+        } else {
+            const int t_size = btf.level_sizes[k + 1];
+            for (int i = 0; i < count; ++i)
+                for (int y = 0; y < s; ++y)
+                    for (int x = 0; x < s; ++x)
+                        t(Eigen::Index(y) * s + x, i) +=
+                            acc(Eigen::Index(y / 2) * t_size + x / 2, i);
+        }
+        acc = std::move(t);
+    }
+    return acc;
+}
+
+struct ErrorSums {
+    std::array<double, 3> ycc{0, 0, 0}, ycc_fit{0, 0, 0}, power{0, 0, 0};
+    double rgb = 0.0, rgb_fit = 0.0, count = 0.0;
+};
+
+void measureErrors(const RawBtf& raw, const CompressedBtf& btf, CompressStats& stats) {
+    const size_t pixels = raw.pixelCount();
+    std::vector<float> fit_table;
+    if (btf.mean_fit) fit_table = evalMeanFitTable(*btf.mean_fit);
+    std::vector<ErrorSums> partial(kViews);
+    tbb::parallel_for(0, kViews, [&](int view) {
+        std::array<Eigen::MatrixXf, 3> rec;
+        for (int c = 0; c < 3; ++c)
+            rec[c] = reconstructChannel(btf, c, view * kViews, kViews, 0, nullptr);
+        const float* mask = raw.viewMask(view);
+        ErrorSums& e = partial[view];
+        for (int l = 0; l < kViews; ++l) {
+            const int j = view * kViews + l;
+            const float* rgb = raw.image(view, l);
+            glm::vec3 fit_shift(0.0f);
+            if (btf.mean_fit)
+                for (int c = 0; c < 3; ++c)
+                    fit_shift[c] = fit_table[size_t(j) * 3 + c] - btf.mean[size_t(j) * 3 + c];
+            for (size_t p = 0; p < pixels; ++p) {
+                if (!(mask[p] > 0.0f)) continue;
+                const glm::vec3 ref(rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]);
+                const glm::vec3 ref_ycc = rgbToYCbCr(ref);
+                const glm::vec3 ycc(rec[0](Eigen::Index(p), l), rec[1](Eigen::Index(p), l),
+                                    rec[2](Eigen::Index(p), l));
+                const glm::vec3 d_ycc = ycc - ref_ycc, d_rgb = ycbcrToRgb(ycc) - ref;
+                for (int c = 0; c < 3; ++c) {
+                    e.ycc[c] += double(d_ycc[c]) * d_ycc[c];
+                    e.power[c] += double(ref_ycc[c]) * ref_ycc[c];
+                }
+                e.rgb += double(glm::dot(d_rgb, d_rgb));
+                if (btf.mean_fit) {
+                    const glm::vec3 ycc_fit = ycc + fit_shift;
+                    const glm::vec3 f_ycc = ycc_fit - ref_ycc, f_rgb = ycbcrToRgb(ycc_fit) - ref;
+                    for (int c = 0; c < 3; ++c) e.ycc_fit[c] += double(f_ycc[c]) * f_ycc[c];
+                    e.rgb_fit += double(glm::dot(f_rgb, f_rgb));
+                }
+                e.count += 1.0;
+            }
+        }
+    });
+    ErrorSums total;
+    for (const ErrorSums& e : partial) {
+        for (int c = 0; c < 3; ++c) {
+            total.ycc[c] += e.ycc[c];
+            total.ycc_fit[c] += e.ycc_fit[c];
+            total.power[c] += e.power[c];
+        }
+        total.rgb += e.rgb;
+        total.rgb_fit += e.rgb_fit;
+        total.count += e.count;
+    }
+    // No covered pixel at all: nothing to get wrong, the errors are 0.
+    const double n = std::max(total.count, 1.0);
+    for (int c = 0; c < 3; ++c) {
+        stats.image_mse[c] = total.ycc[c] / n;
+        stats.image_mean_square[c] = total.power[c] / n;
+    }
+    stats.rgb_mse = total.rgb / (3.0 * n);
+    if (btf.mean_fit) {
+        std::array<double, 3> fitted{};
+        for (int c = 0; c < 3; ++c) fitted[c] = total.ycc_fit[c] / n;
+        stats.image_mse_fitted = fitted;
+        stats.rgb_mse_fitted = total.rgb_fit / (3.0 * n);
+    }
+    stats.covered_fraction = total.count / (double(kImageCount) * double(pixels));
+}
+
+}  // namespace
+
+std::array<int, 3> CompressedBtf::componentSlots() const {
+    std::array<int, 3> slots{0, 0, 0};
+    for (const auto& level : levels)
+        for (int c = 0; c < 3; ++c) slots[c] = std::max(slots[c], level[c].components());
+    return slots;
+}
+
+std::string borderModeName(BorderMode border, int impute_passes) {
+    switch (border) {
+        case BorderMode::None:
+            return "none";
+        case BorderMode::Black:
+            return "black";
+        case BorderMode::Average:
+            return "average";
+        case BorderMode::Impute:
+            return "impute-" + std::to_string(impute_passes);
+    }
+    return "average";
+}
+
+CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
+    Timer total;
+    validate(raw, settings);
+    CompressedBtf out;
+    out.resolution = raw.resolution;
+    out.level_sizes = pyramidLevelSizes(raw.resolution);
+    out.requested_components = settings.components;
+    out.border = settings.border;
+    out.impute_passes = settings.border == BorderMode::Impute ? settings.impute_passes : 0;
+    out.mean_mode = settings.mean;
+    const int levels = out.levelCount();
+    out.levels.resize(size_t(levels));
+    out.mean.assign(size_t(kImageCount) * 3, 0.0f);
+
+    const PyramidShape shape = pyramidShape(raw.resolution);
+    Timer filter_timer;
+    const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
+    double seconds_filter = filter_timer.seconds(), seconds_pca = 0.0;
+    const Context ctx{shape, coverage, settings.border};
+    std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
+    Progress progress("compress", size_t(levels) * 3);
+
+    // Level 0, one channel at a time (see compress.h, "Memory").
+    for (int c = 0; c < 3; ++c) {
+        std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
+        std::array<bool, 3> channels{false, false, false};
+        channels[c] = true;
+        Timer build;
+        buildLevelMatrices(raw, shape, coverage, settings.border, 0, 0, channels, matrices);
+        seconds_filter += build.seconds();
+        Timer pca;
+        level_stats[c] =
+            compressLevel(matrices[0][c], 0, c, ctx, settings, out.levels[0][c], out.mean);
+        seconds_pca += pca.seconds();
+        progress.advance();
+    }
+    // The smaller levels of all channels together, their PCAs in parallel.
+    if (levels > 1) {
+        std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
+        Timer build;
+        buildLevelMatrices(raw, shape, coverage, settings.border, 1, levels - 1, {true, true, true},
+                           matrices);
+        seconds_filter += build.seconds();
+        Timer pca;
+        tbb::parallel_for(0, (levels - 1) * 3, [&](int task) {
+            const int k = 1 + task / 3, c = task % 3;
+            level_stats[size_t(k) * 3 + c] =
+                compressLevel(matrices[k - 1][c], k, c, ctx, settings, out.levels[k][c], out.mean);
+            matrices[k - 1][c].resize(0, 0);  // free as soon as done
+            progress.advance();
+        });
+        seconds_pca += pca.seconds();
+    }
+    progress.finish();
+
+    MeanFitResult fit;
+    if (settings.mean == MeanMode::Fit) {
+        fit = fitMean(out.mean);
+        out.mean_fit = fit.fit;
+    }
+
+    if (stats) {
+        *stats = CompressStats{};
+        stats->levels = level_stats;
+        stats->seconds_filter = seconds_filter;
+        stats->seconds_pca = seconds_pca;
+        if (out.mean_fit) {
+            stats->fit_mse = fit.mse;
+            stats->fit_status = fit.status;
+            stats->fit_evaluations = fit.evaluations;
+            stats->seconds_fit = fit.seconds;
+        }
+        Timer error_timer;
+        measureErrors(raw, out, *stats);
+        stats->seconds_error = error_timer.seconds();
+        stats->seconds_total = total.seconds();
+    }
+    return out;
+}
+
+void reconstructYCbCr(const CompressedBtf& btf, int view, int light, float* out, int finest_level,
+                      bool fitted_mean) {
+    if (view < 0 || view >= kViews || light < 0 || light >= kViews)
+        throw Error("reconstructYCbCr: view/light index out of range");
+    if (fitted_mean && !btf.mean_fit) throw Error("reconstructYCbCr: the BTF has no fitted mean");
+    std::vector<float> fit_table;
+    if (fitted_mean) fit_table = evalMeanFitTable(*btf.mean_fit);
+    const int j = view * kViews + light;
+    const size_t pixels = size_t(btf.resolution) * btf.resolution;
+    for (int c = 0; c < 3; ++c) {
+        const Eigen::MatrixXf rec =
+            reconstructChannel(btf, c, j, 1, finest_level, fitted_mean ? &fit_table : nullptr);
+        for (size_t p = 0; p < pixels; ++p) out[p * 3 + c] = rec(Eigen::Index(p), 0);
+    }
+}
+
+nlohmann::json CompressStats::toJson() const {
+    nlohmann::json j;
+    nlohmann::json list = nlohmann::json::array();
+    for (const LevelChannelStats& s : levels)
+        list.push_back({{"level", s.level},
+                        {"channel", kChannelNames[s.channel]},
+                        {"requested", s.requested},
+                        {"kept", s.kept},
+                        {"energy", s.energy},
+                        {"captured", s.captured},
+                        {"mse", s.mse},
+                        {"seconds", s.seconds},
+                        {"method", s.method},
+                        {"products", s.products},
+                        {"passes", s.passes},
+                        {"note", s.note}});
+    j["levels"] = list;
+    const auto channels = [](const std::array<double, 3>& v) {
+        return nlohmann::json{{"Y", v[0]}, {"Cb", v[1]}, {"Cr", v[2]}};
+    };
+    j["image_mse"] = channels(image_mse);
+    j["image_mean_square"] = channels(image_mean_square);
+    j["rgb_mse"] = rgb_mse;
+    if (image_mse_fitted) j["image_mse_fitted_mean"] = channels(*image_mse_fitted);
+    if (rgb_mse_fitted) j["rgb_mse_fitted_mean"] = *rgb_mse_fitted;
+    if (fit_mse)
+        j["mean_fit"] = {
+            {"mse", channels(*fit_mse)}, {"status", fit_status}, {"evaluations", fit_evaluations}};
+    j["covered_fraction"] = covered_fraction;
+    j["seconds"] = {{"filter", seconds_filter},
+                    {"pca", seconds_pca},
+                    {"fit", seconds_fit},
+                    {"error", seconds_error},
+                    {"total", seconds_total}};
+    return j;
+}
+
+}  // namespace btf

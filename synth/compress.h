@@ -1,0 +1,109 @@
+// btf-synth stage 2, filter + compress (thesis 3.3, 3.4; Ma et al. 2005): the raw BTF becomes
+// per pyramid level and Y/Cb/Cr channel a truncated PCA (eigen-ABRDFs + per-pixel weights),
+// plus the mean ABRDF of the Gaussian level (direct, and the Blinn-Phong fit with
+// btf.mean = fit).
+//
+// Steps: RGB -> YCbCr per image (core/ycbcr.h); mask-aware filter pyramid per image with the
+// border mode (synth/pyramid.h); per level k and channel c the P_k x 6561 matrix
+// (synth/level_matrix.h) -> truncatedPca (synth/pca.h) with btf.components[c] components;
+// the Gaussian level is centred on its mean ABRDF mu (coverage-weighted mean over the
+// level's covered pixels; with border none over all pixels) before its PCA; impute-N runs N
+// PCA passes, re-estimating the empty entries from the previous pass's reconstruction
+// (thesis 3.4 "Multiple PCA passes", after Ilin & Raiko 2010).
+//
+// Memory: the raw BTF stays as it is; the level-0 matrices are built and compressed one
+// channel at a time (about 1/3 of the raw size at a time, R^2 x 6561 floats), then the
+// smaller levels of all channels together, their PCAs in parallel (tbb). Level 0 of the
+// three channels is not run concurrently because three of its matrices together would
+// exceed the 1.5x-raw memory target; each of its PCAs is parallel inside.
+#pragma once
+
+#include "core/package.h"
+#include "core/scene.h"
+#include "synth/raw_btf.h"
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace btf {
+
+struct ChannelBasis {
+    Eigen::MatrixXf eigen;    // 6561 x k: column j = eigen-ABRDF j, row = view * 81 + light
+    Eigen::MatrixXf weights;  // P_k x k: row = pixel y * s_k + x (row 0 = top image row)
+    int components() const { return int(eigen.cols()); }
+};
+
+struct CompressedBtf {
+    int resolution = 0;
+    std::vector<int> level_sizes;  // pyramidLevelSizes(resolution)
+    std::array<int, 3> requested_components{0, 0, 0};
+    BorderMode border = BorderMode::Average;
+    int impute_passes = 0;
+    MeanMode mean_mode = MeanMode::Direct;
+    std::vector<std::array<ChannelBasis, 3>> levels;  // [k][c]
+    std::vector<float> mean;                          // 6561 x 3: mean[(view * 81 + light) * 3 + c]
+    std::optional<MeanFit> mean_fit;                  // with mean_mode Fit
+
+    int levelCount() const { return int(level_sizes.size()); }
+    // Components per channel that the package reserves: the most any level kept.
+    std::array<int, 3> componentSlots() const;
+};
+
+struct LevelChannelStats {
+    int level = 0;
+    int channel = 0;
+    int requested = 0;
+    int kept = 0;
+    double energy = 0.0;    // sum of squares of the (centred) level matrix
+    double captured = 0.0;  // fraction of that energy in the kept components
+    double mse = 0.0;       // over covered entries of the level, after the last pass
+    double seconds = 0.0;
+    std::string method;
+    long products = 0;
+    int passes = 1;
+    std::string note;
+};
+
+struct CompressStats {
+    std::vector<LevelChannelStats> levels;  // level-major, then Y, Cb, Cr
+    // Full reconstruction (all levels + mean) against the raw images over covered pixels:
+    std::array<double, 3> image_mse{0, 0, 0};          // per Y, Cb, Cr (thesis table 5.4)
+    std::array<double, 3> image_mean_square{0, 0, 0};  // of the raw Y, Cb, Cr: the scale
+    double rgb_mse = 0.0;                              // RGB, mean over channels (fig. 5.3)
+    // The same with the fitted mean in place of the direct one (mean mode fit only).
+    std::optional<std::array<double, 3>> image_mse_fitted;
+    std::optional<double> rgb_mse_fitted;
+    std::optional<std::array<double, 3>> fit_mse;  // fit against the direct mean, per channel
+    std::string fit_status;
+    int fit_evaluations = 0;
+    double covered_fraction = 0.0;  // of all level-0 pixels over all views
+    double seconds_filter = 0.0;    // building the level matrices
+    double seconds_pca = 0.0;
+    double seconds_fit = 0.0;
+    double seconds_error = 0.0;  // the reconstruction-error pass
+    double seconds_total = 0.0;
+
+    nlohmann::json toJson() const;
+};
+
+// Runs the stage. Settings used: components, border, impute_passes, mean (resolution comes
+// from the raw BTF). With stats, also measures the reconstruction errors (one more pass over
+// the raw BTF). Throws Error for an inconsistent raw BTF (sizes, a non-finite value, a mask
+// outside [0, 1]) or invalid settings (negative components, impute with < 1 pass).
+CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings,
+                          CompressStats* stats = nullptr);
+
+// The compressed BTF's reconstruction of image (view, light) at level 0 in YCbCr, levels
+// finest_level .. L-1: out[(y * R + x) * 3 + c]. With fitted_mean the fit replaces mu.
+void reconstructYCbCr(const CompressedBtf& btf, int view, int light, float* out,
+                      int finest_level = 0, bool fitted_mean = false);
+
+// "none", "black", "average", "impute-N".
+std::string borderModeName(BorderMode border, int impute_passes);
+
+}  // namespace btf

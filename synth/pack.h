@@ -1,0 +1,25 @@
+// Packing (thesis 3.3.3 fig. 3.9, 4.1.1): the compressed BTF and the scene's textures become
+// the package's parts, laid out as core/package.h documents: eigen map and weight map (one
+// texture each for all levels and components), mean ABRDF (and the fit), index map
+// (buildIndexMap), projection map (6 parameters per view, rectifyingProjection), relief map
+// (buildReliefMap) and Ta, Td, Ts.
+#pragma once
+
+#include "core/package.h"
+#include "core/scene.h"
+#include "synth/compress.h"
+
+namespace btf {
+
+// Builds the package in memory (no file written). The scene supplies the textures, the
+// height map, depth, models and the JSON/seed for the header; the compressed BTF the rest.
+// `relief`, when given, is packReliefMap(scene) computed beforehand (stage 2 builds it while
+// the PCA runs). Throws Error if the scene's textures cannot be packed (a channel count other
+// than 1, 3 or 4, or the relief map refuses the height map).
+Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relief = nullptr);
+
+// The relief part: buildReliefMap's texels (a depth-0 scene gets the depth-1 cone ratios and
+// zero slopes, which is exact: cone ratios are in height units and slopes scale with depth).
+Image packReliefMap(const Scene& scene);
+
+}  // namespace btf

@@ -1,0 +1,326 @@
+#include "synth/pca.h"
+
+#include "core/log.h"
+
+#include <Spectra/SymEigsSolver.h>
+#include <tbb/parallel_for.h>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace btf {
+namespace {
+
+using Eigen::Index;
+using MatrixRef = Eigen::Ref<const Eigen::MatrixXf>;
+
+// The work is split into this many pieces whatever the thread count, and partial sums are
+// added in piece order, so results are bit-identical for any --threads.
+constexpr int kPieces = 16;
+
+Index pieceBegin(Index n, int piece) {
+    return n * piece / kPieces;
+}
+
+// sum a[i] b[i] in double. Four accumulators break the dependency chain.
+double dotFloatDouble(const float* a, const double* b, Index n) {
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    Index i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += double(a[i]) * b[i];
+        s1 += double(a[i + 1]) * b[i + 1];
+        s2 += double(a[i + 2]) * b[i + 2];
+        s3 += double(a[i + 3]) * b[i + 3];
+    }
+    for (; i < n; ++i) s0 += double(a[i]) * b[i];
+    return (s0 + s1) + (s2 + s3);
+}
+
+void axpyFloatDouble(double s, const float* a, double* y, Index n) {
+    for (Index i = 0; i < n; ++i) y[i] += s * double(a[i]);
+}
+
+// x -> X (X^T x), dimension P: one pass over X per product, each column read once for its
+// scalar product and its update while it is in cache.
+class PixelSpaceOperator {
+public:
+    using Scalar = double;
+    explicit PixelSpaceOperator(const MatrixRef& data)
+        : data_(data), partial_(data.rows(), kPieces) {}
+    Index rows() const { return data_.rows(); }
+    Index cols() const { return data_.rows(); }
+    void perform_op(const double* x_in, double* y_out) const {
+        const Index p = data_.rows(), d = data_.cols();
+        tbb::parallel_for(0, kPieces, [&](int piece) {
+            double* part = partial_.col(piece).data();
+            std::fill(part, part + p, 0.0);
+            for (Index j = pieceBegin(d, piece); j < pieceBegin(d, piece + 1); ++j) {
+                const float* column = data_.col(j).data();
+                axpyFloatDouble(dotFloatDouble(column, x_in, p), column, part, p);
+            }
+        });
+        Eigen::Map<Eigen::VectorXd> y(y_out, p);
+        y = partial_.col(0);
+        for (int piece = 1; piece < kPieces; ++piece) y += partial_.col(piece);
+    }
+
+private:
+    const MatrixRef& data_;
+    mutable Eigen::MatrixXd partial_;
+};
+
+// x -> X^T (X x), dimension D, for P > D: t = X x (pieces over columns), then y_j = X_j . t.
+class DirectionSpaceOperator {
+public:
+    using Scalar = double;
+    explicit DirectionSpaceOperator(const MatrixRef& data)
+        : data_(data), partial_(data.rows(), kPieces), t_(data.rows()) {}
+    Index rows() const { return data_.cols(); }
+    Index cols() const { return data_.cols(); }
+    void perform_op(const double* x_in, double* y_out) const {
+        const Index p = data_.rows(), d = data_.cols();
+        tbb::parallel_for(0, kPieces, [&](int piece) {
+            double* part = partial_.col(piece).data();
+            std::fill(part, part + p, 0.0);
+            for (Index j = pieceBegin(d, piece); j < pieceBegin(d, piece + 1); ++j)
+                axpyFloatDouble(x_in[j], data_.col(j).data(), part, p);
+        });
+        t_ = partial_.col(0);
+        for (int piece = 1; piece < kPieces; ++piece) t_ += partial_.col(piece);
+        tbb::parallel_for(0, kPieces, [&](int piece) {
+            for (Index j = pieceBegin(d, piece); j < pieceBegin(d, piece + 1); ++j)
+                y_out[j] = dotFloatDouble(data_.col(j).data(), t_.data(), p);
+        });
+    }
+
+private:
+    const MatrixRef& data_;
+    mutable Eigen::MatrixXd partial_;
+    mutable Eigen::VectorXd t_;
+};
+
+// x -> G x for an explicit symmetric Gram matrix, rows in parallel pieces.
+class GramOperator {
+public:
+    using Scalar = double;
+    explicit GramOperator(const Eigen::MatrixXd& gram) : gram_(gram) {}
+    Index rows() const { return gram_.rows(); }
+    Index cols() const { return gram_.cols(); }
+    void perform_op(const double* x_in, double* y_out) const {
+        const Index n = gram_.rows();
+        Eigen::Map<const Eigen::VectorXd> x(x_in, n);
+        // G is symmetric: row block r of G x equals (columns r of G)^T x, and columns are
+        // contiguous in memory.
+        tbb::parallel_for(0, kPieces, [&](int piece) {
+            const Index b = pieceBegin(n, piece), e = pieceBegin(n, piece + 1);
+            Eigen::Map<Eigen::VectorXd>(y_out + b, e - b).noalias() =
+                gram_.middleCols(b, e - b).transpose() * x;
+        });
+    }
+
+private:
+    const Eigen::MatrixXd& gram_;
+};
+
+template <class Operator>
+bool runSpectra(Operator& op, int nev, double tolerance, Eigen::MatrixXd& vectors,
+                Eigen::VectorXd& values, long& products) {
+    const Index dim = op.rows();
+    // Spectra asks for nev < ncv <= dim; about 2 nev + 1 is its recommendation, and a floor of
+    // nev + 20 keeps few-component channels from restarting too often.
+    Index ncv = std::min<Index>(dim, std::max<Index>(2 * nev + 1, nev + 20));
+    for (int attempt = 0; attempt < 3; ++attempt) {
+        Spectra::SymEigsSolver<Operator> solver(op, nev, ncv);
+        solver.init();
+        solver.compute(Spectra::SortRule::LargestAlge, 1000, tolerance,
+                       Spectra::SortRule::LargestAlge);
+        products += long(solver.num_operations());
+        if (solver.info() == Spectra::CompInfo::Successful) {
+            values = solver.eigenvalues();
+            vectors = solver.eigenvectors();
+            return true;
+        }
+        if (ncv == dim) break;
+        ncv = std::min<Index>(dim, 2 * ncv);
+    }
+    return false;
+}
+
+// Leading `count` eigenpairs of a symmetric matrix, descending, by the dense solver.
+void denseEigen(const Eigen::MatrixXd& gram, int count, Eigen::MatrixXd& vectors,
+                Eigen::VectorXd& values) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(gram);
+    const Index n = gram.rows();
+    values.resize(count);
+    vectors.resize(n, count);
+    for (int j = 0; j < count; ++j) {  // Eigen sorts ascending
+        values[j] = solver.eigenvalues()[n - 1 - j];
+        vectors.col(j) = solver.eigenvectors().col(n - 1 - j);
+    }
+}
+
+// Orthonormal columns spanning `basis` in order (thin QR), each with the sign of its input.
+Eigen::MatrixXd orthonormalize(const Eigen::MatrixXd& basis) {
+    const Index n = basis.rows(), k = basis.cols();
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
+    Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(n, k);
+    for (Index j = 0; j < k; ++j)
+        if (q.col(j).dot(basis.col(j)) < 0.0) q.col(j) = -q.col(j);
+    return q;
+}
+
+double sumOfSquares(const MatrixRef& data) {
+    std::vector<double> partial(kPieces, 0.0);
+    const Index d = data.cols(), p = data.rows();
+    tbb::parallel_for(0, kPieces, [&](int piece) {
+        double s = 0.0;
+        for (Index j = pieceBegin(d, piece); j < pieceBegin(d, piece + 1); ++j) {
+            const float* column = data.col(j).data();
+            for (Index i = 0; i < p; ++i) s += double(column[i]) * column[i];
+        }
+        partial[piece] = s;
+    });
+    double total = 0.0;
+    for (double s : partial) total += s;
+    return total;
+}
+
+}  // namespace
+
+const char* pcaMethodName(PcaMethod method) {
+    switch (method) {
+        case PcaMethod::Auto:
+            return "auto";
+        case PcaMethod::MatrixFree:
+            return "matrix-free";
+        case PcaMethod::GramSpectra:
+            return "gram-spectra";
+        case PcaMethod::Dense:
+            return "dense";
+    }
+    return "?";
+}
+
+Eigen::MatrixXd gramMatrix(const MatrixRef& data) {
+    const bool pixel_space = data.rows() <= data.cols();
+    const Index n = pixel_space ? data.rows() : data.cols();
+    Eigen::MatrixXd gram(n, n);
+    constexpr Index kBlock = 256;
+    const Index blocks = (n + kBlock - 1) / kBlock;
+    std::vector<std::pair<Index, Index>> tiles;
+    for (Index a = 0; a < blocks; ++a)
+        for (Index b = a; b < blocks; ++b) tiles.push_back({a, b});
+    tbb::parallel_for(size_t(0), tiles.size(), [&](size_t t) {
+        const Index a0 = tiles[t].first * kBlock, b0 = tiles[t].second * kBlock;
+        const Index na = std::min(kBlock, n - a0), nb = std::min(kBlock, n - b0);
+        // Double products: a float Gram matrix would carry rounding of 1e-7 of its largest
+        // eigenvalue into every eigenvalue, and rank detection needs far less.
+        const Eigen::MatrixXd a =
+            pixel_space ? Eigen::MatrixXd(data.middleRows(a0, na).cast<double>())
+                        : Eigen::MatrixXd(data.middleCols(a0, na).transpose().cast<double>());
+        const Eigen::MatrixXd b =
+            pixel_space ? Eigen::MatrixXd(data.middleRows(b0, nb).cast<double>())
+                        : Eigen::MatrixXd(data.middleCols(b0, nb).transpose().cast<double>());
+        const Eigen::MatrixXd tile = a * b.transpose();
+        gram.block(a0, b0, na, nb) = tile;
+        gram.block(b0, a0, nb, na) = tile.transpose();
+    });
+    return gram;
+}
+
+PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
+    Timer timer;
+    PcaResult result;
+    const Index p = data.rows(), d = data.cols();
+    result.eigen.resize(d, 0);
+    result.weights.resize(p, 0);
+    result.eigenvalues.resize(0);
+    result.energy = p > 0 && d > 0 ? sumOfSquares(data) : 0.0;
+    const Index dim = std::min(p, d);
+    const int wanted = int(std::min<Index>(std::max(options.components, 0), dim));
+    if (wanted == 0 ||
+        !(result.energy > double(p) * double(d) * kPcaVarianceFloor * kPcaVarianceFloor)) {
+        if (wanted > 0) result.note = "no variance";
+        result.seconds = timer.seconds();
+        return result;
+    }
+    const bool pixel_space = p <= d;
+
+    PcaMethod method = options.method;
+    if (method == PcaMethod::Auto)
+        method = dim <= options.dense_limit || 2 * Index(wanted) + 1 > dim ? PcaMethod::Dense
+                                                                           : PcaMethod::MatrixFree;
+    // Spectra needs nev < dim: the last component of a square problem comes from the dense
+    // solver.
+    if (method != PcaMethod::Dense && wanted >= dim) {
+        method = PcaMethod::Dense;
+        result.note = "dense: as many components as dimensions";
+    }
+
+    Eigen::MatrixXd vectors;
+    Eigen::VectorXd values;
+    bool solved = false;
+    if (method == PcaMethod::MatrixFree) {
+        if (pixel_space) {
+            PixelSpaceOperator op(data);
+            solved =
+                runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
+        } else {
+            DirectionSpaceOperator op(data);
+            solved =
+                runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
+        }
+    } else if (method == PcaMethod::GramSpectra) {
+        const Eigen::MatrixXd gram = gramMatrix(data);
+        GramOperator op(gram);
+        solved = runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
+    }
+    if (method == PcaMethod::Dense || !solved) {
+        if (method != PcaMethod::Dense) {
+            result.note = "Spectra did not converge; dense solver used";
+            logVerbose("pca: " + result.note);
+        }
+        denseEigen(gramMatrix(data), wanted, vectors, values);
+        method = PcaMethod::Dense;
+    }
+    result.method = method;
+
+    // Drop numerical-noise components (rank-deficient data): the rest are the rank.
+    const double largest = values.size() > 0 ? values[0] : 0.0;
+    int kept = 0;
+    while (kept < values.size() && values[kept] > 0.0 && values[kept] > kPcaRankTolerance * largest)
+        ++kept;
+    if (kept == 0) {
+        result.seconds = timer.seconds();
+        return result;
+    }
+
+    // Eigen-ABRDFs: from pixel-space eigenvectors u_j, e_j is X^T u_j normalised; in direction
+    // space the eigenvectors are the eigen-ABRDFs. Re-orthonormalised in double so that the
+    // weights below are exact projections (thesis eq. 3.10).
+    Eigen::MatrixXd basis;
+    if (pixel_space) {
+        const Eigen::MatrixXf u = vectors.leftCols(kept).cast<float>();
+        Eigen::MatrixXf e(d, kept);
+        tbb::parallel_for(0, kPieces, [&](int piece) {
+            const Index b = pieceBegin(d, piece), n = pieceBegin(d, piece + 1) - b;
+            e.middleRows(b, n).noalias() = data.middleCols(b, n).transpose() * u;
+        });
+        basis = e.cast<double>();
+    } else {
+        basis = vectors.leftCols(kept);
+    }
+    result.eigen = orthonormalize(basis).cast<float>();
+    result.eigenvalues = values.head(kept);
+    result.weights.resize(p, kept);
+    tbb::parallel_for(0, kPieces, [&](int piece) {
+        const Index b = pieceBegin(p, piece), n = pieceBegin(p, piece + 1) - b;
+        if (n > 0) result.weights.middleRows(b, n).noalias() = data.middleRows(b, n) * result.eigen;
+    });
+    result.seconds = timer.seconds();
+    return result;
+}
+
+}  // namespace btf

@@ -1,0 +1,119 @@
+#include "synth/stage2.h"
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/package.h"
+#include "synth/compress.h"
+#include "synth/pack.h"
+#include "synth/raw_io.h"
+
+#include <sys/resource.h>
+#include <tbb/task_group.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <string>
+
+namespace btf {
+namespace {
+
+// Peak resident set size of this process so far, bytes (Linux reports kilobytes).
+double peakRssBytes() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_maxrss) * 1024.0;
+}
+
+// Resident set size now, bytes (/proc/self/statm: pages); 0 where unavailable.
+double currentRssBytes() {
+    std::ifstream statm("/proc/self/statm");
+    long pages = 0, resident = 0;
+    if (!(statm >> pages >> resident)) return 0.0;
+    return double(resident) * double(sysconf(_SC_PAGESIZE));
+}
+
+}  // namespace
+
+nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
+                         const std::filesystem::path& package, const Stage2Options& options) {
+    Timer total;
+    const double rss_at_start = currentRssBytes();
+    CompressStats compress_stats;
+    // The relief map (cone ratios: seconds at 512^2) does not depend on the BTF: build it
+    // while the PCA, which is mostly waiting on memory, runs.
+    Image relief;
+    double seconds_relief = 0.0;
+    tbb::task_group side;
+    side.run([&] {
+        Timer relief_timer;
+        relief = packReliefMap(scene);
+        seconds_relief = relief_timer.seconds();
+    });
+    Timer compress_timer;
+    CompressedBtf btf;
+    try {
+        btf = compressBtf(raw, scene.btf, options.measure_errors ? &compress_stats : nullptr);
+    } catch (...) {
+        side.wait();  // never leave the task running on a dead frame
+        throw;
+    }
+    const double seconds_compress = compress_timer.seconds();
+    side.wait();  // rethrows the relief map's error, if any
+    Timer pack_timer;
+    const Package pkg = packBtf(btf, scene, &relief);
+    const double seconds_pack = pack_timer.seconds();
+    Timer write_timer;
+    writePackage(package, pkg);
+    const double seconds_write = write_timer.seconds();
+
+    nlohmann::json stats;
+    nlohmann::json sizes = nlohmann::json::object();
+    size_t total_bytes = 0;
+    for (const auto& [name, bytes] : packagePartBytes(pkg)) {
+        sizes[name] = bytes;
+        total_bytes += bytes;
+    }
+    sizes["total"] = total_bytes;
+    stats["texture_bytes"] = sizes;
+    std::error_code ec;
+    stats["package_file_bytes"] = double(std::filesystem::file_size(package, ec));
+    const size_t raw_bytes = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
+    stats["raw_bytes"] = raw_bytes;
+    stats["components"] = {{"requested", pkg.info.requested_components},
+                           {"slots", pkg.info.components},
+                           {"per_level", pkg.info.level_components}};
+    stats["border"] = pkg.info.border;
+    stats["mean"] = pkg.info.mean;
+    if (options.measure_errors) stats["compress"] = compress_stats.toJson();
+    stats["seconds"] = {{"compress", seconds_compress},
+                        {"relief_map", seconds_relief},
+                        {"pack", seconds_pack},
+                        {"write", seconds_write},
+                        {"total", total.seconds()}};
+    // Peak of the whole process so far (the tracer's included), and the resident size when
+    // this stage began, so that the stage's own share shows: peak - at start when the peak
+    // is this stage's.
+    stats["peak_rss_bytes"] = peakRssBytes();
+    stats["rss_at_start_bytes"] = rss_at_start;
+    stats["peak_rss_over_raw"] = peakRssBytes() / double(raw_bytes);
+    logInfo("stage 2: " + std::to_string(total.seconds()) + " s, package " + package.string());
+    return stats;
+}
+
+nlohmann::json runStage2FromRaw(const std::filesystem::path& raw_file, const Scene& scene,
+                                const std::filesystem::path& package,
+                                const Stage2Options& options) {
+    Timer read_timer;
+    const RawBtf raw = readRawBtf(raw_file);
+    const double seconds_read = read_timer.seconds();
+    if (raw.resolution != scene.btf.resolution)
+        throw Error("raw BTF " + raw_file.string() + " has resolution " +
+                    std::to_string(raw.resolution) + " but the scene's btf.resolution is " +
+                    std::to_string(scene.btf.resolution) +
+                    " (pass the same --set btf.resolution as for --raw-out)");
+    nlohmann::json stats = runStage2(raw, scene, package, options);
+    stats["seconds"]["read_raw"] = seconds_read;
+    return stats;
+}
+
+}  // namespace btf

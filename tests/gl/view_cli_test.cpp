@@ -1,0 +1,116 @@
+// btf-view --headless as a command: its output image, --stats, and the one-line errors for a
+// missing or corrupt package, too old a GL version and bad flags (the window's own errors:
+// viewer_test.cpp).
+#include "core/directions.h"
+#include "core/image.h"
+#include "core/math.h"
+#include "core/package.h"
+#include "test_package.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace btf {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Files {
+    fs::path dir, package;
+};
+
+const Files& files() {
+    static const Files f = [] {
+        Files r;
+        r.dir = test::tempDir("view_cli");
+        r.package = r.dir / "test.btf.exr";
+        writePackage(r.package, test::makeTestPackage());
+        return r;
+    }();
+    return f;
+}
+
+// `environment`: VAR=VALUE assignments put before the command.
+std::string view(const std::string& arguments, int* status, const std::string& environment = "") {
+    std::string output;
+    *status = test::runCommand(
+        environment + " " + test::binPath("btf-view").string() + " " + arguments, &output);
+    return output;
+}
+
+// Failure: non-zero exit, exactly one line naming the problem, no output file.
+void expectOneLineError(const std::string& arguments, const std::string& needle,
+                        const std::string& environment = "") {
+    const fs::path out = files().dir / "error.png";
+    fs::remove(out);
+    int status = 0;
+    const std::string output = view(arguments + " -o " + out.string(), &status, environment);
+    EXPECT_NE(status, 0) << output;
+    EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+    EXPECT_NE(output.find(needle), std::string::npos) << output;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(ViewCli, RectifiedNearestAtLod0WritesThePackagesReconstruction) {
+    const fs::path out = files().dir / "rectified.exr", stats = files().dir / "stats.json";
+    int status = 0;
+    // view (34, 60) is direction 9 (ring 2, 12 steps of 30 degrees), light (17, 0) is 1
+    const std::string output =
+        view(files().package.string() + " --headless -o " + out.string() +
+                 " --mode btf --interp nearest --lod 0 --rectified --view 34,60 --light 17,0 "
+                 "--frames 3 --stats " +
+                 stats.string(),
+             &status);
+    ASSERT_EQ(status, 0) << output;
+    const Package package = readPackage(files().package);
+    const Image image = readImage(out);
+    const Image reference = reconstructImage(package, 9, 1, 0);
+    ASSERT_EQ(image.width, package.info.resolution);
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x)
+            for (int c = 0; c < 3; ++c)
+                // float sums in another order (btf_renderer_test's tolerance)
+                ASSERT_NEAR(image.at(x, y, c), reference.at(x, y, c), 2e-5f) << x << "," << y;
+    std::ifstream in(stats);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["timing"]["frames"], 3);
+    EXPECT_GT(j["timing"]["mean_ms"].get<double>(), 0.0);
+    size_t total = 0;
+    for (const auto& [name, bytes] : packagePartBytes(package)) total += bytes;
+    EXPECT_EQ(j["gpu_memory"]["total_bytes"].get<size_t>(), total);
+    EXPECT_EQ(j["coverage"].get<double>(), 1.0);  // tiled: every pixel
+}
+
+TEST(ViewCli, MissingPackage) {
+    expectOneLineError((files().dir / "nothing.btf.exr").string() + " --headless",
+                       "nothing.btf.exr");
+}
+
+TEST(ViewCli, CorruptPackage) {
+    const fs::path corrupt = files().dir / "corrupt.btf.exr";
+    {
+        std::ifstream in(files().package, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::ofstream(corrupt, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+    }
+    expectOneLineError(corrupt.string() + " --headless", "corrupt.btf.exr");
+}
+
+TEST(ViewCli, TooOldGl) {
+    // Mesa reports the version it is told to: a 3.3 driver cannot give a 4.5 core context.
+    expectOneLineError(files().package.string() + " --headless", "OpenGL 4.5 core not available",
+                       "MESA_GL_VERSION_OVERRIDE=3.3");
+}
+
+TEST(ViewCli, BadFlags) {
+    expectOneLineError(files().package.string() + " --headless --mode foo", "--mode");
+    expectOneLineError(files().package.string() + " --headless --view 95,0", "--view");
+    expectOneLineError(files().package.string() + " --headless --size 0x5", "--size");
+    expectOneLineError(files().package.string() + " --headless --frames -2", "--frames");
+}
+
+}  // namespace
+}  // namespace btf
