@@ -1,6 +1,23 @@
 # btf-check and reports that need both the synthesizer and the runtime.
+#   btf_check (btf::check): check/*.cpp but check_main.cpp, runCheck() for tests
+#   btf-check: the command line (check_main.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/check_main.cpp AND TARGET btf_runtime)
   file(GLOB check_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-  add_executable(btf-check ${check_sources})
-  target_link_libraries(btf-check PRIVATE btf::synth btf::runtime CLI11::CLI11 btf::warnings)
+  list(FILTER check_sources EXCLUDE REGEX "_main\\.cpp$")
+  add_library(btf_check STATIC ${check_sources})
+  add_library(btf::check ALIAS btf_check)
+  target_link_libraries(btf_check PUBLIC btf::synth btf::runtime PRIVATE btf::warnings)
+
+  add_executable(btf-check check_main.cpp)
+  target_link_libraries(btf-check PRIVATE btf::check CLI11::CLI11 btf::warnings)
+
+  # tests/e2e/check_test.cpp calls runCheck() and runs the binary; tests/ is added after this
+  # folder, so link it once the whole project is configured.
+  function(btf_link_check_test)
+    if(TARGET test_e2e_check_test)
+      target_link_libraries(test_e2e_check_test PRIVATE btf::check)
+      add_dependencies(test_e2e_check_test btf-check)
+    endif()
+  endfunction()
+  cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL btf_link_check_test)
 endif()

@@ -40,9 +40,12 @@ struct RenderSettings {
     // Relief stepping (core/relief_map.h traceRelief): relaxed cone steps and halvings for
     // primary rays, cone steps for shadow rays. A ray still above the surface after
     // cone_steps counts as a miss (primary) or as lit (shadow).
-    int cone_steps = 256;
+    // 1024: a ray that has not met the surface after 256 steps is almost always crawling along
+    // it (measured by btf-check: 256 left coverage gaps on objects/text, 1024 none, at no
+    // measurable frame-time cost since only those rays take the extra steps).
+    int cone_steps = 1024;
     int binary_steps = 16;
-    int shadow_steps = 256;
+    int shadow_steps = 1024;
     // A tiled surface is drawn as a patch of repeat x repeat tiles (1 for non-tiled ones).
     int repeat = 1;
     // Component preset: at most this many eigen-ABRDFs per channel (Y, Cb, Cr) are summed,

@@ -47,7 +47,8 @@ struct Arguments {
     std::string stats;
     bool no_shadows = false;
     bool show_lod = false;
-    int cone_steps = 256, binary_steps = 16, shadow_steps = 256;
+    int cone_steps = RenderSettings{}.cone_steps, binary_steps = RenderSettings{}.binary_steps,
+        shadow_steps = RenderSettings{}.shadow_steps;
     int repeat = 1;
     std::string components;
     bool debug = false;
@@ -292,9 +293,9 @@ int main(int argc, char** argv) {
     app.add_option("--stats", a.stats, "write timings, sizes and GPU memory as JSON");
     app.add_flag("--no-shadows", a.no_shadows, "no shadow rays (relief)");
     app.add_flag("--show-lod", a.show_lod, "false-colour level of detail instead of radiance");
-    app.add_option("--cone-steps", a.cone_steps, "relaxed cone steps per primary ray (256)");
+    app.add_option("--cone-steps", a.cone_steps, "relaxed cone steps per primary ray (1024)");
     app.add_option("--binary-steps", a.binary_steps, "binary search steps (16)");
-    app.add_option("--shadow-steps", a.shadow_steps, "relaxed cone steps per shadow ray (256)");
+    app.add_option("--shadow-steps", a.shadow_steps, "relaxed cone steps per shadow ray (1024)");
     app.add_option("--repeat", a.repeat, "tiled surfaces: draw N x N tiles (1)");
     app.add_option("--components", a.components,
                    "component preset Y,CB,CR: sum at most this many eigen-ABRDFs (e.g. 8,2,2)");

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <sys/wait.h>
@@ -7,7 +9,12 @@
 namespace btf::test {
 
 std::filesystem::path tempDir(const std::string& name) {
-    const auto dir = std::filesystem::path(BTF_TEST_TMP) / name;
+    // ctest runs every test as its own process, two at a time: folders are per test, so one
+    // test's clean start never removes another's files.
+    std::string owner = "no-test";
+    if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info())
+        owner = std::string(info->test_suite_name()) + "." + info->name();
+    const auto dir = std::filesystem::path(BTF_TEST_TMP) / owner / name;
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir;

@@ -6,8 +6,8 @@
 
 namespace btf::test {
 
-// A fresh, empty folder under the build tree for this test (removed at the start of the
-// next run, kept afterwards for inspection).
+// A fresh, empty folder under the build tree, private to the running test (BTF_TEST_TMP /
+// Suite.Test / name): removed at the start of the next run, kept afterwards for inspection.
 std::filesystem::path tempDir(const std::string& name);
 
 // Path of a file in the source tree (e.g. "scenes/plane.json").

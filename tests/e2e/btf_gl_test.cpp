@@ -95,7 +95,9 @@ TEST(BtfGl, SynthesizedPackageReproducesItsReconstructionAndTheRawBtf) {
                         c.text().c_str());
             // Relief silhouettes against the tracer's mask (1 sample per pixel): the same
             // surface, so all but the odd pixel on a silhouette edge agree (the 99.5%).
-            if (v.theta < radians(80.0f)) EXPECT_GE(c.agreement(), 0.995) << c.text();
+            if (v.theta < radians(80.0f)) {
+                EXPECT_GE(c.agreement(), 0.995) << c.text();
+            }
         }
 }
 

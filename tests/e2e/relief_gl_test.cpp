@@ -139,7 +139,9 @@ void stonesAgainstEmbree(bool tiled) {
         std::printf("stones%s view %g,%g light %g,%g: %s\n", tiled ? " tiled" : "", p.view_theta,
                     p.view_phi, p.light_theta, p.light_phi, c.text().c_str());
         psnr.push_back(c.psnr());
-        if (p.view_theta < 80.0f) EXPECT_GE(c.agreement(), 0.995) << c.text();
+        if (p.view_theta < 80.0f) {
+            EXPECT_GE(c.agreement(), 0.995) << c.text();
+        }
     }
     std::sort(psnr.begin(), psnr.end());
     EXPECT_GE(psnr[psnr.size() / 2], 40.0);

@@ -1,0 +1,328 @@
+#include "check/check.h"
+
+#include "check/compare.h"
+#include "core/atomic_file.h"
+#include "core/directions.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/math.h"
+#include "runtime/headless.h"
+#include "runtime/textures.h"
+#include "synth/trace.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+
+namespace btf {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string formatDegrees(float value) {
+    char s[32];
+    std::snprintf(s, sizeof(s), "%g", double(value));
+    return s;
+}
+
+float wrapPhi(float phi) {
+    float p = std::fmod(phi, 360.0f);
+    if (p < 0.0f) p += 360.0f;
+    return p >= 360.0f ? 0.0f : p;  // fmod of a tiny negative can round back up to 360
+}
+
+// Parses one "THETA,PHI" (degrees) of item `item` (for messages).
+void parseDirection(const std::string& part, const std::string& item, const char* what,
+                    float max_theta, bool theta_max_inclusive, float* theta, float* phi) {
+    const std::string usage = "--pairs: '" + item + "': expected VT,VP:LT,LP in degrees";
+    const auto comma = part.find(',');
+    if (comma == std::string::npos || part.find(',', comma + 1) != std::string::npos)
+        throw Error(usage);
+    try {
+        size_t used_theta = 0, used_phi = 0;
+        const std::string t = part.substr(0, comma), p = part.substr(comma + 1);
+        *theta = std::stof(t, &used_theta);
+        *phi = std::stof(p, &used_phi);
+        if (used_theta != t.size() || used_phi != p.size()) throw Error(usage);
+    } catch (const std::logic_error&) {  // std::invalid_argument, std::out_of_range
+        throw Error(usage);
+    }
+    const bool theta_ok =
+        *theta >= 0.0f && (theta_max_inclusive ? *theta <= max_theta : *theta < max_theta);
+    if (!std::isfinite(*theta) || !std::isfinite(*phi) || !theta_ok)
+        throw Error("--pairs: '" + item + "': " + what + " theta must be in [0, " +
+                    formatDegrees(max_theta) + (theta_max_inclusive ? "]" : ")") +
+                    " degrees and phi finite");
+    *phi = wrapPhi(*phi);
+}
+
+// k for spp = k * k (0 when spp is not a square).
+int sampleGridSide(int spp) {
+    for (int k = 1; k * k <= spp; ++k)
+        if (k * k == spp) return k;
+    return 0;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+CheckSummary summarize(const std::vector<PairResult>& results, bool away_from_grazing) {
+    CheckSummary s;
+    std::vector<double> psnr;
+    for (const PairResult& r : results) {
+        if (away_from_grazing && r.grazing) continue;
+        ++s.pairs;
+        psnr.push_back(r.metrics.psnr());
+        s.min_coverage_agreement =
+            std::min(s.min_coverage_agreement, r.metrics.coverageAgreement());
+        s.max_error = std::max(s.max_error, r.metrics.max_error);
+    }
+    if (!psnr.empty()) {
+        s.median_psnr = median(psnr);
+        s.min_psnr = *std::min_element(psnr.begin(), psnr.end());
+        s.meets_target = s.median_psnr >= kTargetMedianPsnr &&
+                         s.min_coverage_agreement >= kTargetCoverageAgreement;
+    }
+    return s;
+}
+
+json summaryJson(const CheckSummary& s) {
+    return {{"pairs", s.pairs},          {"median_psnr_db", s.median_psnr},
+            {"min_psnr_db", s.min_psnr}, {"min_coverage_agreement", s.min_coverage_agreement},
+            {"max_error", s.max_error},  {"meets_target", s.meets_target}};
+}
+
+json pairJson(const PairResult& r) {
+    const PairMetrics& m = r.metrics;
+    return {{"view", {{"theta", r.pair.view_theta}, {"phi", r.pair.view_phi}}},
+            {"light", {{"theta", r.pair.light_theta}, {"phi", r.pair.light_phi}}},
+            {"grazing", r.grazing},
+            {"mse", m.mse},
+            {"psnr_db", m.psnr()},
+            {"max_error", m.max_error},
+            {"coverage_agreement", m.coverageAgreement()},
+            {"pixels", m.pixels},
+            {"both_covered", m.both_covered},
+            {"gl_covered", m.gl_covered},
+            {"embree_covered", m.embree_covered},
+            {"gl_seconds", r.gl_seconds},
+            {"embree_seconds", r.embree_seconds},
+            {"image", r.image.empty() ? json(nullptr) : json(r.image)}};
+}
+
+const char* diffuseName(DiffuseModel m) {
+    return m == DiffuseModel::None ? "none" : m == DiffuseModel::Lambert ? "lambert" : "oren-nayar";
+}
+
+const char* specularName(SpecularModel m) {
+    return m == SpecularModel::None         ? "none"
+           : m == SpecularModel::BlinnPhong ? "blinn-phong"
+                                            : "cook-torrance";
+}
+
+void writeJson(const fs::path& path, const json& j) {
+    AtomicFile file(path);
+    {
+        std::ofstream out(file.tempPath());
+        out << j.dump(2) << "\n";
+        if (!out) throw Error("cannot write " + path.string());
+    }
+    file.commit();
+}
+
+}  // namespace
+
+std::string ViewLightPair::text() const {
+    return formatDegrees(view_theta) + "," + formatDegrees(view_phi) + ":" +
+           formatDegrees(light_theta) + "," + formatDegrees(light_phi);
+}
+
+std::vector<ViewLightPair> parsePairs(const std::string& text) {
+    std::vector<ViewLightPair> pairs;
+    size_t start = 0;
+    while (start <= text.size()) {
+        const size_t end = std::min(text.find(';', start), text.size());
+        const std::string item = text.substr(start, end - start);
+        start = end + 1;
+        if (item.empty() && end == text.size() && !pairs.empty()) break;  // trailing ';'
+        const auto colon = item.find(':');
+        if (colon == std::string::npos)
+            throw Error("--pairs: '" + item + "': expected VT,VP:LT,LP in degrees");
+        ViewLightPair p;
+        // makeCamera needs the view above the horizon; a light may graze it
+        parseDirection(item.substr(0, colon), item, "view", 90.0f, false, &p.view_theta,
+                       &p.view_phi);
+        parseDirection(item.substr(colon + 1), item, "light", 90.0f, true, &p.light_theta,
+                       &p.light_phi);
+        pairs.push_back(p);
+    }
+    return pairs;
+}
+
+std::vector<ViewLightPair> defaultPairs() {
+    // Every direction is one of the 81 (core/directions.h): phi steps of 60, 30, 20, 18 and
+    // 15 degrees on the rings 17 .. 85.
+    return {
+        {0, 0, 0, 0},      {0, 0, 51, 90},     {0, 0, 85, 210},     // theta_v 0
+        {17, 0, 34, 180},  {17, 120, 68, 120}, {17, 240, 85, 330},  // 17
+        {34, 30, 17, 210}, {34, 150, 51, 330}, {34, 270, 85, 90},   // 34
+        {51, 0, 68, 180},  {51, 140, 34, 150}, {51, 260, 85, 60},   // 51
+        {68, 36, 51, 220}, {68, 162, 85, 345}, {68, 270, 17, 60},   // 68
+        {85, 0, 85, 180},  {85, 105, 34, 270}, {85, 225, 68, 36},   // 85
+    };
+}
+
+CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pairs,
+                     const CheckOptions& options) {
+    if (pairs.empty()) throw Error("no view/light pairs to check");
+    const int size = options.size > 0 ? options.size : scene_in.btf.resolution;
+    if (size < 1 || size > 4096)
+        throw Error("--size must be in [1, 4096], got " + std::to_string(size));
+    if (options.spp < 1 || options.spp > 256)
+        throw Error("--spp must be in [1, 256], got " + std::to_string(options.spp));
+    for (const ViewLightPair& p : pairs) {
+        const bool ok = p.view_theta >= 0.0f && p.view_theta < 90.0f && p.light_theta >= 0.0f &&
+                        p.light_theta <= 90.0f && std::isfinite(p.view_phi) &&
+                        std::isfinite(p.light_phi);
+        if (!ok) throw Error("pair " + p.text() + " outside the hemisphere");
+    }
+    const int k = sampleGridSide(options.spp);
+    if (k == 0)
+        throw Error("--spp must be a square number (k x k samples per pixel), got " +
+                    std::to_string(options.spp));
+    if (size * k > 8192)
+        throw Error("--size x sqrt(--spp) must be at most 8192, got " + std::to_string(size * k));
+
+    // Direct light only on both sides (the GL renderer has no interreflection). Both render
+    // (k size)^2 images with one ray per pixel centre, so they sample the same points: the
+    // tracer's own spp > 1 jitters its samples (Monte Carlo noise, not disagreement).
+    Scene scene = scene_in;
+    scene.bounces = 0;
+    scene.btf.resolution = size * k;
+    scene.btf.spp = 1;
+
+    Timer setup;
+    HeadlessRenderer gl(surfacePackage(scene));
+    const Tracer tracer(scene);
+    logVerbose("btf-check: set up GL and Embree in " + std::to_string(setup.seconds()) + " s");
+
+    const bool write = !options.output_dir.empty();
+    if (write) {
+        std::error_code ec;
+        fs::create_directories(options.output_dir, ec);
+        if (ec || !fs::is_directory(options.output_dir))
+            throw Error("-o " + options.output_dir.string() + ": cannot create the folder" +
+                        (ec ? " (" + ec.message() + ")" : ""));
+    }
+
+    CheckResult result;
+    result.size = size;
+    result.spp = options.spp;
+    std::optional<Progress> progress;
+    if (options.progress) progress.emplace("check", pairs.size());
+    for (size_t i = 0; i < pairs.size(); ++i) {
+        const ViewLightPair& p = pairs[i];
+        PairResult r;
+        r.pair = p;
+        r.pair.view_phi = wrapPhi(p.view_phi);
+        r.pair.light_phi = wrapPhi(p.light_phi);
+        r.grazing = p.view_theta >= kGrazingViewTheta;
+        const Direction view{radians(p.view_theta), radians(r.pair.view_phi)};
+        const Direction light{radians(p.light_theta), radians(r.pair.light_phi)};
+
+        ViewSpec spec;
+        spec.theta = view.theta;
+        spec.phi = view.phi;
+        spec.rectified = true;
+        spec.width = spec.height = size * k;
+        RenderSettings settings = options.gl;
+        settings.mode = RenderMode::Relief;
+        settings.light = light.vector();
+        settings.shadows = true;  // and only if the scene has them (render_settings.h)
+        Timer timer;
+        const Camera camera = makeCamera(gl.textures().info(), spec);
+        const Image gl_image = resolveSamples(gl.render(camera, settings), k, k);
+        r.gl_seconds = timer.seconds();
+
+        timer.reset();
+        const Image embree_image = resolveSamples(tracer.renderImage(view, light), k, k);
+        r.embree_seconds = timer.seconds();
+
+        r.metrics = compareRenders(gl_image, embree_image);
+        logVerbose("btf-check: " + p.text() + ": PSNR " + std::to_string(r.metrics.psnr()) +
+                   " dB, coverage agreement " + std::to_string(r.metrics.coverageAgreement()));
+        if (write) {
+            char name[160];
+            std::snprintf(
+                name, sizeof(name), "pair_%02zu_v%s_%s_l%s_%s.png", i,
+                formatDegrees(r.pair.view_theta).c_str(), formatDegrees(r.pair.view_phi).c_str(),
+                formatDegrees(r.pair.light_theta).c_str(), formatDegrees(r.pair.light_phi).c_str());
+            r.image = name;
+            // panels of at least 192 pixels, so small checks stay legible
+            const int scale = std::max(1, 192 / size);
+            writeImage(
+                options.output_dir / r.image,
+                sideBySide(gl_image, embree_image, differenceImage(gl_image, embree_image), scale));
+        }
+        result.pairs.push_back(r);
+        if (progress) progress->advance();
+    }
+    if (progress) progress->finish();
+
+    result.away_from_grazing = summarize(result.pairs, true);
+    result.all = summarize(result.pairs, false);
+
+    json& j = result.json;
+    j["command"] = "btf-check";
+    j["scene"] = {{"file", options.scene_file},
+                  {"name", scene.name},
+                  {"overrides", options.overrides},
+                  {"height_samples", {scene.height.width, scene.height.height}},
+                  {"depth", scene.depth},
+                  {"tiled", scene.tiled},
+                  {"shadows", scene.shadows},
+                  {"diffuse_model", diffuseName(scene.diffuse_model)},
+                  {"specular_model", specularName(scene.specular_model)},
+                  {"effective", scene.json}};
+    j["settings"] = {{"size", size},
+                     {"spp", options.spp},
+                     {"samples", "k x k pixel-centre samples per pixel, both sides, k = sqrt(spp)"},
+                     {"bounces", 0},
+                     {"cone_steps", options.gl.cone_steps},
+                     {"binary_steps", options.gl.binary_steps},
+                     {"shadow_steps", options.gl.shadow_steps}};
+    j["metrics"] = {
+        {"rgb", "over pixels both renderers cover; MSE = mean over those pixels and RGB"},
+        {"psnr_peak", 1.0},
+        {"psnr_cap_db", 200.0},
+        {"coverage_threshold", kCoverageThreshold},
+        {"grazing_view_theta", kGrazingViewTheta},
+        {"angles", "degrees"},
+        {"difference_image",
+         {{"panels", "GL | Embree | difference (radiance panels sRGB, empty pixels dark grey)"},
+          {"scale", "log10 |error| (max over RGB) from black at " + formatDegrees(kDiffScaleLow) +
+                        " through blue, cyan, green, yellow to red at " +
+                        formatDegrees(kDiffScaleHigh)},
+          {"gl_only", "magenta"},
+          {"embree_only", "white"},
+          {"neither", "dark grey"}}}};
+    j["pairs"] = json::array();
+    for (const PairResult& r : result.pairs) j["pairs"].push_back(pairJson(r));
+    j["overall"] = {{"away_from_grazing", summaryJson(result.away_from_grazing)},
+                    {"all", summaryJson(result.all)}};
+    j["targets"] = {{"median_psnr_db", kTargetMedianPsnr},
+                    {"min_coverage_agreement", kTargetCoverageAgreement},
+                    {"over", "pairs away from grazing views"},
+                    {"met", result.away_from_grazing.meets_target}};
+    if (write) writeJson(options.output_dir / "check.json", j);
+    return result;
+}
+
+}  // namespace btf

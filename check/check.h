@@ -1,0 +1,105 @@
+// btf-check as a library: the same view/light pairs rendered by the GL relief renderer
+// (runtime/, relaxed cone stepping, thesis 3.1.2) and by the Embree tracer (synth/trace.h,
+// the synthesizer's BTF images), both in the synthesizer's rectified framing (thesis eq.
+// 3.9), compared pixel for pixel (issue 5, "btf-check").
+//
+// Both sides render direct light only: interreflection is forced off (the GL renderer has
+// none), shadows follow the scene (btf-check's command line turns them on unless --set says
+// otherwise). Sampling: both take the same points. With spp = k x k, each renders a (k R)^2
+// image with one ray through each pixel centre (the tracer at btf.spp 1, the GL renderer's
+// one fragment per pixel), and each k x k block becomes one pixel as the tracer averages its
+// samples: radiance = the mean over the samples that hit, coverage = the fraction that hit
+// (synth/trace.h). The tracer's own btf.spp > 1 jitters samples inside strata, which would
+// compare different points (Monte Carlo noise, not disagreement), so it is not used.
+#pragma once
+
+#include "core/image.h"
+#include "core/scene.h"
+#include "runtime/render_settings.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace btf {
+
+// The issue's targets over the pairs away from grazing views.
+inline constexpr double kTargetMedianPsnr = 40.0;          // dB, peak 1
+inline constexpr double kTargetCoverageAgreement = 0.995;  // per pair (min over pairs)
+// Views at or beyond this zenith angle (degrees) are "grazing": the 85-degree ring.
+inline constexpr float kGrazingViewTheta = 80.0f;
+
+// One view/light pair, degrees. View theta in [0, 90), light theta in [0, 90]; phi any
+// finite value (wrapped into [0, 360)).
+struct ViewLightPair {
+    float view_theta = 0, view_phi = 0, light_theta = 0, light_phi = 0;
+    std::string text() const;  // "VT,VP:LT,LP"
+};
+
+// "VT,VP:LT,LP;VT,VP:LT,LP;..." (degrees; a trailing ';' is allowed). Throws Error naming the
+// offending item.
+std::vector<ViewLightPair> parsePairs(const std::string& text);
+
+// The default spread: 18 pairs of the 81 x 81 set, three per view ring (theta_v = 0, 17, 34,
+// 51, 68, 85) at different azimuths, lights on every ring (85 degrees on six of them),
+// in front of, beside and behind the view.
+std::vector<ViewLightPair> defaultPairs();
+
+struct CheckOptions {
+    int size = 0;                        // image side in pixels; 0 = the scene's btf.resolution
+    int spp = 1;                         // samples per pixel, both sides: a square k x k
+    RenderSettings gl;                   // step counts (mode, light, shadows are set per pair)
+    std::filesystem::path output_dir;    // where check.json and PNGs go; empty = write nothing
+    bool progress = true;                // core/log.h Progress on stderr
+    std::vector<std::string> overrides;  // the --set list, recorded in check.json only
+    std::string scene_file;              // recorded in check.json only
+};
+
+// Pixel statistics of one pair. RGB differences are taken over pixels both renderers cover
+// (coverage > 0.5); MSE is the mean over those pixels and the 3 channels.
+struct PairMetrics {
+    int pixels = 0;
+    int both_covered = 0;
+    int gl_covered = 0;
+    int embree_covered = 0;
+    int coverage_agree = 0;  // both covered or both empty
+    double mse = 0;
+    double max_error = 0;  // largest |GL - Embree| over RGB
+    double psnr() const;   // 10 log10(1 / MSE) dB: peak 1; MSE floored at 1e-20 (200 dB)
+    double coverageAgreement() const;  // coverage_agree / pixels (1 for no pixels)
+};
+
+struct PairResult {
+    ViewLightPair pair;
+    bool grazing = false;  // view theta >= kGrazingViewTheta
+    PairMetrics metrics;
+    double gl_seconds = 0, embree_seconds = 0;
+    std::string image;  // the PNG written for it (file name in output_dir), or empty
+};
+
+// Over a set of pairs: median PSNR (mean of the middle two for an even count), the worst
+// PSNR, coverage agreement and max error; `meets_target` against the constants above.
+struct CheckSummary {
+    int pairs = 0;
+    double median_psnr = 0, min_psnr = 0, min_coverage_agreement = 1, max_error = 0;
+    bool meets_target = true;  // vacuously true for no pairs
+};
+
+struct CheckResult {
+    std::vector<PairResult> pairs;
+    CheckSummary away_from_grazing;  // view theta < kGrazingViewTheta
+    CheckSummary all;
+    int size = 0, spp = 1;
+    nlohmann::json json;  // what check.json holds
+};
+
+// Renders every pair both ways and compares them; with options.output_dir set, creates the
+// folder and writes one PNG per pair (GL | Embree | false-colour difference) and check.json
+// last, each atomically. Throws Error on a bad option or pair, no EGL / GL 4.5, or a failed
+// write (files already committed stay).
+CheckResult runCheck(const Scene& scene, const std::vector<ViewLightPair>& pairs,
+                     const CheckOptions& options);
+
+}  // namespace btf
