@@ -14,16 +14,7 @@
 
 namespace btf {
 
-Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
-    if (view.width < 1 || view.height < 1 || view.width > 16384 || view.height > 16384)
-        throw Error("image size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
-                    " outside 1x1 .. 16384x16384");
-    if (!std::isfinite(view.theta) || !std::isfinite(view.phi) || view.theta < 0.0f ||
-        view.theta >= 0.5f * kPi)
-        throw Error("view theta must be in [0, 90) degrees");
-    if (view.rectified)
-        return rectifiedCamera(view.theta, view.phi, std::max(info.depth, 0.0f), view.width,
-                               view.height);
+OrbitView defaultOrbit(const PackageInfo& info, const ViewSpec& view, int repeat) {
     const float side = info.tiled ? float(std::max(repeat, 1)) : 1.0f;
     OrbitView o;
     o.theta = view.theta;
@@ -34,7 +25,20 @@ Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
         view.distance.value_or(0.5f * side * std::sqrt(2.0f) / (0.8f * std::tan(0.5f * o.fovy)));
     if (!(o.distance > 0.0f) || !std::isfinite(o.distance))
         throw Error("--distance must be a finite value > 0");
-    return orbitCamera(o, view.width, view.height);
+    return o;
+}
+
+Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
+    if (view.width < 1 || view.height < 1 || view.width > 16384 || view.height > 16384)
+        throw Error("image size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
+                    " outside 1x1 .. 16384x16384");
+    if (!std::isfinite(view.theta) || !std::isfinite(view.phi) || view.theta < 0.0f ||
+        view.theta >= 0.5f * kPi)
+        throw Error("view theta must be in [0, 90) degrees");
+    if (view.rectified)
+        return rectifiedCamera(view.theta, view.phi, std::max(info.depth, 0.0f), view.width,
+                               view.height);
+    return orbitCamera(defaultOrbit(info, view, repeat), view.width, view.height);
 }
 
 HeadlessRenderer::HeadlessRenderer(const Package& package, bool debug_context) {
@@ -117,66 +121,6 @@ FrameTiming HeadlessRenderer::time(const Camera& camera, const RenderSettings& s
         image->data = framebuffer_->readRgba();
     }
     return t;
-}
-
-namespace {
-
-// A texture slot as 3 or 4 channels: grey replicated, a missing alpha 0 (synth/pack.cpp and
-// synth/trace.cpp read 1- and 3-channel textures the same way).
-Image withChannels(const Image& in, int channels, const char* name) {
-    if (in.channels == channels) return in;
-    if (in.channels != 1 && in.channels != 3 && in.channels != 4)
-        throw Error(std::string("scene: texture ") + name + " has " + std::to_string(in.channels) +
-                    " channels, expected 1, 3 or 4");
-    Image out(in.width, in.height, channels);
-    for (size_t t = 0; t < in.texelCount(); ++t) {
-        const float* src = &in.data[t * size_t(in.channels)];
-        float* dst = &out.data[t * size_t(channels)];
-        for (int c = 0; c < std::min(channels, 3); ++c) dst[c] = in.channels == 1 ? src[0] : src[c];
-        if (channels == 4) dst[3] = in.channels == 4 ? src[3] : 0.0f;
-    }
-    return out;
-}
-
-const char* diffuseName(DiffuseModel m) {
-    return m == DiffuseModel::None ? "none" : m == DiffuseModel::Lambert ? "lambert" : "oren-nayar";
-}
-
-const char* specularName(SpecularModel m) {
-    return m == SpecularModel::None         ? "none"
-           : m == SpecularModel::BlinnPhong ? "blinn-phong"
-                                            : "cook-torrance";
-}
-
-}  // namespace
-
-Package surfacePackage(const Scene& scene) {
-    Package p;
-    PackageInfo& info = p.info;
-    info.resolution = scene.btf.resolution;
-    info.level_sizes = pyramidLevelSizes(std::max(scene.btf.resolution, 1));
-    info.scene_json = scene.json.is_null() ? "{}" : scene.json.dump();
-    info.seed = scene.btf.seed;
-    info.depth = scene.depth;
-    info.tiled = scene.tiled;
-    info.shadows = scene.shadows;
-    info.light_intensity = scene.light_intensity;
-    info.diffuse_model = diffuseName(scene.diffuse_model);
-    info.specular_model = specularName(scene.specular_model);
-    // As synth/pack.cpp: buildReliefMap needs depth > 0; cone ratios are in height units and
-    // independent of depth, slopes scale with it, so depth 0 is the depth-1 map without slopes.
-    const bool flat = !(scene.depth > 0.0f);
-    p.relief = buildReliefMap(scene.height, flat ? 1.0f : scene.depth, scene.tiled).texels;
-    if (flat) {
-        for (size_t t = 0; t < p.relief.texelCount(); ++t) {
-            p.relief.data[t * kReliefChannels + kReliefSlopeU] = 0.0f;
-            p.relief.data[t * kReliefChannels + kReliefSlopeV] = 0.0f;
-        }
-    }
-    p.ambient = withChannels(scene.ambient.image, 3, "ambient");
-    p.diffuse = withChannels(scene.diffuse.image, 4, "diffuse");
-    p.specular = withChannels(scene.specular.image, 4, "specular");
-    return p;
 }
 
 }  // namespace btf

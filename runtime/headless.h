@@ -5,6 +5,7 @@
 #pragma once
 
 #include "core/package.h"
+#include "core/package_surface.h"  // surfacePackage: relief-only packages for btf-check
 #include "core/scene.h"
 #include "runtime/camera.h"
 #include "runtime/render_settings.h"
@@ -35,6 +36,11 @@ struct ViewSpec {
 // The camera for a view of a package's surface: the orbit camera looks at the centre of the
 // patch (repeat x repeat tiles when tiled, else the unit square) at half the volume's depth.
 Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat = 1);
+
+// The orbit makeCamera uses for a non-rectified view (also the windowed viewer's start, so
+// a screenshot equals the headless image of the same flags). Throws Error for a distance
+// that is not finite and > 0.
+OrbitView defaultOrbit(const PackageInfo& info, const ViewSpec& view, int repeat = 1);
 
 // Per-frame wall times of `frames` frames, each ended by glFinish (ms).
 struct FrameTiming {
@@ -75,10 +81,5 @@ private:
     std::unique_ptr<FloatFramebuffer> framebuffer_;
     double upload_seconds_ = 0;
 };
-
-// A package holding only what relief rendering needs, straight from a scene: the relief map
-// (as synth/pack.cpp builds it), Ta / Td / Ts and the header fields; no BTF parts. For
-// btf-check, which compares GL relief mapping against Embree without synthesizing a BTF.
-Package surfacePackage(const Scene& scene);
 
 }  // namespace btf

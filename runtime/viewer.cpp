@@ -234,16 +234,7 @@ private:
 // The orbit camera btf-view --headless uses for `view` (runtime/headless.cpp makeCamera), so
 // a screenshot matches the headless image of the same flags.
 OrbitView initialOrbit(const PackageInfo& info, const ViewSpec& view, int repeat) {
-    const float side = info.tiled ? float(std::max(repeat, 1)) : 1.0f;
-    OrbitView o;
-    o.theta = view.theta;
-    o.phi = view.phi;
-    o.target = glm::vec3(0.5f * side, 0.5f * side, 0.5f * std::max(info.depth, 0.0f));
-    o.distance =
-        view.distance.value_or(0.5f * side * std::sqrt(2.0f) / (0.8f * std::tan(0.5f * o.fovy)));
-    if (!(o.distance > 0.0f) || !std::isfinite(o.distance))
-        throw Error("--distance must be a finite value > 0");
-    return o;
+    return defaultOrbit(info, view, repeat);
 }
 
 ViewerState initialState(const ViewerOptions& options, const PackageTextures& textures) {

@@ -13,13 +13,9 @@ namespace btf {
 
 // Builds the package in memory (no file written). The scene supplies the textures, the
 // height map, depth, models and the JSON/seed for the header; the compressed BTF the rest.
-// `relief`, when given, is packReliefMap(scene) computed beforehand (stage 2 builds it while
+// `relief`, when given, is packageReliefMap(scene) (core/package_surface.h) computed beforehand (stage 2 builds it while
 // the PCA runs). Throws Error if the scene's textures cannot be packed (a channel count other
 // than 1, 3 or 4, or the relief map refuses the height map).
 Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relief = nullptr);
-
-// The relief part: buildReliefMap's texels (a depth-0 scene gets the depth-1 cone ratios and
-// zero slopes, which is exact: cone ratios are in height units and slopes scale with depth).
-Image packReliefMap(const Scene& scene);
 
 }  // namespace btf

@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/package.h"
+#include "core/package_surface.h"
 #include "synth/compress.h"
 #include "synth/pack.h"
 #include "synth/raw_io.h"
@@ -46,7 +47,7 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     tbb::task_group side;
     side.run([&] {
         Timer relief_timer;
-        relief = packReliefMap(scene);
+        relief = packageReliefMap(scene);
         seconds_relief = relief_timer.seconds();
     });
     Timer compress_timer;

@@ -1,0 +1,84 @@
+#include "core/package_surface.h"
+
+#include "core/error.h"
+#include "core/relief_map.h"
+
+#include <algorithm>
+
+namespace btf {
+namespace {
+
+const char* diffuseName(DiffuseModel model) {
+    switch (model) {
+        case DiffuseModel::None:
+            return "none";
+        case DiffuseModel::Lambert:
+            return "lambert";
+        case DiffuseModel::OrenNayar:
+            return "oren-nayar";
+    }
+    return "lambert";
+}
+
+const char* specularName(SpecularModel model) {
+    switch (model) {
+        case SpecularModel::None:
+            return "none";
+        case SpecularModel::BlinnPhong:
+            return "blinn-phong";
+        case SpecularModel::CookTorrance:
+            return "cook-torrance";
+    }
+    return "none";
+}
+
+}  // namespace
+
+Image packageReliefMap(const Scene& scene) {
+    // buildReliefMap needs depth > 0 (its tracer divides by it). The slopes are depth times
+    // the height's derivatives, so a flat volume is the depth-1 map with zero slopes, exactly.
+    if (scene.depth > 0.0f) return buildReliefMap(scene.height, scene.depth, scene.tiled).texels;
+    Image texels = buildReliefMap(scene.height, 1.0f, scene.tiled).texels;
+    for (size_t t = 0; t < texels.texelCount(); ++t) {
+        texels.data[t * kReliefChannels + kReliefSlopeU] = 0.0f;
+        texels.data[t * kReliefChannels + kReliefSlopeV] = 0.0f;
+    }
+    return texels;
+}
+
+Image packageTexture(const Image& in, int channels, const std::string& name) {
+    if (in.channels == channels) return in;
+    if (in.channels != 1 && in.channels != 3 && in.channels != 4)
+        throw Error("package: texture " + name + " has " + std::to_string(in.channels) +
+                    " channels, expected 1, 3 or 4");
+    Image out(in.width, in.height, channels);
+    for (size_t t = 0; t < in.texelCount(); ++t) {
+        const float* src = &in.data[t * size_t(in.channels)];
+        float* dst = &out.data[t * size_t(channels)];
+        for (int c = 0; c < std::min(channels, 3); ++c) dst[c] = in.channels == 1 ? src[0] : src[c];
+        if (channels == 4) dst[3] = in.channels == 4 ? src[3] : 0.0f;
+    }
+    return out;
+}
+
+Package surfacePackage(const Scene& scene, const Image* relief) {
+    Package p;
+    PackageInfo& info = p.info;
+    info.resolution = scene.btf.resolution;
+    info.level_sizes = pyramidLevelSizes(std::max(scene.btf.resolution, 1));
+    info.scene_json = scene.json.is_null() ? "{}" : scene.json.dump();
+    info.seed = scene.btf.seed;
+    info.depth = scene.depth;
+    info.tiled = scene.tiled;
+    info.shadows = scene.shadows;
+    info.light_intensity = scene.light_intensity;
+    info.diffuse_model = diffuseName(scene.diffuse_model);
+    info.specular_model = specularName(scene.specular_model);
+    p.relief = relief ? *relief : packageReliefMap(scene);
+    p.ambient = packageTexture(scene.ambient.image, 3, "ambient");
+    p.diffuse = packageTexture(scene.diffuse.image, 4, "diffuse");
+    p.specular = packageTexture(scene.specular.image, 4, "specular");
+    return p;
+}
+
+}  // namespace btf

@@ -1,0 +1,26 @@
+// The parts of a package that come straight from the scene, without a BTF: the relief map,
+// Ta / Td / Ts as uploaded, and the header fields the relief renderer needs. synth/pack.cpp
+// adds the BTF parts on top; btf-check and the tests render relief-only packages with it.
+#pragma once
+
+#include "core/package.h"
+#include "core/scene.h"
+
+#include <string>
+
+namespace btf {
+
+// The relief map texels (core/relief_map.h) for the scene's height field. A flat volume
+// (depth 0) gets zero slopes: cone ratios are in height units and do not depend on depth.
+Image packageReliefMap(const Scene& scene);
+
+// A texture slot with `channels` (3 or 4) channels: grey replicated to RGB, a missing alpha
+// 0 (the tracer reads 1- and 3-channel textures the same way). Throws Error naming `name`
+// for other channel counts.
+Image packageTexture(const Image& in, int channels, const std::string& name);
+
+// A package with the scene's header fields, relief map (or `relief` when given, e.g. built
+// in parallel) and Ta / Td / Ts, and no BTF parts.
+Package surfacePackage(const Scene& scene, const Image* relief = nullptr);
+
+}  // namespace btf
