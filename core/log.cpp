@@ -10,8 +10,12 @@ namespace {
 std::atomic<int> g_level{int(LogLevel::Normal)};
 }
 
-void setLogLevel(LogLevel level) { g_level.store(int(level)); }
-LogLevel logLevel() { return LogLevel(g_level.load()); }
+void setLogLevel(LogLevel level) {
+    g_level.store(int(level));
+}
+LogLevel logLevel() {
+    return LogLevel(g_level.load());
+}
 
 void logInfo(const std::string& message) {
     if (g_level.load() >= int(LogLevel::Normal)) std::fprintf(stderr, "%s\n", message.c_str());
@@ -22,13 +26,17 @@ void logVerbose(const std::string& message) {
 }
 
 Progress::Progress(std::string label, size_t total)
-    : label_(std::move(label)), total_(std::max<size_t>(total, 1)), tty_(isatty(STDERR_FILENO) != 0),
+    : label_(std::move(label)),
+      total_(std::max<size_t>(total, 1)),
+      tty_(isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {
     std::lock_guard<std::mutex> lock(mutex_);
     draw(0);
 }
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+    finish();
+}
 
 void Progress::advance(size_t steps) {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -11,8 +11,12 @@ namespace btf {
 inline constexpr float kPi = 3.14159265358979323846f;
 inline constexpr float kInvPi = 1.0f / kPi;
 
-inline constexpr float radians(float degrees) { return degrees * (kPi / 180.0f); }
-inline constexpr float degrees(float radians) { return radians * (180.0f / kPi); }
+inline constexpr float radians(float degrees) {
+    return degrees * (kPi / 180.0f);
+}
+inline constexpr float degrees(float radians) {
+    return radians * (180.0f / kPi);
+}
 
 // Direction in tangent space (z = base normal, phi from +x towards +y), angles in radians.
 inline glm::vec3 sphericalDirection(float theta, float phi) {

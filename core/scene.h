@@ -34,33 +34,33 @@ struct Texture {
 };
 
 struct BtfSettings {
-    int resolution = 64;                       // rectified image side R (pixels)
-    int spp = 4;                               // stratified samples per pixel
-    std::array<int, 3> components{16, 4, 4};   // PCA components for Y, Cb, Cr
-    BorderMode border = BorderMode::Average;   // empty-pixel handling (thesis 3.4)
-    int impute_passes = 0;                     // N of "impute-N"
-    MeanMode mean = MeanMode::Direct;          // mean ABRDF encoding (thesis 3.3.2)
-    uint64_t seed = 0;                         // Monte Carlo seed
+    int resolution = 64;                      // rectified image side R (pixels)
+    int spp = 4;                              // stratified samples per pixel
+    std::array<int, 3> components{16, 4, 4};  // PCA components for Y, Cb, Cr
+    BorderMode border = BorderMode::Average;  // empty-pixel handling (thesis 3.4)
+    int impute_passes = 0;                    // N of "impute-N"
+    MeanMode mean = MeanMode::Direct;         // mean ABRDF encoding (thesis 3.3.2)
+    uint64_t seed = 0;                        // Monte Carlo seed
 };
 
 struct Scene {
     std::string name;
-    std::filesystem::path file;   // the scene file it was loaded from (empty if built in code)
+    std::filesystem::path file;  // the scene file it was loaded from (empty if built in code)
 
-    Image height;                 // 1 channel, W x H samples in [0, 1]; see the grid above
-    float depth = 0.1f;           // thickness of the volume relative to its side
+    Image height;        // 1 channel, W x H samples in [0, 1]; see the grid above
+    float depth = 0.1f;  // thickness of the volume relative to its side
 
-    Texture ambient;              // Ta: RGB, added unlit
-    Texture diffuse;              // Td: RGB albedo + A = Oren-Nayar sigma (radians)
-    Texture specular;             // Ts: RGB (ks or F0) + A = shininess s or Beckmann m
+    Texture ambient;   // Ta: RGB, added unlit
+    Texture diffuse;   // Td: RGB albedo + A = Oren-Nayar sigma (radians)
+    Texture specular;  // Ts: RGB (ks or F0) + A = shininess s or Beckmann m
     DiffuseModel diffuse_model = DiffuseModel::Lambert;
     SpecularModel specular_model = SpecularModel::None;
 
-    float light_intensity = 1.0f; // E0
+    float light_intensity = 1.0f;  // E0
     bool shadows = true;
-    int bounces = 0;              // interreflection bounces (0 = direct light only)
-    int bounce_samples = 16;      // interreflection samples per hit
-    bool tiled = false;           // the surface repeats with period 1 (no side walls)
+    int bounces = 0;          // interreflection bounces (0 = direct light only)
+    int bounce_samples = 16;  // interreflection samples per hit
+    bool tiled = false;       // the surface repeats with period 1 (no side walls)
     BaseShape base = BaseShape::Plane;
     nlohmann::json base_params = nlohmann::json::object();
 

@@ -169,8 +169,8 @@ void run(const Arguments& a, json& stats) {
         if (raw.resolution != scene.btf.resolution)
             throw Error("--from-raw " + a.from_raw + " has resolution " +
                         std::to_string(raw.resolution) + " but the scene asks for " +
-                        std::to_string(scene.btf.resolution) + " (use --set btf.resolution=" +
-                        std::to_string(raw.resolution) + ")");
+                        std::to_string(scene.btf.resolution) +
+                        " (use --set btf.resolution=" + std::to_string(raw.resolution) + ")");
     } else {
         TraceStats trace_stats;
         const Tracer tracer(scene, &trace_stats);

@@ -385,8 +385,7 @@ ShadePoint Tracer::Impl::shadePoint(const MeshHit& hit, const glm::vec3& wo) con
         // vertex (seen as shadows under a light straight overhead). Dividing by n_g.z keeps
         // the distance to the hit's own plane at ray_offset; the 0.05 floor bounds the lift
         // on cliff faces (20 x ray_offset).
-        p.origin = hit.position +
-                   glm::vec3(0.0f, 0.0f, ray_offset / std::max(p.ng.z, 0.05f));
+        p.origin = hit.position + glm::vec3(0.0f, 0.0f, ray_offset / std::max(p.ng.z, 0.05f));
     } else {
         p.origin = hit.position + p.ng * ray_offset;
     }

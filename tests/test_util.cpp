@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
-#include <sys/wait.h>
 
 namespace btf::test {
 
@@ -24,7 +24,9 @@ std::filesystem::path sourcePath(const std::string& relative) {
     return std::filesystem::path(BTF_SOURCE_DIR) / relative;
 }
 
-std::filesystem::path binPath(const std::string& name) { return std::filesystem::path(BTF_BIN_DIR) / name; }
+std::filesystem::path binPath(const std::string& name) {
+    return std::filesystem::path(BTF_BIN_DIR) / name;
+}
 
 int runCommand(const std::string& command, std::string* output) {
     FILE* pipe = popen((command + " 2>&1").c_str(), "r");
