@@ -8,11 +8,10 @@ packages=(
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools
   libeigen3-dev libspectra-dev
-  libglfw3-dev python3-glad libglm-dev libimgui-dev
+  libglfw3-dev python3-glad libglm-dev libimgui-dev libstb-dev
   libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 xvfb xauth
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
-  gnuplot-nox
 )
 
 missing=()
