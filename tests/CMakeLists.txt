@@ -27,3 +27,9 @@ if(TARGET btf_runtime)
   btf_add_tests(gl gl btf::runtime)
   btf_add_tests(e2e e2e btf::synth btf::runtime)
 endif()
+
+# btf-synth must run on servers without GL: none of its own dependencies may be GL, EGL or
+# GLFW (Debian's OpenImageIO reaches libGLX through OpenCV, which is not ours to drop).
+add_test(NAME Build.SynthLinksNoGl
+         COMMAND sh -c "readelf -d \"$<TARGET_FILE:btf-synth>\" | grep NEEDED | grep -iE 'libGL|libEGL|glfw|libOpenGL' && exit 1 || exit 0")
+set_tests_properties(Build.SynthLinksNoGl PROPERTIES LABELS unit)
