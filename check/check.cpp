@@ -2,6 +2,7 @@
 
 #include "check/compare.h"
 #include "core/atomic_file.h"
+#include "core/degrees.h"
 #include "core/directions.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <fstream>
 #include <optional>
+#include <tuple>
 
 namespace btf {
 namespace {
@@ -28,35 +30,20 @@ std::string formatDegrees(float value) {
     return s;
 }
 
-float wrapPhi(float phi) {
-    float p = std::fmod(phi, 360.0f);
-    if (p < 0.0f) p += 360.0f;
-    return p >= 360.0f ? 0.0f : p;  // fmod of a tiny negative can round back up to 360
-}
-
 // Parses one "THETA,PHI" (degrees) of item `item` (for messages).
 void parseDirection(const std::string& part, const std::string& item, const char* what,
                     float max_theta, bool theta_max_inclusive, float* theta, float* phi) {
     const std::string usage = "--pairs: '" + item + "': expected VT,VP:LT,LP in degrees";
-    const auto comma = part.find(',');
-    if (comma == std::string::npos || part.find(',', comma + 1) != std::string::npos)
-        throw Error(usage);
-    try {
-        size_t used_theta = 0, used_phi = 0;
-        const std::string t = part.substr(0, comma), p = part.substr(comma + 1);
-        *theta = std::stof(t, &used_theta);
-        *phi = std::stof(p, &used_phi);
-        if (used_theta != t.size() || used_phi != p.size()) throw Error(usage);
-    } catch (const std::logic_error&) {  // std::invalid_argument, std::out_of_range
-        throw Error(usage);
-    }
+    const auto angles = parseDegreePair(part);
+    if (!angles) throw Error(usage);
+    std::tie(*theta, *phi) = *angles;
     const bool theta_ok =
         *theta >= 0.0f && (theta_max_inclusive ? *theta <= max_theta : *theta < max_theta);
     if (!std::isfinite(*theta) || !std::isfinite(*phi) || !theta_ok)
         throw Error("--pairs: '" + item + "': " + what + " theta must be in [0, " +
                     formatDegrees(max_theta) + (theta_max_inclusive ? "]" : ")") +
                     " degrees and phi finite");
-    *phi = wrapPhi(*phi);
+    *phi = wrapDegrees360(*phi);
 }
 
 // k for spp = k * k (0 when spp is not a square).
@@ -231,8 +218,8 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
         const ViewLightPair& p = pairs[i];
         PairResult r;
         r.pair = p;
-        r.pair.view_phi = wrapPhi(p.view_phi);
-        r.pair.light_phi = wrapPhi(p.light_phi);
+        r.pair.view_phi = wrapDegrees360(p.view_phi);
+        r.pair.light_phi = wrapDegrees360(p.light_phi);
         r.grazing = p.view_theta >= kGrazingViewTheta;
         const Direction view{radians(p.view_theta), radians(r.pair.view_phi)};
         const Direction light{radians(p.light_theta), radians(r.pair.light_phi)};

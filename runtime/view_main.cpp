@@ -2,6 +2,7 @@
 // through EGL (no display) and writes it, optionally timing N frames; without it, the
 // interactive GLFW viewer (runtime/viewer.h).
 #include "core/atomic_file.h"
+#include "core/degrees.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/math.h"
@@ -61,24 +62,14 @@ struct Arguments {
 std::pair<float, float> parseDirection(const std::string& text, const char* flag, float max_theta) {
     const std::string usage =
         std::string(flag) + ": expected THETA,PHI in degrees (e.g. 30,45), got '" + text + "'";
-    const auto comma = text.find(',');
-    if (comma == std::string::npos) throw Error(usage);
-    float theta = 0, phi = 0;
-    try {
-        size_t used_theta = 0, used_phi = 0;
-        theta = std::stof(text.substr(0, comma), &used_theta);
-        phi = std::stof(text.substr(comma + 1), &used_phi);
-        if (used_theta != comma || used_phi != text.size() - comma - 1) throw Error(usage);
-    } catch (const std::logic_error&) {  // std::invalid_argument, std::out_of_range
-        throw Error(usage);
-    }
+    const auto angles = parseDegreePair(text);
+    if (!angles) throw Error(usage);
+    const auto [theta, phi] = *angles;
     if (!std::isfinite(theta) || !std::isfinite(phi) || theta < 0.0f || theta > max_theta)
         throw Error(std::string(flag) + ": theta must be in [0, " + std::to_string(int(max_theta)) +
                     "] degrees and phi finite, got '" + text + "'");
     // phi wraps into [0, 360) as btf-synth --image does, so the same pair means the same rays
-    phi = std::fmod(phi, 360.0f);
-    if (phi < 0.0f) phi += 360.0f;
-    return {radians(theta), radians(phi)};
+    return {radians(theta), radians(wrapDegrees360(phi))};
 }
 
 std::pair<int, int> parseSize(const std::string& text) {

@@ -1,6 +1,7 @@
 #include "synth/cli.h"
 
 #include "core/atomic_file.h"
+#include "core/degrees.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/math.h"
@@ -50,24 +51,13 @@ std::pair<Direction, Direction> parseImagePair(const std::string& text) {
     const auto colon = text.find(':');
     if (colon == std::string::npos) throw Error(usage);
     auto parseDirection = [&](const std::string& part, const char* what) {
-        const auto comma = part.find(',');
-        if (comma == std::string::npos) throw Error(usage);
-        float theta = 0, phi = 0;
-        try {
-            size_t used_theta = 0, used_phi = 0;
-            theta = std::stof(part.substr(0, comma), &used_theta);
-            phi = std::stof(part.substr(comma + 1), &used_phi);
-            if (used_theta != comma || used_phi != part.size() - comma - 1) throw Error(usage);
-        } catch (const std::logic_error&) {  // std::invalid_argument, std::out_of_range
-            throw Error(usage);
-        }
+        const auto angles = parseDegreePair(part);
+        if (!angles) throw Error(usage);
+        const auto [theta, phi] = *angles;
         if (!std::isfinite(theta) || !std::isfinite(phi) || theta < 0.0f || theta > 90.0f)
             throw Error(std::string("--image: ") + what +
                         " theta must be in [0, 90] degrees and phi finite, got '" + part + "'");
-        // phi wraps into [0, 360) so that equal directions get equal RNG streams
-        phi = std::fmod(phi, 360.0f);
-        if (phi < 0.0f) phi += 360.0f;
-        return Direction{radians(theta), radians(phi)};
+        return Direction{radians(theta), radians(wrapDegrees360(phi))};
     };
     return {parseDirection(text.substr(0, colon), "view"),
             parseDirection(text.substr(colon + 1), "light")};
