@@ -1,6 +1,8 @@
 #include "core/package_surface.h"
 
+#include "core/directions.h"
 #include "core/error.h"
+#include "core/projection.h"
 #include "core/relief_map.h"
 
 #include <algorithm>
@@ -59,6 +61,23 @@ Image packageTexture(const Image& in, int channels, const std::string& name) {
         if (channels == 4) dst[3] = in.channels == 4 ? src[3] : 0.0f;
     }
     return out;
+}
+
+void addDirectionParts(Package& p, float depth) {
+    const Image index = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
+    p.index = Image(kIndexMapWidth, kIndexMapHeight, 3);
+    p.index_weight = Image(kIndexMapWidth, kIndexMapHeight, 3);
+    for (size_t t = 0; t < index.texelCount(); ++t)
+        for (int c = 0; c < 3; ++c) {
+            p.index.data[t * 3 + c] = index.data[t * 6 + c];
+            p.index_weight.data[t * 3 + c] = index.data[t * 6 + 3 + c];
+        }
+    p.projection = Image(2, kDirectionCount, 3);
+    for (int view = 0; view < kDirectionCount; ++view) {
+        const Direction d = direction(view);
+        const std::array<float, 6> q = rectifyingProjection(d.theta, d.phi, depth).parameters();
+        for (int i = 0; i < 6; ++i) p.projection.at(i / 3, view, i % 3) = q[size_t(i)];
+    }
 }
 
 Package surfacePackage(const Scene& scene, const Image* relief) {

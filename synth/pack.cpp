@@ -58,22 +58,7 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
                 p.mean.at(light, view, c) = btf.mean[(size_t(view) * kViews + light) * 3 + c];
     p.mean_fit = btf.mean_fit;
 
-    const Image index = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
-    p.index = Image(kIndexMapWidth, kIndexMapHeight, 3);
-    p.index_weight = Image(kIndexMapWidth, kIndexMapHeight, 3);
-    for (size_t t = 0; t < index.texelCount(); ++t)
-        for (int c = 0; c < 3; ++c) {
-            p.index.data[t * 3 + c] = index.data[t * 6 + c];
-            p.index_weight.data[t * 3 + c] = index.data[t * 6 + 3 + c];
-        }
-
-    p.projection = Image(2, kViews, 3);
-    for (int view = 0; view < kViews; ++view) {
-        const Direction d = direction(view);
-        const std::array<float, 6> q =
-            rectifyingProjection(d.theta, d.phi, scene.depth).parameters();
-        for (int i = 0; i < 6; ++i) p.projection.at(i / 3, view, i % 3) = q[size_t(i)];
-    }
+    addDirectionParts(p, scene.depth);
 
     return p;
 }

@@ -5,6 +5,7 @@
 
 #include "core/directions.h"
 #include "core/package.h"
+#include "core/package_surface.h"
 #include "core/projection.h"
 #include "core/relief_map.h"
 
@@ -81,20 +82,7 @@ inline Package makeTestPackage(const TestPackageOptions& o = {}) {
         p.mean_fit = fit;
     }
 
-    const Image index = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
-    p.index = Image(kIndexMapWidth, kIndexMapHeight, 3);
-    p.index_weight = Image(kIndexMapWidth, kIndexMapHeight, 3);
-    for (size_t t = 0; t < index.texelCount(); ++t)
-        for (int c = 0; c < 3; ++c) {
-            p.index.data[t * 3 + c] = index.data[t * 6 + c];
-            p.index_weight.data[t * 3 + c] = index.data[t * 6 + 3 + c];
-        }
-    p.projection = Image(2, kDirectionCount, 3);
-    for (int view = 0; view < kDirectionCount; ++view) {
-        const Direction d = direction(view);
-        const auto q = rectifyingProjection(d.theta, d.phi, o.depth).parameters();
-        for (int i = 0; i < 6; ++i) p.projection.at(i / 3, view, i % 3) = q[size_t(i)];
-    }
+    addDirectionParts(p, o.depth);
 
     // A smooth field (a few cosines), periodic when tiled.
     Image height(o.height_size, o.height_size, 1);
