@@ -103,17 +103,6 @@ std::vector<std::pair<std::string, const Image*>> partsOf(const Package& p,
     return parts;
 }
 
-Image meanFitImage(const MeanFit& fit) {
-    Image image(4, 1, 3);
-    for (int c = 0; c < 3; ++c) {
-        image.at(0, 0, c) = fit.ka[c];
-        image.at(1, 0, c) = fit.kd[c];
-        image.at(2, 0, c) = fit.ks[c];
-    }
-    image.at(3, 0, 0) = fit.shininess;
-    return image;
-}
-
 MeanFit meanFitFromImage(const Image& image) {
     MeanFit fit;
     for (int c = 0; c < 3; ++c) {
@@ -126,6 +115,17 @@ MeanFit meanFitFromImage(const Image& image) {
 }
 
 }  // namespace
+
+Image meanFitImage(const MeanFit& fit) {
+    Image image(4, 1, 3);
+    for (int c = 0; c < 3; ++c) {
+        image.at(0, 0, c) = fit.ka[c];
+        image.at(1, 0, c) = fit.kd[c];
+        image.at(2, 0, c) = fit.ks[c];
+    }
+    image.at(3, 0, 0) = fit.shininess;
+    return image;
+}
 
 std::vector<int> pyramidLevelSizes(int resolution) {
     std::vector<int> sizes;

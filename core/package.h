@@ -126,6 +126,10 @@ inline constexpr float kMaxFitShininess = 1.0e4f;
 // diffuse term; pow needs a non-negative base), and h falls back to n when l = -v.
 glm::vec3 evalMeanFit(const MeanFit& fit, const glm::vec3& light, const glm::vec3& view);
 
+// The 4 x 1 RGB mean_fit part as stored and uploaded: x = 0 ka, 1 kd, 2 ks (each Y, Cb, Cr),
+// 3 (s, 0, 0).
+Image meanFitImage(const MeanFit& fit);
+
 struct PackageInfo {
     int format_version = kPackageFormatVersion;
     std::string direction_set = kPackageDirectionSet;

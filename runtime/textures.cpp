@@ -13,18 +13,6 @@ const char* const kUnitNames[kUnitCount] = {
     "TEX_RELIEF", "TEX_AMBIENT",  "TEX_DIFFUSE", "TEX_SPECULAR",     "TEX_EIGEN",     "TEX_WEIGHT",
     "TEX_MEAN",   "TEX_MEAN_FIT", "TEX_INDEX",   "TEX_INDEX_WEIGHT", "TEX_PROJECTION"};
 
-// The 4 x 1 RGB part of a fitted mean (core/package.h: x = 0 ka, 1 kd, 2 ks, 3 (s, 0, 0)).
-Image meanFitTexels(const MeanFit& fit) {
-    Image image(4, 1, 3);
-    for (int c = 0; c < 3; ++c) {
-        image.at(0, 0, c) = fit.ka[c];
-        image.at(1, 0, c) = fit.kd[c];
-        image.at(2, 0, c) = fit.ks[c];
-    }
-    image.at(3, 0, 0) = fit.shininess;
-    return image;
-}
-
 }  // namespace
 
 std::vector<std::string> textureUnitDefines() {
@@ -61,7 +49,7 @@ PackageTextures::PackageTextures(const Package& package)
         upload("mean", kUnitMean, package.mean);
         if (package.mean_fit) {
             has_mean_fit_ = true;
-            upload("mean_fit", kUnitMeanFit, meanFitTexels(*package.mean_fit));
+            upload("mean_fit", kUnitMeanFit, meanFitImage(*package.mean_fit));
         }
         upload("index", kUnitIndex, package.index);
         upload("index_weight", kUnitIndexWeight, package.index_weight);
