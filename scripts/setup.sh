@@ -12,6 +12,7 @@ packages=(
   libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 xvfb xauth
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
+  python3 gnuplot-nox
 )
 
 missing=()
