@@ -2,6 +2,7 @@
 
 #include "check/compare.h"
 #include "core/atomic_file.h"
+#include "core/base_surface.h"
 #include "core/degrees.h"
 #include "core/directions.h"
 #include "core/error.h"
@@ -9,6 +10,7 @@
 #include "core/math.h"
 #include "runtime/headless.h"
 #include "runtime/textures.h"
+#include "synth/curved_trace.h"
 #include "synth/trace.h"
 
 #include <algorithm>
@@ -166,10 +168,23 @@ std::vector<ViewLightPair> defaultPairs() {
     };
 }
 
+std::vector<ViewLightPair> defaultCurvedPairs() {
+    // (view theta, phi : light theta, phi), world degrees. Angles between view and light:
+    // 40, 12, 68, 48, 68, 115, 76, 71 degrees: lights near the camera (few shadows), from the
+    // side (the terminator, long relief shadows) and one from behind (a lit rim).
+    return {
+        {0, 0, 40, 30},     {20, 45, 30, 60},  {30, 200, 70, 120}, {45, 120, 30, 200},
+        {60, 300, 60, 220}, {70, 30, 45, 210}, {80, 160, 60, 240}, {85, 250, 30, 190},
+    };
+}
+
 CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pairs,
                      const CheckOptions& options) {
     if (pairs.empty()) throw Error("no view/light pairs to check");
-    const int size = options.size > 0 ? options.size : scene_in.btf.resolution;
+    const bool curved = scene_in.base != BaseShape::Plane;
+    const int size = options.size > 0 ? options.size
+                     : curved         ? kCurvedCheckSize
+                                      : scene_in.btf.resolution;
     if (size < 1 || size > 4096)
         throw Error("--size must be in [1, 4096], got " + std::to_string(size));
     if (options.spp < 1 || options.spp > 256)
@@ -197,8 +212,16 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
 
     Timer setup;
     HeadlessRenderer gl(surfacePackage(scene));
-    const Tracer tracer(scene);
+    // The flat tracer renders rectified BTF images; a curved base has its own ground truth.
+    std::optional<Tracer> tracer;
+    std::optional<CurvedTracer> curved_tracer;
+    if (curved)
+        curved_tracer.emplace(scene);
+    else
+        tracer.emplace(scene);
     logVerbose("btf-check: set up GL and Embree in " + std::to_string(setup.seconds()) + " s");
+    CurvedTraceOptions curved_options;
+    curved_options.shadow_reach = options.shadow_reach;
 
     const bool write = !options.output_dir.empty();
     if (write) {
@@ -209,6 +232,15 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
                         (ec ? " (" + ec.message() + ")" : ""));
     }
 
+    json camera_json = {{"kind", "rectified (thesis eq. 3.9)"}};
+    if (curved) {
+        // The framing does not depend on the view direction: one orbit describes every pair.
+        const OrbitView orbit = defaultOrbit(gl.textures().info(), ViewSpec{});
+        camera_json = {{"kind", "orbit (perspective) around the centre, world z up"},
+                       {"distance", orbit.distance},
+                       {"fovy_degrees", degrees(orbit.fovy)},
+                       {"target", {orbit.target.x, orbit.target.y, orbit.target.z}}};
+    }
     CheckResult result;
     result.size = size;
     result.spp = options.spp;
@@ -220,14 +252,16 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
         r.pair = p;
         r.pair.view_phi = wrapDegrees360(p.view_phi);
         r.pair.light_phi = wrapDegrees360(p.light_phi);
-        r.grazing = p.view_theta >= kGrazingViewTheta;
+        r.grazing = !curved && p.view_theta >= kGrazingViewTheta;
         const Direction view{radians(p.view_theta), radians(r.pair.view_phi)};
         const Direction light{radians(p.light_theta), radians(r.pair.light_phi)};
 
         ViewSpec spec;
         spec.theta = view.theta;
         spec.phi = view.phi;
-        spec.rectified = true;
+        // Flat: the synthesizer's rectified framing; curved: the orbit camera around the
+        // object (light and view world directions, z up).
+        spec.rectified = !curved;
         spec.width = spec.height = size * k;
         RenderSettings settings = options.gl;
         settings.mode = RenderMode::Relief;
@@ -239,7 +273,18 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
         r.gl_seconds = timer.seconds();
 
         timer.reset();
-        const Image embree_image = resolveSamples(tracer.renderImage(view, light), k, k);
+        Image embree_fine;
+        if (curved) {
+            CurvedCamera cc;
+            cc.eye = camera.eye;
+            cc.inv_view_proj = camera.inv_view_proj;
+            cc.width = camera.width;
+            cc.height = camera.height;
+            embree_fine = curved_tracer->render(cc, light.vector(), curved_options);
+        } else {
+            embree_fine = tracer->renderImage(view, light);
+        }
+        const Image embree_image = resolveSamples(embree_fine, k, k);
         r.embree_seconds = timer.seconds();
 
         r.metrics = compareRenders(gl_image, embree_image);
@@ -284,7 +329,24 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
                      {"bounces", 0},
                      {"cone_steps", options.gl.cone_steps},
                      {"binary_steps", options.gl.binary_steps},
-                     {"shadow_steps", options.gl.shadow_steps}};
+                     {"shadow_steps", options.gl.shadow_steps},
+                     {"camera", camera_json}};
+    if (curved) {
+        const BaseSurface& base = curved_tracer->base();
+        j["base"] = {{"shape", scene.base == BaseShape::Torus ? "torus" : "sphere"},
+                     {"params", scene.base_params},
+                     {"height_scale", base.heightScale()},
+                     {"bounding_radius", base.boundingRadius(scene.depth)},
+                     {"embree_triangles", curved_tracer->triangleCount()},
+                     {"shadow_reach", options.shadow_reach == ShadowReach::Object
+                                          ? "object (the whole closed surface shadows)"
+                                          : "volume (shadow rays end where they leave the "
+                                            "relief volume, as the GL renderer's)"},
+                     {"directions",
+                      "view = orbit camera direction around the centre, light = "
+                      "toward the light; world space, z up"},
+                     {"grazing", "not used: every view holds its silhouette"}};
+    }
     j["metrics"] = {
         {"rgb", "over pixels both renderers cover; MSE = mean over those pixels and RGB"},
         {"psnr_peak", 1.0},

@@ -11,11 +11,23 @@
 // samples: radiance = the mean over the samples that hit, coverage = the fraction that hit
 // (synth/trace.h). The tracer's own btf.spp > 1 jitters samples inside strata, which would
 // compare different points (Monte Carlo noise, not disagreement), so it is not used.
+//
+// Curved bases (scene "base" torus or sphere, issue 7): a pair's view (theta, phi) is the
+// direction of an orbit camera around the object's centre (world z up; the framing of
+// btf-view, runtime/headless.h makeCamera: the displaced surface's bounding sphere spans 80%
+// of the image height), its light a world-space direction. The GL side is the curved relief
+// renderer (bent rays in tangent space, thesis algorithm 5), the Embree side the displaced
+// base mesh (synth/curved_trace.h), both through the same perspective camera and the same
+// k x k pixel-centre samples, so the metrics measure the bent rays' silhouette and shading
+// error. Shadows count the relief volume only unless CheckOptions::shadow_reach says Object
+// (the renderer does not trace object-scale shadows). No view is "grazing" there: every
+// image holds its silhouette, so both summaries cover all pairs.
 #pragma once
 
 #include "core/image.h"
 #include "core/scene.h"
 #include "runtime/render_settings.h"
+#include "synth/curved_trace.h"
 
 #include <nlohmann/json.hpp>
 
@@ -47,14 +59,24 @@ std::vector<ViewLightPair> parsePairs(const std::string& text);
 // in front of, beside and behind the view.
 std::vector<ViewLightPair> defaultPairs();
 
+// The default spread for curved bases: 8 orbit views from overhead to nearly edge-on at
+// different azimuths, lights in front of, beside and behind the object (world directions).
+std::vector<ViewLightPair> defaultCurvedPairs();
+
+// Image side btf-check uses on a curved base when CheckOptions::size is 0 (a perspective view
+// of the whole object; the scene's btf.resolution is a BTF image's side, too small here).
+inline constexpr int kCurvedCheckSize = 128;
+
 struct CheckOptions {
-    int size = 0;                        // image side in pixels; 0 = the scene's btf.resolution
-    int spp = 1;                         // samples per pixel, both sides: a square k x k
-    RenderSettings gl;                   // step counts (mode, light, shadows are set per pair)
+    int size = 0;       // image side in pixels; 0 = the scene's btf.resolution (curved: 128)
+    int spp = 1;        // samples per pixel, both sides: a square k x k
+    RenderSettings gl;  // step counts (mode, light, shadows are set per pair)
     std::filesystem::path output_dir;    // where check.json and PNGs go; empty = write nothing
     bool progress = true;                // core/log.h Progress on stderr
     std::vector<std::string> overrides;  // the --set list, recorded in check.json only
     std::string scene_file;              // recorded in check.json only
+    // Curved bases: which geometry may shadow in the Embree image (synth/curved_trace.h).
+    ShadowReach shadow_reach = ShadowReach::Volume;
 };
 
 // Pixel statistics of one pair. RGB differences are taken over pixels both renderers cover
@@ -73,7 +95,7 @@ struct PairMetrics {
 
 struct PairResult {
     ViewLightPair pair;
-    bool grazing = false;  // view theta >= kGrazingViewTheta
+    bool grazing = false;  // view theta >= kGrazingViewTheta (flat bases only)
     PairMetrics metrics;
     double gl_seconds = 0, embree_seconds = 0;
     std::string image;  // the PNG written for it (file name in output_dir), or empty

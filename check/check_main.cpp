@@ -1,9 +1,11 @@
 // btf-check: GL relief mapping against the Embree tracer on view/light pairs (check/check.h).
 //
 //   btf-check SCENE.json -o DIR [--pairs VT,VP:LT,LP;...] [--set KEY=VALUE]... [--size N]
-//             [--spp N] [--cone-steps N] [--binary-steps N] [--shadow-steps N] [--strict]
-//             [-q | -v]
+//             [--spp N] [--cone-steps N] [--binary-steps N] [--shadow-steps N]
+//             [--object-shadows] [--strict] [-q | -v]
 //
+// On a curved base (torus, sphere) the pairs are orbit view and world light directions and
+// the Embree side is the displaced base mesh (check/check.h).
 // Writes DIR/check.json and DIR/pair_NN_*.png. Exit status: 0 on success (targets met or
 // not, unless --strict), 1 on an error (one line on stderr), 2 for a malformed command line,
 // 3 with --strict when the targets are missed.
@@ -30,6 +32,7 @@ struct Arguments {
     int size = 0;
     int spp = 1;
     btf::RenderSettings gl;
+    bool object_shadows = false;
     bool strict = false;
     bool quiet = false;
     bool verbose = false;
@@ -39,11 +42,17 @@ int run(const Arguments& a) {
     using namespace btf;
     if (a.quiet && a.verbose) throw Error("-q and -v exclude each other");
     setLogLevel(a.quiet ? LogLevel::Quiet : a.verbose ? LogLevel::Verbose : LogLevel::Normal);
-    const std::vector<ViewLightPair> pairs = a.pairs.empty() ? defaultPairs() : parsePairs(a.pairs);
+    // Malformed pairs fail before the scene is built.
+    std::vector<ViewLightPair> pairs =
+        a.pairs.empty() ? std::vector<ViewLightPair>{} : parsePairs(a.pairs);
     // Shadows on unless the user's --set turns them off (theirs come later and win).
     std::vector<std::string> overrides{"shadows=true"};
     overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
     const Scene scene = loadScene(a.scene, overrides);
+    if (pairs.empty())
+        pairs = scene.base == BaseShape::Plane ? defaultPairs() : defaultCurvedPairs();
+    if (a.object_shadows && scene.base == BaseShape::Plane)
+        throw Error("--object-shadows: only for curved bases (torus, sphere)");
 
     CheckOptions options;
     options.size = a.size;
@@ -53,6 +62,7 @@ int run(const Arguments& a) {
     options.progress = logLevel() != LogLevel::Quiet;
     options.overrides = a.sets;
     options.scene_file = a.scene;
+    options.shadow_reach = a.object_shadows ? ShadowReach::Object : ShadowReach::Volume;
     const CheckResult r = runCheck(scene, pairs, options);
 
     for (const PairResult& p : r.pairs) {
@@ -88,12 +98,14 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", a.output, "output folder (created): check.json + PNGs")
         ->required();
     app.add_option("--pairs", a.pairs,
-                   "view/light pairs in degrees, ';'-separated (default: 18 over the 81 x 81 set)")
+                   "view/light pairs in degrees, ';'-separated (default: 18 over the 81 x 81 set; "
+                   "curved bases: 8 orbit views and world lights)")
         ->type_name("VT,VP:LT,LP;...");
     app.add_option("--set", a.sets, "override a scene key, e.g. --set height.size=128 (repeatable)")
         ->type_name("KEY=VALUE")
         ->take_all();
-    app.add_option("--size", a.size, "image side in pixels (default: the scene's btf.resolution)");
+    app.add_option("--size", a.size,
+                   "image side in pixels (default: the scene's btf.resolution; curved bases 128)");
     app.add_option("--spp", a.spp,
                    "samples per pixel, a square k x k: both sides render at k x size and average k "
                    "x k blocks (default 1: the pixel centre)");
@@ -103,6 +115,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--shadow-steps", a.gl.shadow_steps, "GL cone steps per shadow ray")
         ->capture_default_str();
+    app.add_flag("--object-shadows", a.object_shadows,
+                 "curved bases: let the whole object shadow in the Embree image (default: the "
+                 "relief volume only, as the GL renderer)");
     app.add_flag("--strict", a.strict, "exit 3 when the targets are missed");
     app.add_flag("-q,--quiet", a.quiet, "no progress or messages (errors only)");
     app.add_flag("-v,--verbose", a.verbose, "more messages");

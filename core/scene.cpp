@@ -17,7 +17,10 @@
 //   interreflection.samples  16           (1..65536)
 //   tiled                    false
 //   base.shape               "plane"      (plane | torus | sphere)
-//   base.params              {}           (any object, passed through to the base surface)
+//   base.params              torus: {"major_radius": 1.0, "minor_radius": 0.4 (< major),
+//                                    "repeat": [8, 3]}; sphere: {"radius": 1.0,
+//                                    "repeat": [8, 4]}; plane: {} (core/base_surface.h;
+//                                    torus and sphere need "tiled": true)
 //   btf.resolution           64           (power of two, 8..4096)
 //   btf.spp                  4            (1..65536)
 //   btf.components           [16, 4, 4]   ([Y, Cb, Cr] integers >= 0, or "Y/Cb/Cr")
@@ -35,6 +38,7 @@
 // [0, pi/2] with oren-nayar; specular A: m > 0 with cook-torrance, s >= 0 with blinn-phong.
 #include "core/scene.h"
 
+#include "core/base_surface.h"
 #include "core/error.h"
 #include "core/generators.h"
 
@@ -501,7 +505,10 @@ Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::stri
         const json* params = base.find("params");
         if (params && !params->is_object())
             throw Error("base.params: expected an object, got " + params->dump());
-        scene.base_params = params ? *params : json::object();
+        // Validated here (core/base_surface.h: names the bad key; curved bases need a tiled
+        // scene) and stored with the shape's defaults filled in.
+        scene.base_params =
+            BaseSurface::make(scene.base, params ? *params : json::object(), scene.tiled).params();
         base.out("params") = scene.base_params;
     }
     readBtf(top, scene.btf);

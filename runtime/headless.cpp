@@ -3,7 +3,9 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/relief_map.h"
+#include "runtime/base_maps.h"
 #include "runtime/btf_renderer.h"
+#include "runtime/curved_renderer.h"
 #include "runtime/gl_context.h"
 #include "runtime/relief_renderer.h"
 #include "runtime/textures.h"
@@ -15,10 +17,19 @@
 namespace btf {
 
 OrbitView defaultOrbit(const PackageInfo& info, const ViewSpec& view, int repeat) {
-    const float side = info.tiled ? float(std::max(repeat, 1)) : 1.0f;
     OrbitView o;
     o.theta = view.theta;
     o.phi = view.phi;
+    if (const std::optional<BaseSurface> base = packageBase(info)) {
+        // The bounding sphere of the displaced surface spans 80% of half the image height.
+        o.target = base->center();
+        o.distance = view.distance.value_or(base->boundingRadius(std::max(info.depth, 0.0f)) /
+                                            (0.8f * std::tan(0.5f * o.fovy)));
+        if (!(o.distance > 0.0f) || !std::isfinite(o.distance))
+            throw Error("--distance must be a finite value > 0");
+        return o;
+    }
+    const float side = info.tiled ? float(std::max(repeat, 1)) : 1.0f;
     o.target = glm::vec3(0.5f * side, 0.5f * side, 0.5f * std::max(info.depth, 0.0f));
     // The patch's diagonal half-width spans 80% of half the image height.
     o.distance =
@@ -35,9 +46,12 @@ Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
     if (!std::isfinite(view.theta) || !std::isfinite(view.phi) || view.theta < 0.0f ||
         view.theta >= 0.5f * kPi)
         throw Error("view theta must be in [0, 90) degrees");
-    if (view.rectified)
+    if (view.rectified) {
+        if (packageBase(info))
+            throw Error("--rectified: a curved base has no rectified framing (use --view)");
         return rectifiedCamera(view.theta, view.phi, std::max(info.depth, 0.0f), view.width,
                                view.height);
+    }
     return orbitCamera(defaultOrbit(info, view, repeat), view.width, view.height);
 }
 
@@ -47,8 +61,12 @@ HeadlessRenderer::HeadlessRenderer(const Package& package, bool debug_context) {
     textures_ = std::make_unique<PackageTextures>(package);
     glFinish();
     upload_seconds_ = timer.seconds();
-    relief_ = std::make_unique<ReliefRenderer>(*textures_);
-    if (textures_->hasBtf()) btf_ = std::make_unique<BtfRenderer>(*textures_);
+    if (const std::optional<BaseSurface> base = packageBase(package.info)) {
+        curved_ = std::make_unique<CurvedRenderer>(*textures_, *base);
+    } else {
+        relief_ = std::make_unique<ReliefRenderer>(*textures_);
+        if (textures_->hasBtf()) btf_ = std::make_unique<BtfRenderer>(*textures_);
+    }
     context_->checkErrors("uploading the package");
 }
 
@@ -56,6 +74,7 @@ HeadlessRenderer::~HeadlessRenderer() {
     // GL objects go before the context, deleted in it.
     context_->makeCurrent();
     framebuffer_.reset();
+    curved_.reset();
     btf_.reset();
     relief_.reset();
     textures_.reset();
@@ -71,7 +90,9 @@ void HeadlessRenderer::draw(const Camera& camera, const RenderSettings& settings
     glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    if (settings.mode == RenderMode::Relief) {
+    if (curved_) {
+        curved_->draw(camera, settings);
+    } else if (settings.mode == RenderMode::Relief) {
         relief_->draw(camera, settings);
     } else {
         if (!btf_)

@@ -2,6 +2,10 @@
 // context, the package's textures, the relief / BTF / mixed renderers and a float
 // framebuffer, as one object; images come back as RGBA floats (row 0 = top, A = coverage:
 // 1 where the surface was hit, 0 elsewhere, RGB 0 there).
+//
+// A curved package (its scene's "base" is a torus or a sphere, runtime/base_maps.h
+// packageBase) is drawn by the curved renderer in every mode, in world space: cameras from
+// makeCamera frame the whole object and RenderSettings::light is a world direction.
 #pragma once
 
 #include "core/package.h"
@@ -20,14 +24,15 @@ class GlContext;
 class PackageTextures;
 class ReliefRenderer;
 class BtfRenderer;
+class CurvedRenderer;
 class FloatFramebuffer;
 
 // Where the camera is: the rectified framing of a view, or an orbit camera.
 struct ViewSpec {
     float theta = 0.0f;  // view direction (toward the viewer), radians
     float phi = 0.0f;
-    // Orbit camera: eye-to-centre distance in (u, v) units. Default: the patch fills about
-    // 80% of the image height.
+    // Orbit camera: eye-to-centre distance in (u, v) units (world units for a curved base).
+    // Default: the patch (the object's bounding sphere) fills about 80% of the image height.
     std::optional<float> distance;
     int width = 512, height = 512;
     bool rectified = false;  // rectifiedCamera for (theta, phi) instead of the orbit camera
@@ -35,6 +40,8 @@ struct ViewSpec {
 
 // The camera for a view of a package's surface: the orbit camera looks at the centre of the
 // patch (repeat x repeat tiles when tiled, else the unit square) at half the volume's depth.
+// Curved base: a world-space orbit camera around the object's centre from (theta, phi)
+// (world z up), `repeat` ignored; Error for view.rectified (no rectified framing exists).
 Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat = 1);
 
 // The orbit makeCamera uses for a non-rectified view (also the windowed viewer's start, so
@@ -68,6 +75,8 @@ public:
                      Image* image = nullptr);
 
     const PackageTextures& textures() const { return *textures_; }
+    // The curved renderer of a curved package (its options can be changed), else nullptr.
+    CurvedRenderer* curved() { return curved_.get(); }
     GlContext& context() { return *context_; }
     double uploadSeconds() const { return upload_seconds_; }
 
@@ -78,6 +87,7 @@ private:
     std::unique_ptr<PackageTextures> textures_;
     std::unique_ptr<ReliefRenderer> relief_;
     std::unique_ptr<BtfRenderer> btf_;
+    std::unique_ptr<CurvedRenderer> curved_;
     std::unique_ptr<FloatFramebuffer> framebuffer_;
     double upload_seconds_ = 0;
 };

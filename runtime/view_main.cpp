@@ -37,6 +37,7 @@ struct Arguments {
     std::string mode = "mixed";
     std::string interp = "full";
     std::string filter = "nearest";
+    std::string texture_filter = "none";
     std::string view = "0,0";
     std::string light = "0,0";
     std::optional<float> distance;
@@ -148,6 +149,7 @@ int run(const Arguments& a) {
     } else {
         throw Error("--filter: unknown filter '" + a.filter + "' (nearest or linear)");
     }
+    settings.texture_filter = parseTextureFilter(a.texture_filter);
     const auto [light_theta, light_phi] = parseDirection(a.light, "--light", 90.0f);
     settings.light = sphericalDirection(light_theta, light_phi);
     settings.lod = a.lod;
@@ -226,6 +228,7 @@ int run(const Arguments& a) {
                       {"components",
                        {settings.components[0], settings.components[1], settings.components[2]}},
                       {"filter", a.filter},
+                      {"texture_filter", a.texture_filter},
                       {"view", a.view},
                       {"light", a.light},
                       {"rectified", a.rectified},
@@ -270,11 +273,13 @@ int main(int argc, char** argv) {
     app.add_option("--interp", a.interp,
                    "BTF direction interpolation: nearest | mean | full | fit");
     app.add_option("--filter", a.filter, "weight-map filter: nearest (the pyramid's) | linear");
+    app.add_option("--texture-filter", a.texture_filter,
+                   "relief Ta/Td/Ts: none (finest texels) | mipmap (trilinear)");
     app.add_option("--view", a.view, "view direction THETA,PHI in degrees (default 0,0)");
     app.add_option("--light", a.light, "light direction THETA,PHI in degrees (default 0,0)");
-    app.add_option(
-        "--distance", a.distance,
-        "orbit camera distance to the centre (unit-square units); sets the lod unless --lod");
+    app.add_option("--distance", a.distance,
+                   "orbit camera distance to the centre (unit-square units; world units for a "
+                   "curved base); sets the lod unless --lod");
     app.add_option("--lod", a.lod,
                    "force this level of detail everywhere (the camera stays at --distance)");
     app.add_option("--lod-bias", a.lod_bias, "added to the distance-based level of detail");

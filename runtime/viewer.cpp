@@ -8,7 +8,9 @@
 #include "core/log.h"
 #include "core/math.h"
 #include "core/package.h"
+#include "runtime/base_maps.h"
 #include "runtime/btf_renderer.h"
+#include "runtime/curved_renderer.h"
 #include "runtime/gl_context.h"
 #include "runtime/gl_program.h"
 #include "runtime/relief_renderer.h"
@@ -357,6 +359,10 @@ int runViewer(const fs::path& package_path, const ViewerOptions& options) {
     ReliefRenderer relief(textures);
     std::unique_ptr<BtfRenderer> btf;
     if (textures.hasBtf()) btf = std::make_unique<BtfRenderer>(textures);
+    // A curved package (torus, sphere) is drawn by the curved renderer in every mode.
+    std::unique_ptr<CurvedRenderer> curved;
+    if (const std::optional<BaseSurface> base = packageBase(package.info))
+        curved = std::make_unique<CurvedRenderer>(textures, *base);
     DisplayPass display;
     std::unique_ptr<FloatFramebuffer> framebuffer;
     if (const std::string e = debug.take(); !e.empty())
@@ -364,6 +370,8 @@ int runViewer(const fs::path& package_path, const ViewerOptions& options) {
     logVerbose(textureTable(textures.textures()));
 
     state = initialState(options, textures);
+    if (curved && state.rectified)
+        throw Error("--rectified: a curved base has no rectified framing (use --view)");
     const ViewerState initial = state;
     RenderSettings last_good = state.settings;
     key_target = {&state, &textures};
@@ -408,10 +416,14 @@ int runViewer(const fs::path& package_path, const ViewerOptions& options) {
         if (!framebuffer || framebuffer->width() != image_width ||
             framebuffer->height() != image_height)
             framebuffer = std::make_unique<FloatFramebuffer>(image_width, image_height);
+        if (curved) state.rectified = false;  // the panel's switch: no rectified framing
         const Camera camera = viewerCamera(state, textures.info(), image_width, image_height);
         try {
+            // a curved base's lod counts the distance in tiles of the mean size (BaseSurface
+            // heightScale, curved_common.glsl curvedLod)
+            const float tile = curved ? curved->base().heightScale() : 1.0f;
             stats.centre_lod =
-                levelOfDetail(camera, textures, state.settings, state.orbit.distance);
+                levelOfDetail(camera, textures, state.settings, state.orbit.distance / tile);
             framebuffer->bind();
             glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
             glClearDepth(1.0);
@@ -421,7 +433,9 @@ int runViewer(const fs::path& package_path, const ViewerOptions& options) {
             // do on llvmpipe, which renders at the flush rather than inside the query.
             glFinish();
             Timer surface_timer;
-            if (state.settings.mode == RenderMode::Relief || !btf)
+            if (curved)
+                curved->draw(camera, state.settings);
+            else if (state.settings.mode == RenderMode::Relief || !btf)
                 relief.draw(camera, state.settings);
             else
                 btf->draw(camera, state.settings);

@@ -233,11 +233,15 @@ TEST(Scene, UnknownKeysAreRefusedNamingTheKeyAndTheKnownOnes) {
                   {"unknown key 'ambient.size'"});
     expectRefused(with(minimal(), R"(height={"generator":"stones","gapp":0.1})"),
                   {"unknown key 'height.gapp'", "stones", "gap"});
-    // Base parameters are passed through unchecked (the base surface reads them).
-    const Scene s =
-        sceneFromJson(with(minimal(), R"(base={"shape":"torus","params":{"R":2}})"), {});
+    // Base parameters are the base surface's (core/base_surface.h), checked at load.
+    expectRefused(with(minimal(), R"(base={"shape":"torus","params":{"R":2}})"),
+                  {"base.params.R", "unknown key", "major_radius"});
+    const Scene s = sceneFromJson(
+        with(with(minimal(), "tiled=true"), R"(base={"shape":"torus","params":{"repeat":[4,2]}})"),
+        {});
     EXPECT_EQ(s.base, BaseShape::Torus);
-    EXPECT_EQ(s.base_params.at("R"), 2);
+    EXPECT_EQ(s.base_params.at("repeat"), json({4, 2}));
+    EXPECT_EQ(s.base_params.at("major_radius"), 1.0);  // default filled in
 }
 
 TEST(Scene, WrongTypesBadEnumsAndRangesNameTheKey) {

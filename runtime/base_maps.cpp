@@ -1,0 +1,168 @@
+#include "runtime/base_maps.h"
+
+#include "core/error.h"
+#include "runtime/gl_program.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace btf {
+namespace {
+
+std::string glErrorText(GLenum error) {
+    char code[16];
+    std::snprintf(code, sizeof(code), "0x%04X", unsigned(error));
+    return code;
+}
+
+// One vertex of the texture-space pass (curved_maps.vert).
+struct MapVertex {
+    glm::vec2 uv;
+    glm::vec3 normal;
+    glm::vec3 tangent;
+    glm::vec2 scale;
+    glm::vec2 curvature;
+};
+
+}  // namespace
+
+std::vector<std::string> baseMapUnitDefines() {
+    return {"TEX_BASE_NORMAL " + std::to_string(kUnitBaseNormal),
+            "TEX_BASE_TANGENT " + std::to_string(kUnitBaseTangent),
+            "TEX_BASE_CURVATURE " + std::to_string(kUnitBaseCurvature)};
+}
+
+std::optional<BaseSurface> packageBase(const PackageInfo& info) {
+    nlohmann::json scene;
+    try {
+        scene = nlohmann::json::parse(info.scene_json);
+    } catch (const nlohmann::json::exception&) {
+        throw Error("package: btf:scene is not valid JSON");
+    }
+    if (!scene.is_object() || !scene.contains("base")) return std::nullopt;
+    const nlohmann::json& base = scene["base"];
+    const std::string shape = base.value("shape", std::string("plane"));
+    BaseShape s;
+    if (shape == "plane") return std::nullopt;
+    if (shape == "torus") {
+        s = BaseShape::Torus;
+    } else if (shape == "sphere") {
+        s = BaseShape::Sphere;
+    } else {
+        throw Error("base.shape: unknown shape '" + shape + "' (plane, torus or sphere)");
+    }
+    return BaseSurface::make(s, base.value("params", nlohmann::json::object()), info.tiled);
+}
+
+BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {
+    if (!base.curved()) throw Error("base maps: the base is flat");
+    if (texels_per_tile < 2 || texels_per_tile > 1024)
+        throw Error("base maps: texels per tile must be in 2..1024");
+    const glm::vec2 repeat = base.repeat();
+    width_ = int(repeat.x) * texels_per_tile;
+    height_ = int(repeat.y) * texels_per_tile;
+
+    // Two mesh quads per texel and axis: the rasterized frame follows the surface closely
+    // enough that the texels' bilinear interpolation dominates the error.
+    const BaseMesh mesh = base.tessellate(std::max(width_ / 2, 1), std::max(height_ / 2, 1));
+    std::vector<MapVertex> vertices(mesh.uvs.size());
+    for (size_t n = 0; n < vertices.size(); ++n) {
+        const glm::vec2 uv = mesh.uvs[n];
+        const BaseFrame f = base.frame(uv);
+        vertices[n] = {uv, f.normal, f.tangent, f.scale, base.curvature(uv)};
+    }
+
+    GLuint vbo = 0, ibo = 0, vao = 0, ubo = 0, fbo = 0;
+    glCreateBuffers(1, &vbo);
+    glNamedBufferStorage(vbo, GLsizeiptr(vertices.size() * sizeof(MapVertex)), vertices.data(), 0);
+    glCreateBuffers(1, &ibo);
+    glNamedBufferStorage(ibo, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)),
+                         mesh.indices.data(), 0);
+    glCreateVertexArrays(1, &vao);
+    glVertexArrayVertexBuffer(vao, 0, vbo, 0, sizeof(MapVertex));
+    glVertexArrayElementBuffer(vao, ibo);
+    const GLuint offsets[5] = {GLuint(offsetof(MapVertex, uv)), GLuint(offsetof(MapVertex, normal)),
+                               GLuint(offsetof(MapVertex, tangent)),
+                               GLuint(offsetof(MapVertex, scale)),
+                               GLuint(offsetof(MapVertex, curvature))};
+    const GLint sizes[5] = {2, 3, 3, 2, 2};
+    for (GLuint a = 0; a < 5; ++a) {
+        glEnableVertexArrayAttrib(vao, a);
+        glVertexArrayAttribFormat(vao, a, sizes[a], GL_FLOAT, GL_FALSE, offsets[a]);
+        glVertexArrayAttribBinding(vao, a, 0);
+    }
+    const glm::vec4 range(repeat, 0.0f, 0.0f);
+    glCreateBuffers(1, &ubo);
+    glNamedBufferStorage(ubo, sizeof(range), &range, 0);
+
+    glCreateTextures(GL_TEXTURE_2D, 3, textures_);
+    // u always wraps; v wraps on the torus, and stops at the sphere's poles.
+    const GLint wrap_v = base.shape() == BaseShape::Torus ? GL_REPEAT : GL_CLAMP_TO_EDGE;
+    for (GLuint t : textures_) {
+        glTextureStorage2D(t, 1, GL_RGBA32F, width_, height_);
+        glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        glTextureParameteri(t, GL_TEXTURE_WRAP_T, wrap_v);
+    }
+    glCreateFramebuffers(1, &fbo);
+    const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                   GL_COLOR_ATTACHMENT2};
+    for (int n = 0; n < 3; ++n) glNamedFramebufferTexture(fbo, attachments[n], textures_[n], 0);
+    glNamedFramebufferDrawBuffers(fbo, 3, attachments);
+    const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_DRAW_FRAMEBUFFER);
+
+    if (status == GL_FRAMEBUFFER_COMPLETE) {
+        const GlProgram program = GlProgram::graphics("curved_maps.vert", "curved_maps.frag");
+        GLint old_viewport[4];
+        glGetIntegerv(GL_VIEWPORT, old_viewport);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+        glViewport(0, 0, width_, height_);
+        const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        for (int n = 0; n < 3; ++n) glClearNamedFramebufferfv(fbo, GL_COLOR, n, zero);
+        glDisable(GL_DEPTH_TEST);
+        glDisable(GL_CULL_FACE);
+        glBindBufferBase(GL_UNIFORM_BUFFER, 0, ubo);
+        program.use();
+        glBindVertexArray(vao);
+        glDrawElements(GL_TRIANGLES, GLsizei(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+        glBindVertexArray(0);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+        glViewport(old_viewport[0], old_viewport[1], old_viewport[2], old_viewport[3]);
+    }
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteBuffers(1, &ubo);
+    glDeleteVertexArrays(1, &vao);
+    glDeleteBuffers(1, &ibo);
+    glDeleteBuffers(1, &vbo);
+    const GLenum error = glGetError();
+    if (status != GL_FRAMEBUFFER_COMPLETE || error != GL_NO_ERROR) {
+        glDeleteTextures(3, textures_);
+        throw Error("base maps: " + (status != GL_FRAMEBUFFER_COMPLETE
+                                         ? "framebuffer incomplete, status " + glErrorText(status)
+                                         : "GL error " + glErrorText(error)));
+    }
+}
+
+BaseMaps::~BaseMaps() {
+    glDeleteTextures(3, textures_);
+}
+
+void BaseMaps::bind() const {
+    glBindTextureUnit(kUnitBaseNormal, textures_[0]);
+    glBindTextureUnit(kUnitBaseTangent, textures_[1]);
+    glBindTextureUnit(kUnitBaseCurvature, textures_[2]);
+}
+
+std::vector<float> BaseMaps::read(int map) const {
+    if (map < 0 || map > 2) throw Error("base maps: map index must be 0, 1 or 2");
+    std::vector<float> texels(size_t(width_) * size_t(height_) * 4);
+    glGetTextureImage(textures_[map], 0, GL_RGBA, GL_FLOAT, GLsizei(texels.size() * sizeof(float)),
+                      texels.data());
+    return texels;
+}
+
+}  // namespace btf
