@@ -1,211 +1,338 @@
-// Reconstruction error against the number of components for the five thesis scenes (thesis
-// table 5.4), the border modes on Stones (fig. 5.3) and the mean encodings (section 5.3.2),
-// with the thesis's figures beside ours. Each scene is traced once (synth/trace.h), then
-// compressed once per setting (synth/compress.h); errors are MSE over covered pixels of the
-// full reconstruction against the traced images, as the thesis measures them. The surfaces
-// are procedural analogues of the thesis's, not the same data, and ours are linear float
-// radiance ray traced with Embree, so only the trends are comparable.
+// Compression accuracy against cost (thesis 5.3): reconstruction error by component preset
+// for the thesis's five surfaces (table 5.4), by border mode on one surface (fig. 5.3), the
+// mean encodings direct and fitted Blinn-Phong (5.3.2, fig. 5.4), each with what it costs:
+// the package's size and the PCA's time.
+//
+// Each scene is traced once (synth/trace.h) and compressed once per setting
+// (synth/compress.h). Errors are MSE over covered pixels of the full reconstruction (all
+// levels + mean) against the traced images, per Y/Cb/Cr (table 5.4) and over RGB (fig.
+// 5.3), as the thesis measures them. The sweep scene's runs use btf.mean = fit: the fit runs
+// after the PCA and leaves it unchanged (compress.cpp), so one run gives both the direct and
+// the fitted mean's error.
+//
+// Size: every run is packed (synth/pack.h) with the scene's relief map and textures, built
+// once per scene; "bytes" are the parts as the runtime uploads them (packagePartBytes, the
+// BTF's share being eigen + weight + mean), "file_bytes" the zip-compressed package written
+// to a temporary file (the direct-mean package; the fit adds the 4 x 1 mean_fit part).
 //
 //   bench-components [--resolution R] [--spp N] [--height-size N] [--scenes a,b,...]
-//                    [--skip-borders]
+//                    [--presets Y,CB,CR;...] [--borders none,black,average,impute-N,...]
+//                    [--border-presets Y,CB,CR;...] [--sweep-scene NAME] [--threads N]
+//                    [-o FILE.json]
 //
-// Defaults: R = 64 (the thesis's), 1 spp, 512^2 height maps, all five scenes. Prints
-// Markdown tables.
+// Defaults: R = 64 (the thesis's), 1 spp, 512^2 height maps, the five thesis scenes, the
+// thesis's presets 4/1/1 .. 20/8/8 plus 32/8/8, border average for every scene and all five
+// border modes on the sweep scene (stones), the modes other than average at the
+// --border-presets only (default: every preset). Writes JSON (stdout, or FILE atomically); the
+// thesis's figures are not in it: scripts/report/compression.py sets them beside ours from
+// thesis-figures.json.
+#include "core/atomic_file.h"
+#include "core/directions.h"
+#include "core/error.h"
 #include "core/log.h"
+#include "core/math.h"
+#include "core/package.h"
+#include "core/package_surface.h"
 #include "core/scene.h"
 #include "synth/compress.h"
+#include "synth/pack.h"
 #include "synth/trace.h"
 
+#include <tbb/global_control.h>
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 using namespace btf;
+using nlohmann::json;
+namespace fs = std::filesystem;
 
 namespace {
 
-// Thesis table 5.4 (MSE of Y, Cb, Cr at 4/1/1, 8/2/2, 12/3/3, 16/4/4, 20/8/8), fig. 5.3
-// and section 5.3.2, as printed (shared/reference/thesis-figures.json).
-struct ThesisRow {
-    const char* scene;
-    const char* thesis_name;
-    double mse[3][5];
+struct Border {
+    BorderMode mode;
+    int passes;
 };
-const ThesisRow kThesis[] = {
-    {"stones",
-     "Stones",
-     {{0.00303, 0.00279, 0.00260, 0.00246, 0.00234},
-      {0.00043, 0.00040, 0.00038, 0.00037, 0.00033},
-      {0.00190, 0.00143, 0.00123, 0.00113, 0.00089}}},
-    {"islands",
-     "British Isles",
-     {{0.00027, 0.00018, 0.00014, 0.00011, 0.00009},
-      {0.00014, 0.00010, 0.00008, 0.00006, 0.00003},
-      {0.00004, 0.00003, 0.00003, 0.00002, 0.00001}}},
-    {"objects",
-     "Objects",
-     {{0.00176, 0.00134, 0.00110, 0.00096, 0.00086},
-      {0.00010, 0.00008, 0.00006, 0.00006, 0.00004},
-      {0.00006, 0.00004, 0.00004, 0.00003, 0.00002}}},
-    {"text",
-     "Text",
-     {{0.00223, 0.00164, 0.00134, 0.00117, 0.00105}, {0, 0, 0, 0, 0}, {0, 0, 0, 0, 0}}},
-    {"anisotropic",
-     "Anisotropic",
-     {{0.00017, 0.00010, 0.00006, 0.00004, 0.00003}, {0, 0, 0, 0, 0}, {0, 0, 0, 0, 0}}},
-};
-const std::array<int, 3> kPresets[5] = {{4, 1, 1}, {8, 2, 2}, {12, 3, 3}, {16, 4, 4}, {20, 8, 8}};
-// fig. 5.3: NoBorder, Black, Average, 2PCA, 3PCA at 8/2/2 and 16/4/4.
-const double kThesisBorders[2][5] = {{0.00497, 0.0039, 0.00388, 0.00389, 0.00389},
-                                     {0.00429, 0.00331, 0.0033, 0.00329, 0.00329}};
-// section 5.3.2, Stones 16/4/4: direct mean 0.003297, fitted Blinn-Phong 0.004422.
-const double kThesisMean[2] = {0.003297, 0.004422};
 
-CompressStats run(const RawBtf& raw, std::array<int, 3> components, BorderMode border, int passes,
-                  MeanMode mean) {
-    BtfSettings s;
-    s.components = components;
-    s.border = border;
-    s.impute_passes = passes;
-    s.mean = mean;
-    CompressStats stats;
-    compressBtf(raw, s, &stats);
-    return stats;
+std::vector<std::string> split(const std::string& text, char separator) {
+    std::vector<std::string> items;
+    std::stringstream list(text);
+    for (std::string item; std::getline(list, item, separator);)
+        if (!item.empty()) items.push_back(item);
+    return items;
 }
 
-std::string presetName(const std::array<int, 3>& p) {
-    return std::to_string(p[0]) + "/" + std::to_string(p[1]) + "/" + std::to_string(p[2]);
+std::array<int, 3> parsePreset(const std::string& text) {
+    const std::vector<std::string> parts = split(text, ',');
+    std::array<int, 3> p{0, 0, 0};
+    if (parts.size() != 3) throw Error("--presets: '" + text + "' is not Y,CB,CR");
+    for (int c = 0; c < 3; ++c) {
+        char* end = nullptr;
+        const long n = std::strtol(parts[size_t(c)].c_str(), &end, 10);
+        if (*end != '\0' || n < 0 || n > kDirectionCount * kDirectionCount)
+            throw Error("--presets: '" + text + "': components must be integers in [0, 6561]");
+        p[size_t(c)] = int(n);
+    }
+    return p;
+}
+
+Border parseBorder(const std::string& text) {
+    if (text == "none") return {BorderMode::None, 0};
+    if (text == "black") return {BorderMode::Black, 0};
+    if (text == "average") return {BorderMode::Average, 0};
+    if (text.rfind("impute-", 0) == 0) {
+        char* end = nullptr;
+        const long n = std::strtol(text.c_str() + 7, &end, 10);
+        if (*end == '\0' && n >= 1 && n <= 16) return {BorderMode::Impute, int(n)};
+    }
+    throw Error("--borders: unknown border mode '" + text +
+                "' (none, black, average or impute-N with N in [1, 16])");
+}
+
+json channels(const std::array<double, 3>& v) {
+    return {{"Y", v[0]}, {"Cb", v[1]}, {"Cr", v[2]}};
+}
+
+// Uploaded bytes of the package's parts, and the zip-compressed file's size (written to a
+// temporary file in `scratch`, then removed).
+json packageSize(const CompressedBtf& btf, const Scene& scene, const Image& relief,
+                 const fs::path& scratch) {
+    CompressedBtf direct = btf;  // the direct-mean package: the fit adds one 4 x 1 part
+    direct.mean_mode = MeanMode::Direct;
+    direct.mean_fit.reset();
+    const Package package = packBtf(direct, scene, &relief);
+    json parts = json::object();
+    size_t total = 0, btf_bytes = 0;
+    for (const auto& [name, bytes] : packagePartBytes(package)) {
+        parts[name] = bytes;
+        total += bytes;
+        if (name == "eigen" || name == "weight" || name == "mean") btf_bytes += bytes;
+    }
+    const fs::path file = scratch / "package.btf.exr";
+    writePackage(file, package);
+    const auto file_bytes = fs::file_size(file);
+    fs::remove(file);
+    return {{"bytes", total},
+            {"btf_bytes", btf_bytes},
+            {"file_bytes", file_bytes},
+            {"parts", parts},
+            {"slots", package.info.components}};
+}
+
+// Thesis fig. 5.4: the mean ABRDF mu (Y) against the fitted Blinn-Phong model, for every
+// light of a few views.
+json meanCurves(const CompressedBtf& btf) {
+    json views = json::array();
+    for (const int view : {0, 7, 19}) {  // theta 0, 34 and 51 degrees, phi 0
+        json lights = json::array();
+        const glm::vec3 v = direction(view).vector();
+        for (int light = 0; light < kDirectionCount; ++light) {
+            const glm::vec3 l = direction(light).vector();
+            const size_t j = size_t(view) * kDirectionCount + size_t(light);
+            lights.push_back({{"light", light},
+                              {"theta_deg", degrees(direction(light).theta)},
+                              {"phi_deg", degrees(direction(light).phi)},
+                              {"direct_y", btf.mean[j * 3]},
+                              {"fit_y", evalMeanFit(*btf.mean_fit, l, v).x}});
+        }
+        views.push_back({{"view", view},
+                         {"theta_deg", degrees(direction(view).theta)},
+                         {"phi_deg", degrees(direction(view).phi)},
+                         {"lights", lights}});
+    }
+    const MeanFit& f = *btf.mean_fit;
+    return {{"views", views},
+            {"fit",
+             {{"ka", {f.ka.x, f.ka.y, f.ka.z}},
+              {"kd", {f.kd.x, f.kd.y, f.kd.z}},
+              {"ks", {f.ks.x, f.ks.y, f.ks.z}},
+              {"shininess", f.shininess}}}};
+}
+
+json runJson(const std::array<int, 3>& preset, const Border& border, const CompressStats& s,
+             const json& size) {
+    json j = {{"components", preset},
+              {"border", borderModeName(border.mode, border.passes)},
+              {"image_mse", channels(s.image_mse)},
+              {"rgb_mse", s.rgb_mse},
+              {"seconds",
+               {{"filter", s.seconds_filter},
+                {"pca", s.seconds_pca},
+                {"fit", s.seconds_fit},
+                {"error", s.seconds_error},
+                {"total", s.seconds_total}}},
+              {"package", size}};
+    if (s.rgb_mse_fitted) {
+        j["image_mse_fitted_mean"] = channels(*s.image_mse_fitted);
+        j["rgb_mse_fitted_mean"] = *s.rgb_mse_fitted;
+        j["mean_fit"] = {{"mse", channels(*s.fit_mse)},
+                         {"status", s.fit_status},
+                         {"evaluations", s.fit_evaluations}};
+    }
+    return j;
+}
+
+void usage() {
+    std::fprintf(
+        stderr,
+        "usage: bench-components [--resolution R] [--spp N] [--height-size N] "
+        "[--scenes a,b,...] [--presets Y,CB,CR;...] [--borders MODE,...] "
+        "[--border-presets Y,CB,CR;...] [--sweep-scene NAME] [--threads N] [-o FILE.json]\n");
+}
+
+int run(int argc, char** argv) {
+    int resolution = 64, spp = 1, height_size = 512, threads = 0;
+    std::vector<std::string> scenes = {"stones", "islands", "objects", "text", "anisotropic"};
+    std::vector<std::array<int, 3>> presets = {{4, 1, 1},  {8, 2, 2},  {12, 3, 3},
+                                               {16, 4, 4}, {20, 8, 8}, {32, 8, 8}};
+    std::vector<std::string> border_names = {"none", "black", "average", "impute-2", "impute-3"};
+    std::vector<std::array<int, 3>> border_presets;  // empty: every preset
+    std::string sweep_scene = "stones", out;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        const bool has_value = i + 1 < argc;
+        if (arg == "--resolution" && has_value)
+            resolution = std::atoi(argv[++i]);
+        else if (arg == "--spp" && has_value)
+            spp = std::atoi(argv[++i]);
+        else if (arg == "--height-size" && has_value)
+            height_size = std::atoi(argv[++i]);
+        else if (arg == "--threads" && has_value)
+            threads = std::atoi(argv[++i]);
+        else if (arg == "--scenes" && has_value)
+            scenes = split(argv[++i], ',');
+        else if (arg == "--presets" && has_value) {
+            presets.clear();
+            for (const std::string& p : split(argv[++i], ';')) presets.push_back(parsePreset(p));
+        } else if (arg == "--border-presets" && has_value) {
+            for (const std::string& p : split(argv[++i], ';'))
+                border_presets.push_back(parsePreset(p));
+        } else if (arg == "--borders" && has_value)
+            border_names = split(argv[++i], ',');
+        else if (arg == "--sweep-scene" && has_value)
+            sweep_scene = argv[++i];
+        else if ((arg == "-o" || arg == "--out") && has_value)
+            out = argv[++i];
+        else {
+            usage();
+            return 2;
+        }
+    }
+    if (scenes.empty() || presets.empty()) throw Error("nothing to measure: no scenes or presets");
+    std::vector<Border> borders;
+    for (const std::string& name : border_names) borders.push_back(parseBorder(name));
+    std::unique_ptr<tbb::global_control> limit;
+    if (threads > 0)
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(threads));
+    setLogLevel(LogLevel::Quiet);
+
+    // Packages are written here to measure their file size, one at a time.
+    struct Scratch {
+        fs::path path =
+            fs::temp_directory_path() / ("bench-components-" + std::to_string(::getpid()));
+        Scratch() { fs::create_directories(path); }
+        ~Scratch() {
+            std::error_code ec;
+            fs::remove_all(path, ec);
+        }
+    } scratch_dir;
+    const fs::path& scratch = scratch_dir.path;
+    const std::vector<std::string> overrides = {"btf.resolution=" + std::to_string(resolution),
+                                                "btf.spp=" + std::to_string(spp),
+                                                "height.size=" + std::to_string(height_size)};
+    json result = {{"bench", "components"},
+                   {"settings",
+                    {{"resolution", resolution},
+                     {"spp", spp},
+                     {"height_size", height_size},
+                     {"threads", threads},
+                     {"sweep_scene", sweep_scene},
+                     {"border_presets", border_presets.empty() ? presets : border_presets},
+                     {"error",
+                      "MSE over covered pixels of the full reconstruction against the "
+                      "traced images; linear radiance, unclipped"},
+                     {"bytes", "package parts as uploaded (32-bit float)"},
+                     {"file_bytes", "zip-compressed package file, direct mean"}}},
+                   {"scenes", json::array()}};
+    for (const std::string& name : scenes) {
+        Timer timer;
+        const Scene scene =
+            loadScene(fs::path(BTF_SOURCE_DIR) / "scenes" / (name + ".json"), overrides);
+        const RawBtf raw = traceBtf(scene, {false, {}, nullptr});
+        const double trace_seconds = timer.seconds();
+        timer.reset();
+        const Image relief = packageReliefMap(scene);
+        const double relief_seconds = timer.seconds();
+
+        const bool sweep = name == sweep_scene;
+        json runs = json::array();
+        json mean_curves;
+        CompressStats stats;
+        for (const Border& border : sweep ? borders : std::vector<Border>{{BorderMode::Average, 0}})
+            for (const auto& preset : presets) {
+                const bool wanted = border.mode == BorderMode::Average || border_presets.empty() ||
+                                    std::find(border_presets.begin(), border_presets.end(),
+                                              preset) != border_presets.end();
+                if (!wanted) continue;
+                BtfSettings settings = scene.btf;
+                settings.components = preset;
+                settings.border = border.mode;
+                settings.impute_passes = border.passes;
+                settings.mean = sweep ? MeanMode::Fit : MeanMode::Direct;
+                const CompressedBtf btf = compressBtf(raw, settings, &stats);
+                runs.push_back(
+                    runJson(preset, border, stats, packageSize(btf, scene, relief, scratch)));
+                // fig. 5.4: the mean depends on the border mode, not on the preset
+                if (sweep && border.mode == BorderMode::Average && mean_curves.is_null())
+                    mean_curves = meanCurves(btf);
+                std::fprintf(stderr, "%s %d/%d/%d %s: RGB MSE %.5f, PCA %.2f s\n", name.c_str(),
+                             preset[0], preset[1], preset[2],
+                             borderModeName(border.mode, border.passes).c_str(), stats.rgb_mse,
+                             stats.seconds_pca);
+            }
+        json entry = {{"name", name},
+                      {"trace_seconds", trace_seconds},
+                      {"relief_map_seconds", relief_seconds},
+                      {"covered_fraction", stats.covered_fraction},
+                      {"mean_square", channels(stats.image_mean_square)},
+                      {"runs", runs}};
+        if (!mean_curves.is_null()) entry["mean_curves"] = mean_curves;
+        result["scenes"].push_back(entry);
+    }
+
+    const std::string text = result.dump(1) + "\n";
+    if (out.empty()) {
+        std::cout << text;
+        return 0;
+    }
+    AtomicFile file(out);
+    {
+        std::ofstream stream(file.tempPath());
+        stream << text;
+        if (!stream) throw Error("cannot write " + out);
+    }
+    file.commit();
+    return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    int resolution = 64, spp = 1, height_size = 512;
-    bool borders = true;
-    std::vector<std::string> scenes;
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        if (arg == "--resolution" && i + 1 < argc)
-            resolution = std::atoi(argv[++i]);
-        else if (arg == "--spp" && i + 1 < argc)
-            spp = std::atoi(argv[++i]);
-        else if (arg == "--height-size" && i + 1 < argc)
-            height_size = std::atoi(argv[++i]);
-        else if (arg == "--skip-borders")
-            borders = false;
-        else if (arg == "--scenes" && i + 1 < argc) {
-            std::stringstream list(argv[++i]);
-            for (std::string name; std::getline(list, name, ',');) scenes.push_back(name);
-        } else {
-            std::fprintf(stderr,
-                         "usage: bench-components [--resolution R] [--spp N] "
-                         "[--height-size N] [--scenes a,b,...] [--skip-borders]\n");
-            return 2;
-        }
+    try {
+        return run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench-components: %s\n", e.what());
+        return 1;
     }
-    if (scenes.empty())
-        for (const ThesisRow& row : kThesis) scenes.push_back(row.scene);
-    setLogLevel(LogLevel::Quiet);
-    std::printf(
-        "Settings: btf.resolution=%d, btf.spp=%d, height.size=%d, border average, mean "
-        "direct.\n\n",
-        resolution, spp, height_size);
-    const std::vector<std::string> overrides = {"btf.resolution=" + std::to_string(resolution),
-                                                "btf.spp=" + std::to_string(spp),
-                                                "height.size=" + std::to_string(height_size)};
-    struct SceneResult {
-        std::string name;
-        const ThesisRow* thesis = nullptr;
-        double mse[3][5];
-        double mean_square[3];
-    };
-    std::vector<SceneResult> results;
-    bool have_borders = false;
-    double border_mse[2][5];
-    CompressStats fit;
-    for (const std::string& name : scenes) {
-        SceneResult result;
-        result.name = name;
-        for (const ThesisRow& row : kThesis)
-            if (name == row.scene) result.thesis = &row;
-        Timer timer;
-        const Scene scene =
-            loadScene(std::string(BTF_SOURCE_DIR) + "/scenes/" + name + ".json", overrides);
-        const RawBtf raw = traceBtf(scene, {false, {}, nullptr});
-        const double trace_seconds = timer.seconds();
-        double compress_seconds = 0.0;
-        for (int p = 0; p < 5; ++p) {
-            const CompressStats stats =
-                run(raw, kPresets[p], BorderMode::Average, 0, MeanMode::Direct);
-            compress_seconds += stats.seconds_total;
-            for (int c = 0; c < 3; ++c) {
-                result.mse[c][p] = stats.image_mse[c];
-                result.mean_square[c] = stats.image_mean_square[c];
-            }
-        }
-        results.push_back(result);
-        std::fprintf(stderr, "%s: traced in %.1f s, 5 compressions in %.1f s\n", name.c_str(),
-                     trace_seconds, compress_seconds);
-        if (name != "stones" || !borders) continue;
-        // Border modes (fig. 5.3) and mean encodings (5.3.2) on Stones.
-        const BorderMode modes[5] = {BorderMode::None, BorderMode::Black, BorderMode::Average,
-                                     BorderMode::Impute, BorderMode::Impute};
-        const int passes[5] = {0, 0, 0, 2, 3};
-        for (int preset = 0; preset < 2; ++preset)
-            for (int m = 0; m < 5; ++m)
-                border_mse[preset][m] =
-                    run(raw, kPresets[preset == 0 ? 1 : 3], modes[m], passes[m], MeanMode::Direct)
-                        .rgb_mse;
-        fit = run(raw, kPresets[3], BorderMode::Average, 0, MeanMode::Fit);
-        have_borders = true;
-    }
-
-    std::printf(
-        "MSE of the reconstructed Y, Cb, Cr images by components (thesis table 5.4):"
-        "\n\n| surface | channel |");
-    for (const auto& p : kPresets) std::printf(" %s ours (thesis) |", presetName(p).c_str());
-    std::printf("\n|---|---|---|---|---|---|---|\n");
-    const char* channels[3] = {"Y", "Cb", "Cr"};
-    for (const SceneResult& r : results)
-        for (int c = 0; c < 3; ++c) {
-            std::printf("| %s | %s |",
-                        c > 0 ? "" : (r.thesis ? r.thesis->thesis_name : r.name.c_str()),
-                        channels[c]);
-            for (int p = 0; p < 5; ++p) {
-                if (r.thesis)
-                    std::printf(" %.5f (%.5f) |", r.mse[c][p], r.thesis->mse[c][p]);
-                else
-                    std::printf(" %.5f |", r.mse[c][p]);
-            }
-            std::printf("\n");
-        }
-    std::printf(
-        "\nScale of the data: mean square of the traced images over covered pixels "
-        "(linear radiance, unclipped; the thesis's images were 8-bit in [0, 1]):\n\n"
-        "| surface | Y | Cb | Cr |\n|---|---|---|---|\n");
-    for (const SceneResult& r : results)
-        std::printf("| %s | %.5f | %.5f | %.5f |\n",
-                    r.thesis ? r.thesis->thesis_name : r.name.c_str(), r.mean_square[0],
-                    r.mean_square[1], r.mean_square[2]);
-    if (have_borders) {
-        const char* mode_names[5] = {"none (NoBorder)", "black", "average", "impute-2 (2PCA)",
-                                     "impute-3 (3PCA)"};
-        std::printf("\nStones, RGB MSE by border mode (thesis fig. 5.3):\n\n");
-        std::printf("| border | 8/2/2 ours (thesis) | 16/4/4 ours (thesis) |\n|---|---|---|\n");
-        for (int m = 0; m < 5; ++m)
-            std::printf("| %s | %.5f (%.5f) | %.5f (%.5f) |\n", mode_names[m], border_mse[0][m],
-                        kThesisBorders[0][m], border_mse[1][m], kThesisBorders[1][m]);
-        std::printf("\nStones, RGB MSE by mean encoding at 16/4/4 (thesis 5.3.2):\n\n");
-        std::printf("| mean | ours | thesis |\n|---|---|---|\n");
-        std::printf("| direct | %.6f | %.6f |\n", fit.rgb_mse, kThesisMean[0]);
-        std::printf("| fitted Blinn-Phong | %.6f | %.6f |\n", *fit.rgb_mse_fitted, kThesisMean[1]);
-        std::printf(
-            "\nBlinn-Phong fit of the Stones mean ABRDF: MSE Y %.3g, Cb %.3g, Cr %.3g "
-            "(LM stopped on %s after %d evaluations)\n\n",
-            (*fit.fit_mse)[0], (*fit.fit_mse)[1], (*fit.fit_mse)[2], fit.fit_status.c_str(),
-            fit.fit_evaluations);
-    }
-    return 0;
 }

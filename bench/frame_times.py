@@ -3,13 +3,17 @@
 texture in the shape of table 5.3, measured side by side in one run.
 
 usage: bench/frame_times.py [--scene scenes/stones.json] [--size 1024x768] [--frames 3]
-                            [--lods 0,1,2,3,4] [--out out/bench]
+                            [--lods 0,1,2,3,4] [--out out/bench] [--bin build/bin]
 
 Synthesizes the scene twice (btf.mean=direct and fit, 1 spp) unless the packages exist, then
 times every configuration with `btf-view --headless --frames N --stats` (each frame ends with
 glFinish; the median frame is reported). The thesis's figures (2011 GPU, lod 0) are printed
 beside ours; on llvmpipe (CPU) expect absolute numbers far below them: the ratios between
 rows are what compares.
+
+This is the command-line path (btf-view's own timing, lods 0..4); the report's runtime
+section (scripts/report/runtime.py, bench-gl_runtime_sweep) measures table 5.2 in-process
+together with each setting's error against Embree.
 """
 import argparse
 import json
@@ -19,7 +23,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "bin")
-THESIS = os.path.join(os.path.dirname(ROOT), "shared", "reference", "thesis-figures.json")
+THESIS = os.path.join(ROOT, "bench", "thesis-figures.json")
 
 
 def run(cmd):
@@ -52,7 +56,11 @@ def main():
     parser.add_argument("--frames", type=int, default=3)
     parser.add_argument("--lods", default="0,1,2,3,4")
     parser.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
+    parser.add_argument("--bin", default=os.path.join(ROOT, "build", "bin"),
+                        help="folder with btf-synth and btf-view")
     args = parser.parse_args()
+    global BIN
+    BIN = args.bin
     os.makedirs(args.out, exist_ok=True)
     lods = [float(x) for x in args.lods.split(",")]
     thesis = {}

@@ -27,10 +27,19 @@ enum class Interpolation { Nearest, Mean, Full, Fit };
 // close-ups; no longer the package's own reconstruction).
 enum class WeightFilter { Nearest, Linear };
 
+// How the relief renderer reads Ta / Td / Ts. None: bilinear at the hit from the finest
+// texels, as the synthesizer does (core/scene.h Texture::sample). Mipmap: ordinary trilinear
+// mipmapping at the hit, the mip level chosen from the pixel's footprint on the horizontal
+// plane through the ray's entry into the volume (relief_common.glsl sampleColour). Either way
+// only the colours are filtered: shadows, occlusion and normals stay one ray per pixel,
+// which is what the BTF's prefiltering adds (thesis 5.1, issue 6 "Filtering correctness").
+enum class TextureFilter { None, Mipmap };
+
 struct RenderSettings {
     RenderMode mode = RenderMode::Mixed;
     Interpolation interpolation = Interpolation::Full;
     WeightFilter weight_filter = WeightFilter::Nearest;
+    TextureFilter texture_filter = TextureFilter::None;
     glm::vec3 light{0.0f, 0.0f, 1.0f};  // toward the light, tangent space, unit
     float light_intensity = -1.0f;      // E0; < 0: the package's btf:light_intensity
     bool shadows = true;                // and only if the package's scene had them
@@ -92,6 +101,16 @@ inline Interpolation parseInterpolation(const std::string& s) {
     if (s == "full") return Interpolation::Full;
     if (s == "fit") return Interpolation::Fit;
     throw Error("--interp: unknown interpolation '" + s + "' (nearest, mean, full or fit)");
+}
+
+inline const char* textureFilterName(TextureFilter f) {
+    return f == TextureFilter::Mipmap ? "mipmap" : "none";
+}
+
+inline TextureFilter parseTextureFilter(const std::string& s) {
+    if (s == "none") return TextureFilter::None;
+    if (s == "mipmap") return TextureFilter::Mipmap;
+    throw Error("--texture-filter: unknown texture filter '" + s + "' (none or mipmap)");
 }
 
 }  // namespace btf

@@ -62,6 +62,7 @@ FrameUniforms frameUniforms(const PackageTextures& textures, const Camera& camer
     }
     if (s.show_lod) flags |= kFlagShowLod;
     if (s.weight_filter == WeightFilter::Linear) flags |= kFlagLinearWeights;
+    if (s.texture_filter == TextureFilter::Mipmap) flags |= kFlagMipmap;
     f.models = glm::ivec4(diffuseModelNumber(info.diffuse_model),
                           specularModelNumber(info.specular_model), flags, info.resolution);
     f.steps = glm::ivec4(s.cone_steps, s.binary_steps, s.shadow_steps, 0);

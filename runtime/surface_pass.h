@@ -24,6 +24,7 @@ inline constexpr int kFlagFlat = 4;
 inline constexpr int kFlagForcedLod = 8;
 inline constexpr int kFlagShowLod = 16;
 inline constexpr int kFlagLinearWeights = 32;
+inline constexpr int kFlagMipmap = 64;  // TextureFilter::Mipmap
 
 // Uniform block `Frame` (binding 0) of shaders/relief_common.glsl, std140.
 struct alignas(16) FrameUniforms {

@@ -13,6 +13,18 @@ const char* const kUnitNames[kUnitCount] = {
     "TEX_RELIEF", "TEX_AMBIENT",  "TEX_DIFFUSE", "TEX_SPECULAR",     "TEX_EIGEN",     "TEX_WEIGHT",
     "TEX_MEAN",   "TEX_MEAN_FIT", "TEX_INDEX",   "TEX_INDEX_WEIGHT", "TEX_PROJECTION"};
 
+// Ta, Td and Ts: the textures the relief renderer may read mipmapped (TextureFilter::Mipmap).
+bool isColourUnit(int unit) {
+    return unit == kUnitAmbient || unit == kUnitDiffuse || unit == kUnitSpecular;
+}
+
+// A full chain down to 1 x 1: 1 + floor(log2(max(width, height))).
+int mipLevelCount(int width, int height) {
+    int levels = 1;
+    for (int side = std::max(width, height); side > 1; side >>= 1) ++levels;
+    return levels;
+}
+
 }  // namespace
 
 std::vector<std::string> textureUnitDefines() {
@@ -79,20 +91,39 @@ void PackageTextures::upload(const std::string& name, int unit, const Image& ima
     t.width = image.width;
     t.height = image.height;
     t.channels = image.channels;
-    t.bytes = image.data.size() * sizeof(float);
+    const bool mipmapped = isColourUnit(unit);
+    t.levels = mipmapped ? mipLevelCount(image.width, image.height) : 1;
+    t.bytes = 0;
+    for (int level = 0; level < t.levels; ++level)
+        t.bytes += size_t(std::max(image.width >> level, 1)) *
+                   size_t(std::max(image.height >> level, 1)) * size_t(image.channels) *
+                   sizeof(float);
     glCreateTextures(GL_TEXTURE_2D, 1, &t.id);
-    glTextureStorage2D(t.id, 1, kInternal[image.channels - 1], image.width, image.height);
+    glTextureStorage2D(t.id, t.levels, kInternal[image.channels - 1], image.width, image.height);
     // Rows of 1-3 floats are not 4-byte multiples of anything but floats: alignment 4 is safe.
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     glTextureSubImage2D(t.id, 0, 0, 0, image.width, image.height, kFormat[image.channels - 1],
                         GL_FLOAT, image.data.data());
-    // texelFetch ignores filtering; only the weight map is ever filtered (WeightFilter::Linear,
-    // with coordinates clamped inside its tiles).
-    const GLint filter = unit == kUnitWeight ? GL_LINEAR : GL_NEAREST;
-    glTextureParameteri(t.id, GL_TEXTURE_MIN_FILTER, filter);
-    glTextureParameteri(t.id, GL_TEXTURE_MAG_FILTER, filter);
-    glTextureParameteri(t.id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(t.id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    if (mipmapped) {
+        // Level 0 stays the package's texels (texelFetch reads it as before); the coarser
+        // levels are the driver's 2 x 2 box filter, read only by textureGrad under
+        // TextureFilter::Mipmap. Tiled textures wrap, so their pyramids filter across the
+        // seam like the surface does.
+        glGenerateTextureMipmap(t.id);
+        glTextureParameteri(t.id, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        glTextureParameteri(t.id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        const GLint wrap = info_.tiled ? GL_REPEAT : GL_CLAMP_TO_EDGE;
+        glTextureParameteri(t.id, GL_TEXTURE_WRAP_S, wrap);
+        glTextureParameteri(t.id, GL_TEXTURE_WRAP_T, wrap);
+    } else {
+        // texelFetch ignores filtering; of these only the weight map is ever filtered
+        // (WeightFilter::Linear, with coordinates clamped inside its tiles).
+        const GLint filter = unit == kUnitWeight ? GL_LINEAR : GL_NEAREST;
+        glTextureParameteri(t.id, GL_TEXTURE_MIN_FILTER, filter);
+        glTextureParameteri(t.id, GL_TEXTURE_MAG_FILTER, filter);
+        glTextureParameteri(t.id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(t.id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
     textures_.push_back(t);
 }
 
@@ -109,18 +140,19 @@ size_t PackageTextures::totalBytes() const {
 std::string textureTable(const std::vector<TextureInfo>& textures) {
     std::ostringstream out;
     char line[160];
-    std::snprintf(line, sizeof(line), "%-14s %8s %7s %12s %14s\n", "texture", "channels", "format",
-                  "resolution", "size [bytes]");
+    std::snprintf(line, sizeof(line), "%-14s %8s %7s %12s %6s %14s\n", "texture", "channels",
+                  "format", "resolution", "levels", "size [bytes]");
     out << line;
     size_t total = 0;
     for (const TextureInfo& t : textures) {
         const std::string resolution = std::to_string(t.width) + "x" + std::to_string(t.height);
-        std::snprintf(line, sizeof(line), "%-14s %8d %7s %12s %14zu\n", t.name.c_str(), t.channels,
-                      "float", resolution.c_str(), t.bytes);
+        std::snprintf(line, sizeof(line), "%-14s %8d %7s %12s %6d %14zu\n", t.name.c_str(),
+                      t.channels, "float", resolution.c_str(), t.levels, t.bytes);
         out << line;
         total += t.bytes;
     }
-    std::snprintf(line, sizeof(line), "%-14s %8s %7s %12s %14zu\n", "total", "", "", "", total);
+    std::snprintf(line, sizeof(line), "%-14s %8s %7s %12s %6s %14zu\n", "total", "", "", "", "",
+                  total);
     out << line;
     return out.str();
 }
@@ -134,6 +166,7 @@ nlohmann::json textureJson(const std::vector<TextureInfo>& textures) {
                         {"format", "float"},
                         {"width", t.width},
                         {"height", t.height},
+                        {"levels", t.levels},
                         {"bytes", t.bytes}});
         total += t.bytes;
     }

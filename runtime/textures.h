@@ -9,11 +9,15 @@
 // row k, Texture::sample's rows for Ta / Td / Ts; btf_common.glsl: image row = (1 - y) R).
 // No texture is ever sampled with normalized coordinates except the weight map under
 // WeightFilter::Linear, whose coordinates are clamped half a texel inside each level tile
-// (the package's tiles lie side by side; linear filtering would blend a neighbour in).
+// (the package's tiles lie side by side; linear filtering would blend a neighbour in), and
+// Ta / Td / Ts under TextureFilter::Mipmap (relief_common.glsl sampleColour): those three
+// carry a full mip chain (level 0 = the package's texels, so texelFetch reads them as
+// before), trilinear filtering, and wrap when the surface is tiled (clamp otherwise).
 //
 // GPU memory: each texture's size is width x height x channels x 4 bytes (32-bit float, as
-// stored in the package; table 5.3 of the thesis used 8-bit relief and colour maps). A driver
-// may pad RGB to RGBA internally; the figures are what we ask for.
+// stored in the package; table 5.3 of the thesis used 8-bit relief and colour maps), summed
+// over its mip levels (about 4/3 of level 0 for Ta / Td / Ts, 1 level for every other part).
+// A driver may pad RGB to RGBA internally; the figures are what we ask for.
 #pragma once
 
 #include "core/package.h"
@@ -50,8 +54,9 @@ struct TextureInfo {
     std::string name;  // the package part's name (core/package.h)
     int unit = -1;
     GLuint id = 0;
-    int width = 0, height = 0, channels = 0;
-    size_t bytes = 0;  // width * height * channels * 4
+    int width = 0, height = 0, channels = 0;  // of level 0
+    int levels = 1;                           // mip levels (Ta / Td / Ts: down to 1 x 1)
+    size_t bytes = 0;  // sum over the levels of width * height * channels * 4
 };
 
 class PackageTextures {
@@ -92,8 +97,9 @@ private:
     int relief_width_ = 0, relief_height_ = 0;
 };
 
-// Table 5.3 of the thesis (texture, channels, format, resolution, bytes, total) as text, and
-// as JSON ({"textures": [{name, channels, width, height, bytes}...], "total_bytes": N}).
+// Table 5.3 of the thesis (texture, channels, format, resolution, mip levels, bytes, total) as
+// text, and as JSON ({"textures": [{name, channels, width, height, levels, bytes}...],
+// "total_bytes": N}).
 std::string textureTable(const std::vector<TextureInfo>& textures);
 nlohmann::json textureJson(const std::vector<TextureInfo>& textures);
 

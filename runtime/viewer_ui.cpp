@@ -168,6 +168,9 @@ void qualityControls(ViewerState& s, const PackageTextures& textures) {
     if (ImGui::Checkbox("linear weight filter", &linear))
         s.settings.weight_filter = linear ? WeightFilter::Linear : WeightFilter::Nearest;
     ImGui::EndDisabled();
+    bool mipmap = s.settings.texture_filter == TextureFilter::Mipmap;
+    if (ImGui::Checkbox("mipmapped relief textures", &mipmap))
+        s.settings.texture_filter = mipmap ? TextureFilter::Mipmap : TextureFilter::None;
 }
 
 }  // namespace

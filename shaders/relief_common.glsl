@@ -13,7 +13,9 @@
 // = GL texel row y, and read with texelFetch, so "row" below is the file's row (row 0 = the
 // v = 1 edge). Relief texels are the height image's grid (core/relief_map.h) and Ta, Td, Ts
 // follow core/scene.h's Texture::sample: texel row j sits at v = 1 - j / (H - 1), or
-// v = 1 - j / H (mod 1) when tiled.
+// v = 1 - j / H (mod 1) when tiled. The one exception: with FLAG_MIPMAP, Ta, Td and Ts are
+// read trilinearly with textureGrad (sampleColour), whose normalized coordinates are
+// converted from (u, v) under that same convention.
 //
 // Units: (u, v) texture space (the unit square is one tile), h volume height = depth * height.
 #ifndef BTF_RELIEF_COMMON_GLSL
@@ -28,6 +30,7 @@
 #define FLAG_FORCED_LOD 8
 #define FLAG_SHOW_LOD 16
 #define FLAG_LINEAR_WEIGHTS 32
+#define FLAG_MIPMAP 64
 
 // Mirrors runtime/surface_pass.h's FrameUniforms (std140).
 layout(std140, binding = 0) uniform Frame {
@@ -218,15 +221,21 @@ struct Ray {
     vec3 direction;  // unit
 };
 
-// The ray through the centre of this fragment: unprojected near and far points.
-Ray fragmentRay() {
-    vec2 ndc = 2.0f * gl_FragCoord.xy / vec2(viewport.xy) - 1.0f;
+// The ray through window position `frag` (pixels, gl_FragCoord's units): unprojected near
+// and far points.
+Ray windowRay(vec2 frag) {
+    vec2 ndc = 2.0f * frag / vec2(viewport.xy) - 1.0f;
     vec4 a = inv_view_proj * vec4(ndc, -1.0f, 1.0f);
     vec4 b = inv_view_proj * vec4(ndc, 1.0f, 1.0f);
     Ray r;
     r.origin = a.xyz / a.w;
     r.direction = normalize(b.xyz / b.w - r.origin);
     return r;
+}
+
+// The ray through the centre of this fragment.
+Ray fragmentRay() {
+    return windowRay(gl_FragCoord.xy);
 }
 
 // Window depth of a volume point, for gl_FragDepth.
@@ -393,6 +402,51 @@ bool traceSurface(Ray r, int binary_steps, out SurfaceHit hit) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Mipmapped colour textures (FLAG_MIPMAP): ordinary mipmapping of a relief-mapped surface.
+// The footprint is the pixel's on the horizontal plane through the ray's entry into the
+// volume (for a top-face entry, exactly the screen-space derivative of the entry point), not
+// that of the hit: the hit jumps across occlusion edges from pixel to pixel, the plane does
+// not. It is computed from the neighbouring pixels' rays rather than with dFdx, which is
+// undefined after discard and in the non-uniform control flow of the stepping loops.
+
+// (u, v) where the ray through window position `frag` crosses the plane h = height.
+vec2 planeCrossing(vec2 frag, float height) {
+    Ray r = windowRay(frag);
+    // a ray (nearly) parallel to the plane meets it far away: |dz| >= 1e-6 keeps the
+    // footprint finite (huge, so the coarsest level: the texture's average)
+    float dz = r.direction.z;
+    dz = abs(dz) < 1e-6f ? (dz < 0.0f ? -1e-6f : 1e-6f) : dz;
+    return r.origin.xy + (height - r.origin.z) / dz * r.direction.xy;
+}
+
+// d(u, v)/dx and d(u, v)/dy of the pixel at the fragment, on the plane through `entry`:
+// central differences over one pixel (exact for the orthographic rectified camera).
+void entryFootprint(vec3 entry, out vec2 duv_dx, out vec2 duv_dy) {
+    vec2 f = gl_FragCoord.xy;
+    duv_dx = 0.5f * (planeCrossing(f + vec2(1.0f, 0.0f), entry.z) -
+                     planeCrossing(f - vec2(1.0f, 0.0f), entry.z));
+    duv_dy = 0.5f * (planeCrossing(f + vec2(0.0f, 1.0f), entry.z) -
+                     planeCrossing(f - vec2(0.0f, 1.0f), entry.z));
+}
+
+// Trilinear textureGrad of a colour texture at uv with footprint duv_dx, duv_dy, in
+// sampleGrid's texel convention. Sample (column i, row j) is texel i, j of level 0, at GL
+// coordinate s = (i + 0.5) / W, t = (j + 0.5) / H (file row j = GL row j, runtime/textures.h):
+// non-tiled i = u (W - 1), j = (1 - v) (H - 1), so s = (u (W - 1) + 0.5) / W, and bilinear
+// filtering between texel centres with CLAMP_TO_EDGE is sampleGrid's; tiled i = u W,
+// j = (1 - v) H, so s = u + 0.5 / W with REPEAT. Level 0 therefore reproduces sampleGrid (up
+// to the sampler's weight precision) and the chain's box filters stay centred on it.
+vec4 sampleColour(sampler2D map, vec2 uv, vec2 duv_dx, vec2 duv_dy) {
+    vec2 size = vec2(textureSize(map, 0));
+    // texel steps per unit u and per unit v (v runs against the rows)
+    vec2 scale = isTiled() ? vec2(1.0f) : max(size - 1.0f, vec2(0.0f)) / size;
+    vec2 st = isTiled() ? vec2(uv.x, 1.0f - uv.y) + 0.5f / size
+                        : (vec2(uv.x, 1.0f - uv.y) * (size - 1.0f) + 0.5f) / size;
+    vec2 flip = vec2(1.0f, -1.0f);
+    return textureGrad(map, st, duv_dx * scale * flip, duv_dy * scale * flip);
+}
+
+// ---------------------------------------------------------------------------------------
 // Shadows and shading
 
 // 1 when the light reaches the height-field point `hit`, 0 when the surface is in the way
@@ -439,9 +493,19 @@ float lightVisibility(SurfaceHit hit, vec3 l) {
 vec3 reliefRadiance(SurfaceHit hit, vec3 view) {
     vec2 uv = hit.position.xy;
     if (!isTiled()) uv = clamp(uv, 0.0f, 1.0f);  // walls: textures of the border texel
-    vec3 ta = sampleGrid(ambient_map, uv).xyz;
-    vec4 td = sampleGrid(diffuse_map, uv);
-    vec4 ts = sampleGrid(specular_map, uv);
+    vec3 ta;
+    vec4 td, ts;
+    if (hasFlag(FLAG_MIPMAP)) {
+        vec2 duv_dx, duv_dy;
+        entryFootprint(hit.entry, duv_dx, duv_dy);
+        ta = sampleColour(ambient_map, uv, duv_dx, duv_dy).xyz;
+        td = sampleColour(diffuse_map, uv, duv_dx, duv_dy);
+        ts = sampleColour(specular_map, uv, duv_dx, duv_dy);
+    } else {
+        ta = sampleGrid(ambient_map, uv).xyz;
+        td = sampleGrid(diffuse_map, uv);
+        ts = sampleGrid(specular_map, uv);
+    }
     vec3 l = light.xyz;
     float e0 = light.w;
     // every reflectance carries max(n.l, 0): no light, no shadow ray

@@ -150,6 +150,35 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
     return stats;
 }
 
+// Closed-loop Laplacian coding: adds the level-k compression residual x - W E^T,
+// nearest-upsampled, to the level-(k - 1) matrix `finer`, on the entries covered there, so
+// that level k - 1's PCA encodes G_{k-1} - up(G'_k) (G' the reconstruction from the
+// compressed levels) instead of G_{k-1} - up(G_k): the compressed pyramid then reproduces
+// each Gaussian level up to that level's own PCA residual, rather than piling up the
+// residuals of every coarser level (see compress.h).
+void addUpsampledResidual(const Eigen::MatrixXf& x, const ChannelBasis& basis, const Context& ctx,
+                          int level, Eigen::MatrixXf& finer) {
+    const int s = ctx.shape.sizes[size_t(level)], fine = ctx.shape.sizes[size_t(level) - 1];
+    tbb::parallel_for(0, kViews, [&](int view) {
+        const auto block = x.middleCols(Eigen::Index(view) * kViews, kViews);
+        Eigen::MatrixXf residual = block;
+        if (basis.components() > 0)
+            residual.noalias() -=
+                basis.weights *
+                basis.eigen.middleRows(Eigen::Index(view) * kViews, kViews).transpose();
+        const float* cover = ctx.cover(view, level - 1);
+        for (int l = 0; l < kViews; ++l) {
+            auto column = finer.col(Eigen::Index(view) * kViews + l);
+            for (int y = 0; y < fine; ++y)
+                for (int xx = 0; xx < fine; ++xx) {
+                    const Eigen::Index p = Eigen::Index(y) * fine + xx;
+                    // empty entries keep the border filling (they are never reconstructed)
+                    if (cover[p] > 0.0f) column[p] += residual(Eigen::Index(y / 2) * s + xx / 2, l);
+                }
+        }
+    });
+}
+
 // Channel c of the level-0 reconstruction of `count` consecutive images from `first`:
 // (R^2 x count), from levels finest .. L-1, coarse to fine with nearest upsampling.
 Eigen::MatrixXf reconstructChannel(const CompressedBtf& btf, int channel, int first, int count,
@@ -296,35 +325,28 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
     std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
     Progress progress("compress", size_t(levels) * 3);
 
-    // Level 0, one channel at a time (see compress.h, "Memory").
+    // One channel at a time, all its levels, coarse to fine (closed loop; see compress.h,
+    // "Memory" and "Closed loop"): each level's residual goes into the next finer level's
+    // matrix before that one is compressed, and is freed as soon as it has.
     for (int c = 0; c < 3; ++c) {
         std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
         std::array<bool, 3> channels{false, false, false};
         channels[c] = true;
         Timer build;
-        buildLevelMatrices(raw, shape, coverage, settings.border, 0, 0, channels, matrices);
-        seconds_filter += build.seconds();
-        Timer pca;
-        level_stats[c] =
-            compressLevel(matrices[0][c], 0, c, ctx, settings, out.levels[0][c], out.mean);
-        seconds_pca += pca.seconds();
-        progress.advance();
-    }
-    // The smaller levels of all channels together, their PCAs in parallel.
-    if (levels > 1) {
-        std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
-        Timer build;
-        buildLevelMatrices(raw, shape, coverage, settings.border, 1, levels - 1, {true, true, true},
+        buildLevelMatrices(raw, shape, coverage, settings.border, 0, levels - 1, channels,
                            matrices);
         seconds_filter += build.seconds();
         Timer pca;
-        tbb::parallel_for(0, (levels - 1) * 3, [&](int task) {
-            const int k = 1 + task / 3, c = task % 3;
+        for (int k = levels - 1; k >= 0; --k) {
+            Eigen::MatrixXf& x = matrices[size_t(k)][c];
             level_stats[size_t(k) * 3 + c] =
-                compressLevel(matrices[k - 1][c], k, c, ctx, settings, out.levels[k][c], out.mean);
-            matrices[k - 1][c].resize(0, 0);  // free as soon as done
+                compressLevel(x, k, c, ctx, settings, out.levels[size_t(k)][c], out.mean);
+            if (k > 0)
+                addUpsampledResidual(x, out.levels[size_t(k)][c], ctx, k,
+                                     matrices[size_t(k) - 1][c]);
+            x.resize(0, 0);
             progress.advance();
-        });
+        }
         seconds_pca += pca.seconds();
     }
     progress.finish();

@@ -11,11 +11,21 @@
 // PCA passes, re-estimating the empty entries from the previous pass's reconstruction
 // (thesis 3.4 "Multiple PCA passes", after Ilin & Raiko 2010).
 //
-// Memory: the raw BTF stays as it is; the level-0 matrices are built and compressed one
-// channel at a time (about 1/3 of the raw size at a time, R^2 x 6561 floats), then the
-// smaller levels of all channels together, their PCAs in parallel (tbb). Level 0 of the
-// three channels is not run concurrently because three of its matrices together would
-// exceed the issue's 1.5x-raw memory target; each of its PCAs is parallel inside.
+// Closed loop: levels are compressed coarse to fine, and each level's PCA residual (its
+// matrix minus W E^T, nearest-upsampled) is added to the next finer level's matrix on the
+// covered entries before that level is compressed. Level k then encodes G_k - up(G'_{k+1}),
+// G' the reconstruction from the compressed coarser levels, rather than the open-loop
+// G_k - up(G_{k+1}) of thesis 3.3.1, and the package reconstructs every Gaussian level up to
+// that level's own residual, where open loop the residuals of all coarser levels add up at
+// every lod (bench-gl_filtering measures both against box-filtered Embree: issue 6,
+// "Filtering correctness"). The package layout and the renderers are unchanged:
+// reconstruction is the same sum.
+//
+// Memory: the raw BTF stays as it is; the matrices of all levels are built and compressed one
+// channel at a time (about 1/3 of the raw size at a time, R^2 x 6561 floats for level 0 and
+// a third of that for all the others), coarse to fine, each freed once its residual has gone
+// into the next level. The channels are not run concurrently because three level-0 matrices
+// together would exceed the issue's 1.5x-raw memory target; each PCA is parallel inside.
 #pragma once
 
 #include "core/package.h"
@@ -61,7 +71,8 @@ struct LevelChannelStats {
     int kept = 0;
     double energy = 0.0;    // sum of squares of the (centred) level matrix
     double captured = 0.0;  // fraction of that energy in the kept components
-    double mse = 0.0;       // over covered entries of the level, after the last pass
+    double mse = 0.0;       // over covered entries of the level, after the last pass: with
+                            // the closed loop, the error of Gaussian level k as reconstructed
     double seconds = 0.0;
     std::string method;
     long products = 0;

@@ -1,0 +1,173 @@
+// Filtering correctness (issue 6; thesis 5.1, figs. 5.1 and 5.2): the scene rendered small
+// (lod 1..4, N = R / 2^lod pixels across, rectified framing) by the Embree tracer with many
+// samples per pixel (the truth), the BTF renderer, and the relief renderer with and without
+// mipmapped textures; each one's RGB MSE against the truth (check/filtering.h says exactly
+// what is compared and why that is fair), and where the BTF's error comes from (the
+// uncompressed pyramid level; the package's CPU reconstruction). Prints a Markdown table
+// per lod and the target (BTF error <= 1/3 of mipmapped relief's at lod >= 2), writes
+// DIR/filtering.json and one PNG strip per pair.
+//
+//   bench-gl_filtering SCENE.json -o DIR [--package P.btf.exr] [--set KEY=VALUE]...
+//       [--lods 1,2,3,4] [--pairs "VT,VP:LT,LP;..."] [--truth-scale 4] [--truth-spp 16]
+//       [--interp full] [--panel 128] [--threads N] [-q]
+//
+// Without --package the scene is synthesized in-process (btf-synth's pipeline: trace,
+// filter, compress) into DIR/NAME.btf.exr first; a given package must be the scene's (with
+// the same --set). Exit 0 on success (whether or not the target is met: the JSON says), 1
+// with one line on stderr on failure.
+#include "check/filtering.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/package.h"
+#include "core/scene.h"
+#include "synth/stage2.h"
+#include "synth/trace.h"
+
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace btf;
+
+namespace {
+
+std::vector<int> parseLods(const std::string& text) {
+    std::vector<int> lods;
+    std::stringstream list(text);
+    for (std::string item; std::getline(list, item, ',');) {
+        char* end = nullptr;
+        const long lod = std::strtol(item.c_str(), &end, 10);
+        if (item.empty() || *end != '\0' || lod < 0 || lod > 16)
+            throw Error("--lods: '" + item + "' is not a lod in [0, 16]");
+        lods.push_back(int(lod));
+    }
+    if (lods.empty()) throw Error("--lods: empty list");
+    return lods;
+}
+
+int parseInt(const std::string& text, const char* flag) {
+    char* end = nullptr;
+    const long value = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || value < 1 || value > 1 << 20)
+        throw Error(std::string(flag) + ": '" + text + "' is not a positive integer");
+    return int(value);
+}
+
+int run(int argc, char** argv) {
+    std::string scene_file, package_file, output, lods = "1,2,3,4", pairs, interp = "full";
+    std::vector<std::string> overrides;
+    FilteringOptions options;
+    int threads = 0;
+    bool quiet = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw Error(arg + " needs a value");
+            return argv[++i];
+        };
+        if (arg == "-o")
+            output = value();
+        else if (arg == "--package")
+            package_file = value();
+        else if (arg == "--set")
+            overrides.push_back(value());
+        else if (arg == "--lods")
+            lods = value();
+        else if (arg == "--pairs")
+            pairs = value();
+        else if (arg == "--truth-scale")
+            options.truth_scale = parseInt(value(), "--truth-scale");
+        else if (arg == "--truth-spp")
+            options.truth_spp = parseInt(value(), "--truth-spp");
+        else if (arg == "--interp")
+            interp = value();
+        else if (arg == "--panel")
+            options.panel_size = parseInt(value(), "--panel");
+        else if (arg == "--threads")
+            threads = parseInt(value(), "--threads");
+        else if (arg == "-q")
+            quiet = true;
+        else if (!arg.empty() && arg[0] != '-' && scene_file.empty())
+            scene_file = arg;
+        else
+            throw Error("unknown argument '" + arg +
+                        "' (usage: bench-gl_filtering SCENE.json -o DIR [--package P] [--set "
+                        "K=V] [--lods L,..] [--pairs P;..] [--truth-scale S] [--truth-spp N] "
+                        "[--interp I] [--panel PX] [--threads N] [-q])");
+    }
+    if (scene_file.empty()) throw Error("no scene file given");
+    if (output.empty()) throw Error("-o DIR is required");
+    if (quiet) setLogLevel(LogLevel::Quiet);
+    std::unique_ptr<tbb::global_control> limit;
+    if (threads > 0)
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(threads));
+
+    const Scene scene = loadScene(scene_file, overrides);
+    options.lods = parseLods(lods);
+    if (!pairs.empty()) options.pairs = parsePairs(pairs);
+    options.interpolation = parseInterpolation(interp);
+    options.output_dir = output;
+    options.progress = !quiet;
+    options.scene_file = scene_file;
+    options.overrides = overrides;
+
+    Timer synth_timer;
+    double synth_seconds = 0;
+    if (package_file.empty()) {
+        std::filesystem::create_directories(output);
+        package_file = (std::filesystem::path(output) / (scene.name + ".btf.exr")).string();
+        TraceOptions trace_options;
+        trace_options.progress = !quiet;
+        const RawBtf raw = traceBtf(scene, trace_options);
+        Stage2Options stage2;
+        stage2.measure_errors = false;
+        runStage2(raw, scene, package_file, stage2);
+        synth_seconds = synth_timer.seconds();
+    }
+    options.package_file = package_file;
+    const Package package = readPackage(package_file);
+
+    Timer timer;
+    FilteringResult result = runFiltering(scene, package, options);
+    const double seconds = timer.seconds();
+
+    std::printf(
+        "Filtering, %s: R = %d, truth %dx%d px x %d spp, %zu pairs, BTF "
+        "interp %s\n\n",
+        scene.name.c_str(), package.info.resolution, package.info.resolution * options.truth_scale,
+        package.info.resolution * options.truth_scale, options.truth_spp, result.pairs.size(),
+        interp.c_str());
+    std::printf(
+        "| lod | N | (b) BTF | (c) relief mipmap | (d) relief none | (b)/(c) | uncompressed "
+        "pyramid | package, set pairs | (b), set pairs |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    for (const FilteringSummary& s : result.lods)
+        std::printf("| %d | %d | %.3e | %.3e | %.3e | %.3f | %.3e | %.3e | %.3e |\n", s.lod, s.size,
+                    s.mean_mse[size_t(FilterMethod::Btf)],
+                    s.mean_mse[size_t(FilterMethod::ReliefMipmap)],
+                    s.mean_mse[size_t(FilterMethod::ReliefNone)], s.btf_to_mipmap,
+                    s.mean_pyramid_mse, s.mean_package_mse, s.mean_btf_mse_in_set);
+    std::printf(
+        "\nTarget (b) <= %.3f (c) at lod >= %d: %s. Synthesis %.1f s, "
+        "comparison %.1f s.\n",
+        kTargetBtfToMipmapRatio, kTargetMinLod, result.target_met ? "met" : "NOT met",
+        synth_seconds, seconds);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench-gl_filtering: %s\n", e.what());
+        return 1;
+    }
+}
