@@ -79,45 +79,106 @@ Eigen::MatrixXf viewReconstruction(const PcaResult& pca, Eigen::Index rows, int 
     return pca.weights * pca.eigen.middleRows(Eigen::Index(view) * kViews, kViews).transpose();
 }
 
-// Sets the empty entries of x (coverage 0 in their view) to the PCA's reconstruction.
-void imputeEmpty(Eigen::MatrixXf& x, const PcaResult& pca, const Context& ctx, int level) {
+// The entries of a level matrix that the PCA weights below 1 (see compress.h, "Coverage
+// weighting"), per view (coverage is the same for the view's 81 lights): partly covered
+// texels with their coverage, and with border impute the empty ones with weight 0. Their
+// original values are kept so that the fit can blend them and put them back.
+struct WeightedEntries {
+    struct View {
+        std::vector<Eigen::Index> rows;
+        std::vector<float> weights;
+        Eigen::MatrixXf data;  // rows x 81: the matrix's values before the first pass
+    };
+    std::vector<View> views;
+    bool empty() const {
+        for (const View& v : views)
+            if (!v.rows.empty()) return false;
+        return true;
+    }
+};
+
+WeightedEntries collectWeightedEntries(const Eigen::MatrixXf& x, const Context& ctx, int level,
+                                       bool impute) {
+    WeightedEntries entries;
+    entries.views.resize(kViews);
     tbb::parallel_for(0, kViews, [&](int view) {
+        WeightedEntries::View& v = entries.views[size_t(view)];
         const float* cover = ctx.cover(view, level);
-        const Eigen::MatrixXf rec = viewReconstruction(pca, x.rows(), view);
-        for (int l = 0; l < kViews; ++l) {
-            auto column = x.col(Eigen::Index(view) * kViews + l);
-            for (Eigen::Index i = 0; i < x.rows(); ++i)
-                if (!(cover[i] > 0.0f)) column[i] = rec(i, l);
+        for (Eigen::Index i = 0; i < x.rows(); ++i) {
+            // Fully covered texels are plain data; with black / average the border filling
+            // of empty ones is data too (the thesis's modes); with impute they count 0.
+            if (cover[i] >= 1.0f || (!(cover[i] > 0.0f) && !impute)) continue;
+            v.rows.push_back(i);
+            v.weights.push_back(cover[i] > 0.0f ? cover[i] : 0.0f);
         }
+        v.data.resize(Eigen::Index(v.rows.size()), kViews);
+        for (size_t r = 0; r < v.rows.size(); ++r)
+            v.data.row(Eigen::Index(r)) =
+                x.row(v.rows[r]).segment(Eigen::Index(view) * kViews, kViews);
+    });
+    return entries;
+}
+
+// One step of the weighted fit (expectation-maximisation for weighted low-rank
+// approximation, Srebro and Jaakkola 2003): every listed entry becomes w x + (1 - w) W E^T,
+// its data where it is fully trusted and the current fit where it is not at all. Without a
+// fit (nullptr), the listed entries get their original values back.
+void blendWeightedEntries(Eigen::MatrixXf& x, const WeightedEntries& entries,
+                          const PcaResult* pca) {
+    tbb::parallel_for(0, kViews, [&](int view) {
+        const WeightedEntries::View& v = entries.views[size_t(view)];
+        if (v.rows.empty()) return;
+        const Eigen::Index n = Eigen::Index(v.rows.size());
+        Eigen::MatrixXf value = v.data;
+        if (pca && pca->components() > 0) {
+            Eigen::MatrixXf w(n, pca->components());
+            for (Eigen::Index r = 0; r < n; ++r) w.row(r) = pca->weights.row(v.rows[size_t(r)]);
+            const Eigen::MatrixXf rec =
+                w * pca->eigen.middleRows(Eigen::Index(view) * kViews, kViews).transpose();
+            for (Eigen::Index r = 0; r < n; ++r) {
+                const float a = v.weights[size_t(r)];
+                value.row(r) = a * v.data.row(r) + (1.0f - a) * rec.row(r);
+            }
+        }
+        for (Eigen::Index r = 0; r < n; ++r)
+            x.row(v.rows[size_t(r)]).segment(Eigen::Index(view) * kViews, kViews) = value.row(r);
     });
 }
 
-// Mean squared residual of x - W E^T over covered entries.
-double coveredResidual(const Eigen::MatrixXf& x, const PcaResult& pca, const Context& ctx,
-                       int level) {
-    std::vector<double> sums(kViews, 0.0), counts(kViews, 0.0);
+// Mean squared residual of x - W E^T over covered entries, plain and coverage-weighted
+// (the fit's objective, see compress.h).
+struct Residual {
+    double mse = 0.0, weighted_mse = 0.0;
+};
+
+Residual coveredResidual(const Eigen::MatrixXf& x, const PcaResult& pca, const Context& ctx,
+                         int level) {
+    std::vector<std::array<double, 4>> sums(kViews, {0.0, 0.0, 0.0, 0.0});
     tbb::parallel_for(0, kViews, [&](int view) {
         const float* cover = ctx.cover(view, level);
         const Eigen::MatrixXf rec = viewReconstruction(pca, x.rows(), view);
-        double sum = 0.0, count = 0.0;
+        std::array<double, 4> s{0.0, 0.0, 0.0, 0.0};  // sum d^2, count, sum c d^2, sum c
         for (int l = 0; l < kViews; ++l) {
             const auto column = x.col(Eigen::Index(view) * kViews + l);
             for (Eigen::Index i = 0; i < x.rows(); ++i)
                 if (cover[i] > 0.0f) {
                     const double d = double(column[i]) - rec(i, l);
-                    sum += d * d;
-                    count += 1.0;
+                    s[0] += d * d;
+                    s[1] += 1.0;
+                    s[2] += double(cover[i]) * d * d;
+                    s[3] += double(cover[i]);
                 }
         }
-        sums[view] = sum;
-        counts[view] = count;
+        sums[size_t(view)] = s;
     });
-    double sum = 0.0, count = 0.0;
-    for (int v = 0; v < kViews; ++v) {
-        sum += sums[v];
-        count += counts[v];
-    }
-    return count > 0.0 ? sum / count : 0.0;
+    std::array<double, 4> total{0.0, 0.0, 0.0, 0.0};
+    for (const auto& s : sums)
+        for (int i = 0; i < 4; ++i) total[size_t(i)] += s[size_t(i)];
+    // Nothing covered: nothing to get wrong.
+    Residual r;
+    if (total[1] > 0.0) r.mse = total[0] / total[1];
+    if (total[3] > 0.0) r.weighted_mse = total[2] / total[3];
+    return r;
 }
 
 LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, const Context& ctx,
@@ -129,19 +190,28 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
     stats.channel = channel;
     stats.requested = settings.components[channel];
     if (level + 1 == ctx.shape.levels()) centreOnMean(x, ctx, level, channel, mean);
-    stats.passes = settings.border == BorderMode::Impute ? settings.impute_passes : 1;
+    // Border none treats the image as it is (unmasked, every entry weight 1): one plain PCA.
+    const bool impute = settings.border == BorderMode::Impute;
+    WeightedEntries entries;
+    if (settings.border != BorderMode::None)
+        entries = collectWeightedEntries(x, ctx, level, impute);
+    stats.passes = entries.empty() ? 1 : impute ? settings.impute_passes : kCoverageWeightPasses;
     PcaOptions options;
     options.components = settings.components[channel];
     PcaResult pca;
     for (int pass = 0; pass < stats.passes; ++pass) {
         pca = truncatedPca(x, options);
         stats.products += pca.matrix_products;
-        if (pass + 1 < stats.passes && pca.components() > 0) imputeEmpty(x, pca, ctx, level);
+        if (pass + 1 < stats.passes && pca.components() > 0) blendWeightedEntries(x, entries, &pca);
     }
+    // The residuals (stats, closed loop) are of the data, not of the blended matrix.
+    if (stats.passes > 1) blendWeightedEntries(x, entries, nullptr);
     stats.kept = pca.components();
     stats.energy = pca.energy;
     stats.captured = pca.energy > 0.0 ? pca.eigenvalues.sum() / pca.energy : 1.0;
-    stats.mse = coveredResidual(x, pca, ctx, level);
+    const Residual residual = coveredResidual(x, pca, ctx, level);
+    stats.mse = residual.mse;
+    stats.weighted_mse = residual.weighted_mse;
     stats.method = pcaMethodName(pca.method);
     stats.note = pca.note;
     basis.eigen = std::move(pca.eigen);
@@ -403,6 +473,7 @@ nlohmann::json CompressStats::toJson() const {
                         {"energy", s.energy},
                         {"captured", s.captured},
                         {"mse", s.mse},
+                        {"weighted_mse", s.weighted_mse},
                         {"seconds", s.seconds},
                         {"method", s.method},
                         {"products", s.products},

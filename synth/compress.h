@@ -11,6 +11,31 @@
 // PCA passes, re-estimating the empty entries from the previous pass's reconstruction
 // (thesis 3.4 "Multiple PCA passes", after Ilin & Raiko 2010).
 //
+// Coverage weighting: with a masked border mode the PCA minimises the coverage-weighted
+// squared error, sum over entries of c (x - W E^T)^2 with c the texel's coverage in its view,
+// rather than the plain sum. That is the norm the pyramid itself is built in (G_{k+1} is the
+// coverage-weighted mean of G_k: its least-squares fit in this norm) and the one in which a
+// texel's error shows: a texel stands for c of its area, so a partly covered texel at a
+// silhouette or at the empty border of a non-tiled surface counts for what it covers, not as
+// much as an interior one. The plain PCA spent its components on those texels: on traced
+// stones (R 64, 16/4/4, Y) a sixth of the level-2 entries are partly covered and carry most
+// of its error; weighting cuts the error over fully covered texels by 13% at level 2 (8% at
+// level 1, 4% at level 0), and bench-gl_filtering's BTF error against box-filtered Embree
+// falls from 0.342 to 0.284 of mipmapped relief's at lod 2 (from 0.778 to 0.697 at lod 1).
+// The plain error over all covered entries rises 8% at level 2 and falls 0.6% at level 0
+// (the whole-package RGB MSE). The weighted fit has no closed form; it runs
+// kCoverageWeightPasses passes of EM for weighted low-rank approximation (Srebro and
+// Jaakkola 2003): each pass sets every partly trusted entry to
+// c x + (1 - c) W E^T from the previous pass and redoes the PCA; the data go back into the
+// matrix before the residual is taken. Empty entries are part of the data with black and
+// average (the thesis's modes: the filling is what the PCA sees) and weight 0 with impute,
+// whose N passes are this same iteration (impute-N runs N passes, the others
+// kCoverageWeightPasses). A level with every texel fully covered in every view (a tiled
+// surface) has nothing to weight: one pass, as before. The passes cost PCA time (stones at
+// R 64 on 2 shared cores: 8.6 s -> 22 s, the stage 13 s -> 25 s); only the originals of the
+// weighted entries are kept aside, not a second matrix (on stones 3% of the level-0 matrix,
+// 9% of level 1's; with impute the empty ones too).
+//
 // Closed loop: levels are compressed coarse to fine, and each level's PCA residual (its
 // matrix minus W E^T, nearest-upsampled) is added to the next finer level's matrix on the
 // covered entries before that level is compressed. Level k then encodes G_k - up(G'_{k+1}),
@@ -42,6 +67,12 @@
 
 namespace btf {
 
+// PCA passes of the coverage-weighted fit with border black or average (see above). Measured
+// on traced stones (R 64, 16/4/4, Y, fully covered texels of level 2): 1 pass (the plain
+// PCA) 7.62e-4, 2 passes 7.03e-4, 4 passes 6.61e-4, 8 passes 6.26e-4; the first passes
+// gain most, and each costs one PCA.
+inline constexpr int kCoverageWeightPasses = 4;
+
 struct ChannelBasis {
     Eigen::MatrixXf eigen;    // 6561 x k: column j = eigen-ABRDF j, row = view * 81 + light
     Eigen::MatrixXf weights;  // P_k x k: row = pixel y * s_k + x (row 0 = top image row)
@@ -69,10 +100,11 @@ struct LevelChannelStats {
     int channel = 0;
     int requested = 0;
     int kept = 0;
-    double energy = 0.0;    // sum of squares of the (centred) level matrix
-    double captured = 0.0;  // fraction of that energy in the kept components
-    double mse = 0.0;       // over covered entries of the level, after the last pass: with
-                            // the closed loop, the error of Gaussian level k as reconstructed
+    double energy = 0.0;        // sum of squares of the (centred) level matrix
+    double captured = 0.0;      // fraction of that energy in the kept components
+    double mse = 0.0;           // over covered entries of the level, after the last pass: with
+                                // the closed loop, the error of Gaussian level k as reconstructed
+    double weighted_mse = 0.0;  // the same weighted by coverage (the fit's objective)
     double seconds = 0.0;
     std::string method;
     long products = 0;

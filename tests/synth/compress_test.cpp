@@ -3,6 +3,9 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/ycbcr.h"
+#include "synth/level_matrix.h"
+#include "synth/pca.h"
+#include "synth/pyramid.h"
 #include "synth/synthetic_btf.h"
 
 #include <gtest/gtest.h>
@@ -109,6 +112,59 @@ TEST_F(Compress, BorderModesOrderAsInTheThesis) {
     // guaranteed to lower the covered-pixel error; 1% is the spread of the thesis's own
     // black/average/2PCA/3PCA figures (0.0039 .. 0.00388 at 8/2/2).
     EXPECT_LE(mse[3], mse[2] * 1.01);
+}
+
+TEST_F(Compress, PartlyCoveredTexelsCountByTheirCoverage) {
+    // The empty corners of the rectified views make the coarse levels' border texels partly
+    // covered. The coarsest (Gaussian) level has no closed-loop input, so its compression can
+    // be set against the plain PCA of the same centred matrix, in the coverage-weighted error
+    // the stage minimises (compress.h, "Coverage weighting").
+    const RawBtf raw = syntheticSurfaceBtf(16, 0.15f, 5);
+    CompressStats stats;
+    const CompressedBtf btf = compressBtf(raw, settings({4, 1, 1}), &stats);
+    const PyramidShape shape = pyramidShape(raw.resolution);
+    const int top = shape.levels() - 1;
+    const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
+    std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
+    buildLevelMatrices(raw, shape, coverage, BorderMode::Average, top, top, {true, false, false},
+                       matrices);
+    Eigen::MatrixXf x = matrices[0][0];
+    const int images = kDirectionCount * kDirectionCount;
+    for (int j = 0; j < images; ++j) x.col(j).array() -= btf.mean[size_t(j) * 3];
+    PcaOptions options;
+    options.components = 4;
+    const PcaResult plain = truncatedPca(x, options);
+    const Eigen::MatrixXf residual = x - plain.weights * plain.eigen.transpose();
+    double sum = 0.0, weight = 0.0, partial = 0.0;
+    for (int j = 0; j < images; ++j) {
+        const float* cover =
+            &coverage[size_t(j / kDirectionCount) * shape.total + shape.offset(top)];
+        for (Eigen::Index i = 0; i < x.rows(); ++i) {
+            sum += double(cover[i]) * residual(i, j) * residual(i, j);
+            weight += cover[i];
+            if (cover[i] > 0.0f && cover[i] < 1.0f) partial += 1.0;
+        }
+    }
+    ASSERT_GT(partial, 0.0) << "the test BTF has no partly covered texel";
+    const LevelChannelStats& level = stats.levels[size_t(top) * 3];
+    EXPECT_EQ(level.passes, kCoverageWeightPasses);
+    // The plain PCA is the first pass and no EM pass raises the weighted error, so the
+    // weighted fit can only gain; measured 0.945 of the plain PCA's here. The solvers agree
+    // to 1e-9 relative, so 0.98 keeps clear of their noise while a compressor that ignores
+    // coverage (ratio 1) fails.
+    EXPECT_LT(level.weighted_mse, 0.98 * sum / weight);
+}
+
+TEST_F(Compress, FullyCoveredLevelsRunOnePca) {
+    // Nothing to weight: the plain PCA, once, at every level.
+    const RawBtf raw = syntheticLowRankBtf(16, 3, 14);
+    CompressStats stats;
+    compressBtf(raw, settings({2, 1, 1}), &stats);
+    ASSERT_DOUBLE_EQ(stats.covered_fraction, 1.0);
+    for (const LevelChannelStats& s : stats.levels) {
+        EXPECT_EQ(s.passes, 1) << "level " << s.level << " channel " << s.channel;
+        EXPECT_DOUBLE_EQ(s.weighted_mse, s.mse);  // all weights 1
+    }
 }
 
 TEST_F(Compress, MeanFitIsReportedAndFinite) {
