@@ -26,7 +26,7 @@
 // --border-presets only (default: every preset). Writes JSON (stdout, or FILE atomically); the
 // thesis's figures are not in it: scripts/report/compression.py sets them beside ours from
 // thesis-figures.json.
-#include "core/atomic_file.h"
+#include "bench/bench_util.h"
 #include "core/directions.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -46,14 +46,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
 using namespace btf;
+using btf::bench::parseCount;
+using btf::bench::parsePreset;
+using btf::bench::split;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -63,28 +63,6 @@ struct Border {
     BorderMode mode;
     int passes;
 };
-
-std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> items;
-    std::stringstream list(text);
-    for (std::string item; std::getline(list, item, separator);)
-        if (!item.empty()) items.push_back(item);
-    return items;
-}
-
-std::array<int, 3> parsePreset(const std::string& text) {
-    const std::vector<std::string> parts = split(text, ',');
-    std::array<int, 3> p{0, 0, 0};
-    if (parts.size() != 3) throw Error("--presets: '" + text + "' is not Y,CB,CR");
-    for (int c = 0; c < 3; ++c) {
-        char* end = nullptr;
-        const long n = std::strtol(parts[size_t(c)].c_str(), &end, 10);
-        if (*end != '\0' || n < 0 || n > kDirectionCount * kDirectionCount)
-            throw Error("--presets: '" + text + "': components must be integers in [0, 6561]");
-        p[size_t(c)] = int(n);
-    }
-    return p;
-}
 
 Border parseBorder(const std::string& text) {
     if (text == "none") return {BorderMode::None, 0};
@@ -202,21 +180,22 @@ int run(int argc, char** argv) {
         const std::string arg = argv[i];
         const bool has_value = i + 1 < argc;
         if (arg == "--resolution" && has_value)
-            resolution = std::atoi(argv[++i]);
+            resolution = parseCount(argv[++i], arg, 8, 4096);
         else if (arg == "--spp" && has_value)
-            spp = std::atoi(argv[++i]);
+            spp = parseCount(argv[++i], arg, 1, 65536);
         else if (arg == "--height-size" && has_value)
-            height_size = std::atoi(argv[++i]);
-        else if (arg == "--threads" && has_value)
-            threads = std::atoi(argv[++i]);
+            height_size = parseCount(argv[++i], arg, 2, 16384);
+        else if (arg == "--threads" && has_value)  // 0: all cores
+            threads = parseCount(argv[++i], arg, 0, 1024);
         else if (arg == "--scenes" && has_value)
             scenes = split(argv[++i], ',');
         else if (arg == "--presets" && has_value) {
             presets.clear();
-            for (const std::string& p : split(argv[++i], ';')) presets.push_back(parsePreset(p));
+            for (const std::string& p : split(argv[++i], ';'))
+                presets.push_back(parsePreset(p, arg));
         } else if (arg == "--border-presets" && has_value) {
             for (const std::string& p : split(argv[++i], ';'))
-                border_presets.push_back(parsePreset(p));
+                border_presets.push_back(parsePreset(p, arg));
         } else if (arg == "--borders" && has_value)
             border_names = split(argv[++i], ',');
         else if (arg == "--sweep-scene" && has_value)
@@ -311,28 +290,12 @@ int run(int argc, char** argv) {
         result["scenes"].push_back(entry);
     }
 
-    const std::string text = result.dump(1) + "\n";
-    if (out.empty()) {
-        std::cout << text;
-        return 0;
-    }
-    AtomicFile file(out);
-    {
-        std::ofstream stream(file.tempPath());
-        stream << text;
-        if (!stream) throw Error("cannot write " + out);
-    }
-    file.commit();
+    bench::writeJson(result, out, 1);
     return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench-components: %s\n", e.what());
-        return 1;
-    }
+    return bench::guardedMain("bench-components", run, argc, argv);
 }

@@ -25,7 +25,7 @@
 // MSE of RGB over the pixels every compared image covers fully. Writes DIR/curved.json, EXR
 // images of the middle view (DIR/images/) and of a mixed-renderer transition (lod bias -1.5 ..
 // 1.5) for the thesis's lookup and the hit lookup, and the base maps as PNG (fig. 4.4).
-#include "core/atomic_file.h"
+#include "bench/bench_util.h"
 #include "core/base_surface.h"
 #include "core/degrees.h"
 #include "core/error.h"
@@ -46,7 +46,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -66,23 +65,6 @@ struct Args {
     std::vector<std::string> overrides;
 };
 
-std::vector<float> parseList(const std::string& text) {
-    std::vector<float> values;
-    size_t start = 0;
-    while (start <= text.size()) {
-        const size_t comma = text.find(',', start);
-        const std::string item = text.substr(start, comma - start);
-        try {
-            values.push_back(std::stof(item));
-        } catch (const std::exception&) {
-            throw Error("--views: '" + item + "' is not a number");
-        }
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-    }
-    return values;
-}
-
 Args parseArgs(int argc, char** argv) {
     Args a;
     std::vector<std::string> positional;
@@ -95,13 +77,16 @@ Args parseArgs(int argc, char** argv) {
         if (arg == "-o") {
             a.out = value();
         } else if (arg == "--size") {
-            a.size = std::stoi(value());
+            a.size = bench::parseCount(value(), arg, 16, 2048);
         } else if (arg == "--ss") {
-            a.ss = std::stoi(value());
+            a.ss = bench::parseCount(value(), arg, 1, 8);
         } else if (arg == "--views") {
-            a.views = parseList(value());
+            a.views.clear();
+            for (const std::string& item : bench::split(value(), ','))
+                a.views.push_back(bench::parseFloat(item, arg));
+            if (a.views.empty()) throw Error("--views: no view");
         } else if (arg == "--phi") {
-            a.phi = std::stof(value());
+            a.phi = bench::parseFloat(value(), arg);
         } else if (arg == "--light") {
             a.light = value();
         } else if (arg == "--interp") {
@@ -117,9 +102,7 @@ Args parseArgs(int argc, char** argv) {
     if (positional.size() != 2 || a.out.empty())
         throw Error(
             "usage: bench-gl_curved SCENE.json PACKAGE.btf.exr -o DIR [--size N] [--ss K] "
-            "[--views T,T,...] [--phi P] [--light T,P] [--set KEY=VALUE ...]");
-    if (a.size < 16 || a.size > 2048) throw Error("--size must be in 16..2048");
-    if (a.ss < 1 || a.ss > 8) throw Error("--ss must be in 1..8");
+            "[--views T,T,...] [--phi P] [--light T,P] [--interp MODE] [--set KEY=VALUE ...]");
     a.scene = positional[0];
     a.package = positional[1];
     return a;
@@ -305,15 +288,21 @@ int run(int argc, char** argv) {
     btf.mode = RenderMode::Btf;
     btf.interpolation = parseInterpolation(a.interp);
 
+    // The orbit camera at view theta `theta_deg`, azimuth --phi, at the distance of lod 0.
+    auto orbit = [&](float theta_deg) {
+        ViewSpec view;
+        view.theta = radians(theta_deg);
+        view.phi = radians(a.phi);
+        view.distance = distance;
+        view.width = view.height = a.size;
+        return view;
+    };
+
     nlohmann::json views = nlohmann::json::array();
     const size_t image_view = a.views.size() / 2;
     double gt_seconds = 0.0, gl_seconds = 0.0;
     for (size_t n = 0; n < a.views.size(); ++n) {
-        ViewSpec view;
-        view.theta = radians(a.views[n]);
-        view.phi = radians(a.phi);
-        view.distance = distance;
-        view.width = view.height = a.size;
+        const ViewSpec view = orbit(a.views[n]);
         ViewSpec big = view;
         big.width = big.height = a.size * a.ss;
         const Camera camera = makeCamera(package.info, view);
@@ -396,12 +385,7 @@ int run(int argc, char** argv) {
     // object moved away, for the thesis's lookup and the hit lookup.
     nlohmann::json strip = nlohmann::json::array();
     {
-        ViewSpec view;
-        view.theta = radians(a.views[image_view]);
-        view.phi = radians(a.phi);
-        view.distance = distance;
-        view.width = view.height = a.size;
-        const Camera camera = makeCamera(package.info, view);
+        const Camera camera = makeCamera(package.info, orbit(a.views[image_view]));
         RenderSettings mixed = btf;
         mixed.mode = RenderMode::Mixed;
         for (float bias : {-1.5f, -0.5f, 0.5f, 1.5f}) {
@@ -421,12 +405,7 @@ int run(int argc, char** argv) {
     // Frame times of the lookups (llvmpipe: compare them with each other only).
     nlohmann::json timing;
     {
-        ViewSpec view;
-        view.theta = radians(a.views[image_view]);
-        view.phi = radians(a.phi);
-        view.distance = distance;
-        view.width = view.height = a.size;
-        const Camera camera = makeCamera(package.info, view);
+        const Camera camera = makeCamera(package.info, orbit(a.views[image_view]));
         for (const Lookup& lookup : kLookups) {
             renderer.options().btf_frame = lookup.frame;
             renderer.options().btf_point = lookup.point;
@@ -465,23 +444,12 @@ int run(int argc, char** argv) {
                       {"embree", gt_seconds},
                       {"gl", gl_seconds},
                       {"total", total.seconds()}};
-    AtomicFile file(a.out / "curved.json");
-    {
-        std::ofstream f(file.tempPath());
-        f << out.dump(2) << "\n";
-        if (!f) throw Error("cannot write " + (a.out / "curved.json").string());
-    }
-    file.commit();
+    bench::writeJson(out, (a.out / "curved.json").string(), 2);
     return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench-gl_curved: %s\n", e.what());
-        return 1;
-    }
+    return bench::guardedMain("bench-gl_curved", run, argc, argv);
 }

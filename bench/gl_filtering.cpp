@@ -15,6 +15,7 @@
 // filter, compress) into DIR/NAME.btf.exr first; a given package must be the scene's (with
 // the same --set). Exit 0 on success (whether or not the target is met: the JSON says), 1
 // with one line on stderr on failure.
+#include "bench/bench_util.h"
 #include "check/filtering.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -26,9 +27,7 @@
 #include <tbb/global_control.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -38,24 +37,15 @@ namespace {
 
 std::vector<int> parseLods(const std::string& text) {
     std::vector<int> lods;
-    std::stringstream list(text);
-    for (std::string item; std::getline(list, item, ',');) {
-        char* end = nullptr;
-        const long lod = std::strtol(item.c_str(), &end, 10);
-        if (item.empty() || *end != '\0' || lod < 0 || lod > 16)
-            throw Error("--lods: '" + item + "' is not a lod in [0, 16]");
-        lods.push_back(int(lod));
-    }
+    for (const std::string& item : bench::split(text, ','))
+        lods.push_back(bench::parseCount(item, "--lods", 0, 16));
     if (lods.empty()) throw Error("--lods: empty list");
     return lods;
 }
 
-int parseInt(const std::string& text, const char* flag) {
-    char* end = nullptr;
-    const long value = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || value < 1 || value > 1 << 20)
-        throw Error(std::string(flag) + ": '" + text + "' is not a positive integer");
-    return int(value);
+// The counts this program takes: positive, below any size that could fit in memory.
+int parseInt(const std::string& text, const std::string& flag) {
+    return bench::parseCount(text, flag, 1, 1 << 20);
 }
 
 int run(int argc, char** argv) {
@@ -164,10 +154,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench-gl_filtering: %s\n", e.what());
-        return 1;
-    }
+    return bench::guardedMain("bench-gl_filtering", run, argc, argv);
 }

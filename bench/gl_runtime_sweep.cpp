@@ -29,8 +29,8 @@
 // RenderSettings::components on the same package, as the thesis's table 5.2 reads 8/2/2.
 // Writes JSON (stdout or FILE, atomically); the thesis's figures are not in it
 // (scripts/report/runtime.py adds them).
+#include "bench/bench_util.h"
 #include "check/compare.h"
-#include "core/atomic_file.h"
 #include "core/degrees.h"
 #include "core/directions.h"
 #include "core/error.h"
@@ -50,16 +50,15 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
 using namespace btf;
+using btf::bench::parseCount;
+using btf::bench::parsePreset;
+using btf::bench::split;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -97,34 +96,6 @@ struct Config {
     std::array<int, 3> components{-1, -1, -1};
     int steps = 0;
 };
-
-std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> items;
-    std::stringstream list(text);
-    for (std::string item; std::getline(list, item, separator);)
-        if (!item.empty()) items.push_back(item);
-    return items;
-}
-
-int parseCount(const std::string& text, const char* what, int lo, int hi) {
-    char* end = nullptr;
-    const long n = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || n < lo || n > hi)
-        throw Error(std::string(what) + ": '" + text + "' is not an integer in [" +
-                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return int(n);
-}
-
-// A channel cannot have more components than ABRDF entries (81 x 81).
-constexpr int kMaxComponents = kDirectionCount * kDirectionCount;
-
-std::array<int, 3> parsePreset(const std::string& text) {
-    const std::vector<std::string> parts = split(text, ',');
-    if (parts.size() != 3) throw Error("--presets: '" + text + "' is not Y,CB,CR");
-    return {parseCount(parts[0], "--presets", 0, kMaxComponents),
-            parseCount(parts[1], "--presets", 0, kMaxComponents),
-            parseCount(parts[2], "--presets", 0, kMaxComponents)};
-}
 
 std::pair<float, float> parseAngles(const std::string& text, const char* what) {
     const auto angles = parseDegreePair(text);
@@ -234,7 +205,8 @@ int run(int argc, char** argv) {
             light = parseAngles(argv[++i], "--light");
         else if (arg == "--presets" && has_value) {
             presets.clear();
-            for (const std::string& p : split(argv[++i], ';')) presets.push_back(parsePreset(p));
+            for (const std::string& p : split(argv[++i], ';'))
+                presets.push_back(parsePreset(p, arg));
         } else if (arg == "--steps" && has_value) {
             steps.clear();
             for (const std::string& s : split(argv[++i], ','))
@@ -409,28 +381,12 @@ int run(int argc, char** argv) {
         {"configs", results},
         {"textures", textureJson(gl.textures().textures())}};
 
-    const std::string text = result.dump(1) + "\n";
-    if (out.empty()) {
-        std::cout << text;
-        return 0;
-    }
-    AtomicFile file(out);
-    {
-        std::ofstream stream(file.tempPath());
-        stream << text;
-        if (!stream) throw Error("cannot write " + out);
-    }
-    file.commit();
+    bench::writeJson(result, out, 1);
     return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench-gl_runtime_sweep: %s\n", e.what());
-        return 1;
-    }
+    return bench::guardedMain("bench-gl_runtime_sweep", run, argc, argv);
 }

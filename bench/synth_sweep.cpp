@@ -55,7 +55,7 @@
 // --ir-set to the interreflection scene. --small: R = 16, 2 views and a few settings, for
 // the report's quick mode (flags after it still apply). Prints a table; --json writes the
 // references and one row per setting (group, setting, seconds, cpu_seconds, mse, rays, ...).
-#include "core/atomic_file.h"
+#include "bench/bench_util.h"
 #include "core/directions.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -70,10 +70,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -90,16 +88,11 @@ double cpuSeconds() {
            1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
+// Non-negative integers separated by commas (every count this program takes).
 std::vector<int> parseList(const std::string& text, const std::string& flag) {
     std::vector<int> out;
-    std::stringstream list(text);
-    for (std::string item; std::getline(list, item, ',');) {
-        try {
-            out.push_back(std::stoi(item));
-        } catch (const std::exception&) {
-            throw Error(flag + ": expected integers separated by commas, got '" + text + "'");
-        }
-    }
+    for (const std::string& item : bench::split(text, ','))
+        out.push_back(bench::parseCount(item, flag, 0, 1 << 20));
     return out;
 }
 
@@ -460,13 +453,7 @@ void writeJson(const Options& o, const Sweep& sweep, const Output& out) {
                        "weighted by the reference's pixel coverage"},
                       {"references", out.references},
                       {"rows", out.rows}};
-    AtomicFile file(o.json_out);
-    {
-        std::ofstream stream(file.tempPath());
-        stream << doc.dump(2) << "\n";
-        if (!stream) throw Error("cannot write --json " + o.json_out);
-    }
-    file.commit();
+    bench::writeJson(doc, o.json_out, 2);
 }
 
 int run(const Options& o) {
@@ -503,75 +490,72 @@ const char* kUsage =
     "         [--ir-reference-bounces N] [--repeats N] [--threads N] [--json "
     "OUT.json]\n";
 
+int parseAndRun(int argc, char** argv) {
+    Options o;
+    // --small first, so flags after it still override its choices whatever their order.
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--small") useSmall(o);
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        const bool value = i + 1 < argc;
+        auto number = [&](int& target) {
+            const std::vector<int> list = parseList(argv[++i], arg);
+            if (list.size() != 1) throw Error(arg + ": expected one integer");
+            target = list[0];
+        };
+        if (arg == "--small")
+            continue;
+        else if (arg == "--scene" && value)
+            o.scene = argv[++i];
+        else if (arg == "--ir-scene" && value)
+            o.ir_scene = argv[++i];
+        else if (arg == "--set" && value)
+            o.sets.push_back(argv[++i]);
+        else if (arg == "--ir-set" && value)
+            o.ir_sets.push_back(argv[++i]);
+        else if (arg == "--resolution" && value)
+            number(o.resolution);
+        else if (arg == "--ir-resolution" && value)
+            number(o.ir_resolution);
+        else if (arg == "--views" && value)
+            number(o.views);
+        else if (arg == "--reference-spp" && value)
+            number(o.reference_spp);
+        else if (arg == "--height-spp" && value)
+            number(o.height_spp);
+        else if (arg == "--ir-reference-samples" && value)
+            number(o.ir_reference_samples);
+        else if (arg == "--ir-reference-bounces" && value)
+            number(o.ir_reference_bounces);
+        else if (arg == "--repeats" && value)
+            number(o.repeats);
+        else if (arg == "--threads" && value)
+            number(o.threads);
+        else if (arg == "--spps" && value)
+            o.spps = parseList(argv[++i], arg);
+        else if (arg == "--heights" && value)
+            o.heights = parseList(argv[++i], arg);
+        else if (arg == "--bounces" && value)
+            o.bounces = parseList(argv[++i], arg);
+        else if (arg == "--samples" && value)
+            o.samples = parseList(argv[++i], arg);
+        else if (arg == "--ir-spp" && value)
+            number(o.ir_spp);
+        else if (arg == "--json" && value)
+            o.json_out = argv[++i];
+        else if (arg == "--groups" && value) {
+            o.groups = bench::split(argv[++i], ',');
+        } else {
+            std::fprintf(stderr, "%s", kUsage);
+            return 2;
+        }
+    }
+    setLogLevel(LogLevel::Quiet);
+    return run(o);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    Options o;
-    try {
-        // --small first, so flags after it still override its choices whatever their order.
-        for (int i = 1; i < argc; ++i)
-            if (std::string(argv[i]) == "--small") useSmall(o);
-        for (int i = 1; i < argc; ++i) {
-            const std::string arg = argv[i];
-            const bool value = i + 1 < argc;
-            auto number = [&](int& target) {
-                const std::vector<int> list = parseList(argv[++i], arg);
-                if (list.size() != 1) throw Error(arg + ": expected one integer");
-                target = list[0];
-            };
-            if (arg == "--small")
-                continue;
-            else if (arg == "--scene" && value)
-                o.scene = argv[++i];
-            else if (arg == "--ir-scene" && value)
-                o.ir_scene = argv[++i];
-            else if (arg == "--set" && value)
-                o.sets.push_back(argv[++i]);
-            else if (arg == "--ir-set" && value)
-                o.ir_sets.push_back(argv[++i]);
-            else if (arg == "--resolution" && value)
-                number(o.resolution);
-            else if (arg == "--ir-resolution" && value)
-                number(o.ir_resolution);
-            else if (arg == "--views" && value)
-                number(o.views);
-            else if (arg == "--reference-spp" && value)
-                number(o.reference_spp);
-            else if (arg == "--height-spp" && value)
-                number(o.height_spp);
-            else if (arg == "--ir-reference-samples" && value)
-                number(o.ir_reference_samples);
-            else if (arg == "--ir-reference-bounces" && value)
-                number(o.ir_reference_bounces);
-            else if (arg == "--repeats" && value)
-                number(o.repeats);
-            else if (arg == "--threads" && value)
-                number(o.threads);
-            else if (arg == "--spps" && value)
-                o.spps = parseList(argv[++i], arg);
-            else if (arg == "--heights" && value)
-                o.heights = parseList(argv[++i], arg);
-            else if (arg == "--bounces" && value)
-                o.bounces = parseList(argv[++i], arg);
-            else if (arg == "--samples" && value)
-                o.samples = parseList(argv[++i], arg);
-            else if (arg == "--ir-spp" && value)
-                number(o.ir_spp);
-            else if (arg == "--json" && value)
-                o.json_out = argv[++i];
-            else if (arg == "--groups" && value) {
-                o.groups.clear();
-                std::stringstream list(argv[++i]);
-                for (std::string g; std::getline(list, g, ',');) o.groups.push_back(g);
-            } else {
-                std::fprintf(stderr, "%s", kUsage);
-                return 2;
-            }
-        }
-        setLogLevel(LogLevel::Quiet);
-        return run(o);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench-synth_sweep: %s\n", e.what());
-        return 1;
-    }
+    return bench::guardedMain("bench-synth_sweep", parseAndRun, argc, argv);
 }

@@ -116,21 +116,16 @@ const char* specularName(SpecularModel m) {
                                             : "cook-torrance";
 }
 
-void writeJson(const fs::path& path, const json& j) {
-    AtomicFile file(path);
-    {
-        std::ofstream out(file.tempPath());
-        out << j.dump(2) << "\n";
-        if (!out) throw Error("cannot write " + path.string());
-    }
-    file.commit();
-}
-
 }  // namespace
 
 std::string ViewLightPair::text() const {
     return formatDegrees(view_theta) + "," + formatDegrees(view_phi) + ":" +
            formatDegrees(light_theta) + "," + formatDegrees(light_phi);
+}
+
+bool ViewLightPair::inHemisphere() const {
+    return view_theta >= 0.0f && view_theta < 90.0f && light_theta >= 0.0f &&
+           light_theta <= 90.0f && std::isfinite(view_phi) && std::isfinite(light_phi);
 }
 
 std::vector<ViewLightPair> parsePairs(const std::string& text) {
@@ -156,8 +151,10 @@ std::vector<ViewLightPair> parsePairs(const std::string& text) {
 }
 
 std::vector<ViewLightPair> defaultPairs() {
-    // Every direction is one of the 81 (core/directions.h): phi steps of 60, 30, 20, 18 and
-    // 15 degrees on the rings 17 .. 85.
+    // Every view is one of the 81 (core/directions.h: phi steps of 60, 30, 20, 18 and 15
+    // degrees on the rings 17 .. 85), and so are the lights but four, which fall between the
+    // set's azimuths: 51,90, 68,120, 17,210 and 51,330. Neither renderer looks the set up (the
+    // relief renderer and the tracer take any direction), so those need not be on it.
     return {
         {0, 0, 0, 0},      {0, 0, 51, 90},     {0, 0, 85, 210},     // theta_v 0
         {17, 0, 34, 180},  {17, 120, 68, 120}, {17, 240, 85, 330},  // 17
@@ -178,6 +175,35 @@ std::vector<ViewLightPair> defaultCurvedPairs() {
     };
 }
 
+json sceneJson(const Scene& scene, const std::string& file,
+               const std::vector<std::string>& overrides) {
+    return {{"file", file},
+            {"name", scene.name},
+            {"overrides", overrides},
+            {"height_samples", {scene.height.width, scene.height.height}},
+            {"depth", scene.depth},
+            {"tiled", scene.tiled},
+            {"shadows", scene.shadows}};
+}
+
+void createOutputFolder(const fs::path& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir))
+        throw Error("-o " + dir.string() + ": cannot create the folder" +
+                    (ec ? " (" + ec.message() + ")" : ""));
+}
+
+void writeJsonFile(const fs::path& path, const json& j) {
+    AtomicFile file(path);
+    {
+        std::ofstream out(file.tempPath());
+        out << j.dump(2) << "\n";
+        if (!out) throw Error("cannot write " + path.string());
+    }
+    file.commit();
+}
+
 CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pairs,
                      const CheckOptions& options) {
     if (pairs.empty()) throw Error("no view/light pairs to check");
@@ -189,12 +215,8 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
         throw Error("--size must be in [1, 4096], got " + std::to_string(size));
     if (options.spp < 1 || options.spp > 256)
         throw Error("--spp must be in [1, 256], got " + std::to_string(options.spp));
-    for (const ViewLightPair& p : pairs) {
-        const bool ok = p.view_theta >= 0.0f && p.view_theta < 90.0f && p.light_theta >= 0.0f &&
-                        p.light_theta <= 90.0f && std::isfinite(p.view_phi) &&
-                        std::isfinite(p.light_phi);
-        if (!ok) throw Error("pair " + p.text() + " outside the hemisphere");
-    }
+    for (const ViewLightPair& p : pairs)
+        if (!p.inHemisphere()) throw Error("pair " + p.text() + " outside the hemisphere");
     const int k = sampleGridSide(options.spp);
     if (k == 0)
         throw Error("--spp must be a square number (k x k samples per pixel), got " +
@@ -224,13 +246,7 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
     curved_options.shadow_reach = options.shadow_reach;
 
     const bool write = !options.output_dir.empty();
-    if (write) {
-        std::error_code ec;
-        fs::create_directories(options.output_dir, ec);
-        if (ec || !fs::is_directory(options.output_dir))
-            throw Error("-o " + options.output_dir.string() + ": cannot create the folder" +
-                        (ec ? " (" + ec.message() + ")" : ""));
-    }
+    if (write) createOutputFolder(options.output_dir);
 
     json camera_json = {{"kind", "rectified (thesis eq. 3.9)"}};
     if (curved) {
@@ -313,16 +329,10 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
 
     json& j = result.json;
     j["command"] = "btf-check";
-    j["scene"] = {{"file", options.scene_file},
-                  {"name", scene.name},
-                  {"overrides", options.overrides},
-                  {"height_samples", {scene.height.width, scene.height.height}},
-                  {"depth", scene.depth},
-                  {"tiled", scene.tiled},
-                  {"shadows", scene.shadows},
-                  {"diffuse_model", diffuseName(scene.diffuse_model)},
-                  {"specular_model", specularName(scene.specular_model)},
-                  {"effective", scene.json}};
+    j["scene"] = sceneJson(scene, options.scene_file, options.overrides);
+    j["scene"]["diffuse_model"] = diffuseName(scene.diffuse_model);
+    j["scene"]["specular_model"] = specularName(scene.specular_model);
+    j["scene"]["effective"] = scene.json;
     j["settings"] = {{"size", size},
                      {"spp", options.spp},
                      {"samples", "k x k pixel-centre samples per pixel, both sides, k = sqrt(spp)"},
@@ -370,7 +380,7 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
                     {"min_coverage_agreement", kTargetCoverageAgreement},
                     {"over", "pairs away from grazing views"},
                     {"met", result.away_from_grazing.meets_target}};
-    if (write) writeJson(options.output_dir / "check.json", j);
+    if (write) writeJsonFile(options.output_dir / "check.json", j);
     return result;
 }
 

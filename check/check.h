@@ -47,16 +47,17 @@ inline constexpr float kGrazingViewTheta = 80.0f;
 // finite value (wrapped into [0, 360)).
 struct ViewLightPair {
     float view_theta = 0, view_phi = 0, light_theta = 0, light_phi = 0;
-    std::string text() const;  // "VT,VP:LT,LP"
+    std::string text() const;   // "VT,VP:LT,LP"
+    bool inHemisphere() const;  // the ranges above (phi finite)
 };
 
 // "VT,VP:LT,LP;VT,VP:LT,LP;..." (degrees; a trailing ';' is allowed). Throws Error naming the
 // offending item.
 std::vector<ViewLightPair> parsePairs(const std::string& text);
 
-// The default spread: 18 pairs of the 81 x 81 set, three per view ring (theta_v = 0, 17, 34,
-// 51, 68, 85) at different azimuths, lights on every ring (85 degrees on six of them),
-// in front of, beside and behind the view.
+// The default spread: 18 pairs, three per view ring (theta_v = 0, 17, 34, 51, 68, 85) at
+// different azimuths, lights on every ring (85 degrees on six of them), in front of, beside
+// and behind the view. Views are directions of the 81; 14 of the 18 lights are too.
 std::vector<ViewLightPair> defaultPairs();
 
 // The default spread for curved bases: 8 orbit views from overhead to nearly edge-on at
@@ -123,5 +124,16 @@ struct CheckResult {
 // write (files already committed stay).
 CheckResult runCheck(const Scene& scene, const std::vector<ViewLightPair>& pairs,
                      const CheckOptions& options);
+
+// The scene's record in check.json and filtering.json: file, name, the --set overrides,
+// height map size, depth, tiled, shadows. Callers add what their comparison depends on.
+nlohmann::json sceneJson(const Scene& scene, const std::string& file,
+                         const std::vector<std::string>& overrides);
+
+// Creates the output folder `dir` (and its parents); Error naming it if that fails.
+void createOutputFolder(const std::filesystem::path& dir);
+
+// Writes `j` (2-space indent) to `path` atomically. Throws Error naming the path.
+void writeJsonFile(const std::filesystem::path& path, const nlohmann::json& j);
 
 }  // namespace btf

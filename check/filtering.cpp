@@ -1,6 +1,5 @@
 #include "check/filtering.h"
 
-#include "core/atomic_file.h"
 #include "core/degrees.h"
 #include "core/directions.h"
 #include "core/error.h"
@@ -13,13 +12,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <optional>
 
 namespace btf {
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr FilterMethod kMethods[kFilterMethodCount] = {
@@ -79,16 +76,6 @@ json errorJson(const FilterError& e) {
             {"interior_pixels", e.interior_pixels},
             {"interior_missed", e.interior_missed},
             {"covered_pixels", e.covered_pixels}};
-}
-
-void writeJson(const fs::path& path, const json& j) {
-    AtomicFile file(path);
-    {
-        std::ofstream out(file.tempPath());
-        out << j.dump(2) << "\n";
-        if (!out) throw Error("cannot write " + path.string());
-    }
-    file.commit();
 }
 
 // The index of `d` in the direction set, or -1 when it is not one of them: within
@@ -237,12 +224,9 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
         throw Error("filtering: panel size must be in [1, 1024]");
     const std::vector<ViewLightPair> pairs =
         options.pairs.empty() ? filteringPairs() : options.pairs;
-    for (const ViewLightPair& p : pairs) {
-        const bool ok = p.view_theta >= 0.0f && p.view_theta < 90.0f && p.light_theta >= 0.0f &&
-                        p.light_theta <= 90.0f && std::isfinite(p.view_phi) &&
-                        std::isfinite(p.light_phi);
-        if (!ok) throw Error("filtering: pair " + p.text() + " outside the hemisphere");
-    }
+    for (const ViewLightPair& p : pairs)
+        if (!p.inHemisphere())
+            throw Error("filtering: pair " + p.text() + " outside the hemisphere");
 
     // (a): the same scene at truth_scale x R pixels, truth_spp stratified samples each.
     Scene truth_scene = scene_in;
@@ -257,13 +241,7 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
     logVerbose("filtering: set up GL and Embree in " + std::to_string(setup.seconds()) + " s");
 
     const bool write = !options.output_dir.empty();
-    if (write) {
-        std::error_code ec;
-        fs::create_directories(options.output_dir, ec);
-        if (ec || !fs::is_directory(options.output_dir))
-            throw Error("-o " + options.output_dir.string() + ": cannot create the folder" +
-                        (ec ? " (" + ec.message() + ")" : ""));
-    }
+    if (write) createOutputFolder(options.output_dir);
 
     FilteringResult result;
     std::optional<Progress> progress;
@@ -388,14 +366,8 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
 
     json& j = result.json;
     j["command"] = "bench-gl_filtering";
-    j["scene"] = {{"file", options.scene_file},
-                  {"name", scene_in.name},
-                  {"overrides", options.overrides},
-                  {"height_samples", {scene_in.height.width, scene_in.height.height}},
-                  {"depth", scene_in.depth},
-                  {"tiled", scene_in.tiled},
-                  {"shadows", scene_in.shadows},
-                  {"bounces", scene_in.bounces}};
+    j["scene"] = sceneJson(scene_in, options.scene_file, options.overrides);
+    j["scene"]["bounces"] = scene_in.bounces;
     j["package"] = {{"file", options.package_file},
                     {"resolution", r},
                     {"levels", info.levels()},
@@ -462,7 +434,7 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
     j["target"] = {{"min_lod", kTargetMinLod},
                    {"btf_to_mipmap_at_most", kTargetBtfToMipmapRatio},
                    {"met", result.target_met}};
-    if (write) writeJson(options.output_dir / "filtering.json", j);
+    if (write) writeJsonFile(options.output_dir / "filtering.json", j);
     return result;
 }
 

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <string>
 
 namespace btf {
@@ -253,10 +255,14 @@ BaseMesh BaseSurface::tessellate(int segments_u, int segments_v) const {
     if (segments_u < 1 || segments_u > kMaxSegments || segments_v < 1 || segments_v > kMaxSegments)
         throw Error("base mesh: segments " + std::to_string(segments_u) + " x " +
                     std::to_string(segments_v) + " outside 1.." + std::to_string(kMaxSegments));
+    const size_t columns = size_t(segments_u) + 1, rows = size_t(segments_v) + 1;
+    // The indices are 32-bit: 65536 x 65536 segments would wrap them.
+    if (columns * rows > size_t(UINT32_MAX))
+        throw Error("base mesh: segments " + std::to_string(segments_u) + " x " +
+                    std::to_string(segments_v) + " need more vertices than 32-bit indices reach");
     const bool wrap_u = curved();
     const bool wrap_v = shape_ == BaseShape::Torus;
     BaseMesh mesh;
-    const size_t columns = size_t(segments_u) + 1, rows = size_t(segments_v) + 1;
     mesh.positions.reserve(columns * rows);
     mesh.normals.reserve(columns * rows);
     mesh.tangents.reserve(columns * rows);

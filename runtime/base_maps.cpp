@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 
 namespace btf {
@@ -28,6 +29,39 @@ struct MapVertex {
 };
 
 }  // namespace
+
+GlMesh::GlMesh(const void* vertices, size_t bytes, GLsizei stride,
+               const std::vector<uint32_t>& indices,
+               std::initializer_list<VertexAttribute> attributes)
+    : index_count_(GLsizei(indices.size())) {
+    glCreateBuffers(1, &vertex_buffer_);
+    glNamedBufferStorage(vertex_buffer_, GLsizeiptr(bytes), vertices, 0);
+    glCreateBuffers(1, &index_buffer_);
+    glNamedBufferStorage(index_buffer_, GLsizeiptr(indices.size() * sizeof(uint32_t)),
+                         indices.data(), 0);
+    glCreateVertexArrays(1, &vao_);
+    glVertexArrayVertexBuffer(vao_, 0, vertex_buffer_, 0, stride);
+    glVertexArrayElementBuffer(vao_, index_buffer_);
+    GLuint location = 0;
+    for (const VertexAttribute& a : attributes) {
+        glEnableVertexArrayAttrib(vao_, location);
+        glVertexArrayAttribFormat(vao_, location, a.components, GL_FLOAT, GL_FALSE, a.offset);
+        glVertexArrayAttribBinding(vao_, location, 0);
+        ++location;
+    }
+}
+
+GlMesh::~GlMesh() {
+    glDeleteVertexArrays(1, &vao_);
+    glDeleteBuffers(1, &index_buffer_);
+    glDeleteBuffers(1, &vertex_buffer_);
+}
+
+void GlMesh::draw() const {
+    glBindVertexArray(vao_);
+    glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+    glBindVertexArray(0);
+}
 
 std::vector<std::string> baseMapUnitDefines() {
     return {"TEX_BASE_NORMAL " + std::to_string(kUnitBaseNormal),
@@ -75,25 +109,13 @@ BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {
         vertices[n] = {uv, f.normal, f.tangent, f.scale, base.curvature(uv)};
     }
 
-    GLuint vbo = 0, ibo = 0, vao = 0, ubo = 0, fbo = 0;
-    glCreateBuffers(1, &vbo);
-    glNamedBufferStorage(vbo, GLsizeiptr(vertices.size() * sizeof(MapVertex)), vertices.data(), 0);
-    glCreateBuffers(1, &ibo);
-    glNamedBufferStorage(ibo, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)),
-                         mesh.indices.data(), 0);
-    glCreateVertexArrays(1, &vao);
-    glVertexArrayVertexBuffer(vao, 0, vbo, 0, sizeof(MapVertex));
-    glVertexArrayElementBuffer(vao, ibo);
-    const GLuint offsets[5] = {GLuint(offsetof(MapVertex, uv)), GLuint(offsetof(MapVertex, normal)),
-                               GLuint(offsetof(MapVertex, tangent)),
-                               GLuint(offsetof(MapVertex, scale)),
-                               GLuint(offsetof(MapVertex, curvature))};
-    const GLint sizes[5] = {2, 3, 3, 2, 2};
-    for (GLuint a = 0; a < 5; ++a) {
-        glEnableVertexArrayAttrib(vao, a);
-        glVertexArrayAttribFormat(vao, a, sizes[a], GL_FLOAT, GL_FALSE, offsets[a]);
-        glVertexArrayAttribBinding(vao, a, 0);
-    }
+    const GlMesh gl_mesh(vertices, mesh.indices,
+                         {{2, GLuint(offsetof(MapVertex, uv))},
+                          {3, GLuint(offsetof(MapVertex, normal))},
+                          {3, GLuint(offsetof(MapVertex, tangent))},
+                          {2, GLuint(offsetof(MapVertex, scale))},
+                          {2, GLuint(offsetof(MapVertex, curvature))}});
+    GLuint ubo = 0, fbo = 0;
     const glm::vec4 range(repeat, 0.0f, 0.0f);
     glCreateBuffers(1, &ubo);
     glNamedBufferStorage(ubo, sizeof(range), &range, 0);
@@ -127,17 +149,12 @@ BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {
         glDisable(GL_CULL_FACE);
         glBindBufferBase(GL_UNIFORM_BUFFER, 0, ubo);
         program.use();
-        glBindVertexArray(vao);
-        glDrawElements(GL_TRIANGLES, GLsizei(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
-        glBindVertexArray(0);
+        gl_mesh.draw();
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
         glViewport(old_viewport[0], old_viewport[1], old_viewport[2], old_viewport[3]);
     }
     glDeleteFramebuffers(1, &fbo);
     glDeleteBuffers(1, &ubo);
-    glDeleteVertexArrays(1, &vao);
-    glDeleteBuffers(1, &ibo);
-    glDeleteBuffers(1, &vbo);
     const GLenum error = glGetError();
     if (status != GL_FRAMEBUFFER_COMPLETE || error != GL_NO_ERROR) {
         glDeleteTextures(3, textures_);

@@ -32,6 +32,8 @@
 
 #include <glad/gl.h>
 
+#include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,6 +57,36 @@ std::vector<std::string> baseMapUnitDefines();
 // flat one (no "base", or shape "plane"). Throws Error naming the key for an unknown shape
 // or bad parameters.
 std::optional<BaseSurface> packageBase(const PackageInfo& info);
+
+// One attribute of an interleaved float vertex; attribute n is read at shader location n.
+struct VertexAttribute {
+    GLint components;
+    GLuint offset;  // bytes from the vertex's start
+};
+
+// A triangle mesh on the GPU: the interleaved vertices, the indices and the vertex array that
+// reads them (the base maps' texture-space mesh, the curved renderer's shell). Owns its GL
+// objects; requires a current GL 4.5 context for its life.
+class GlMesh {
+public:
+    template <typename Vertex>
+    GlMesh(const std::vector<Vertex>& vertices, const std::vector<uint32_t>& indices,
+           std::initializer_list<VertexAttribute> attributes)
+        : GlMesh(vertices.data(), vertices.size() * sizeof(Vertex), GLsizei(sizeof(Vertex)),
+                 indices, attributes) {}
+    GlMesh(const void* vertices, size_t bytes, GLsizei stride, const std::vector<uint32_t>& indices,
+           std::initializer_list<VertexAttribute> attributes);
+    ~GlMesh();
+    GlMesh(const GlMesh&) = delete;
+    GlMesh& operator=(const GlMesh&) = delete;
+
+    // Draws the triangles with the program and state bound.
+    void draw() const;
+
+private:
+    GLuint vao_ = 0, vertex_buffer_ = 0, index_buffer_ = 0;
+    GLsizei index_count_ = 0;
+};
 
 class BaseMaps {
 public:

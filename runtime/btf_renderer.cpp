@@ -2,13 +2,14 @@
 
 #include "core/error.h"
 
+#include <string>
+
 namespace btf {
 
-BtfRenderer::BtfRenderer(const PackageTextures& textures) : textures_(textures) {
-    if (!textures.hasBtf()) throw Error("BTF renderer: the package has no BTF parts");
+BtfUniforms btfUniforms(const PackageTextures& textures, const char* who) {
     const PackageLayout& layout = textures.layout();
     if (layout.levels() > kMaxBtfLevels)
-        throw Error("BTF renderer: " + std::to_string(layout.levels()) +
+        throw Error(std::string(who) + ": " + std::to_string(layout.levels()) +
                     " pyramid levels, at most " + std::to_string(kMaxBtfLevels) + " supported");
     BtfUniforms u{};
     u.shape = glm::ivec4(layout.levels(), layout.groups, textures.info().resolution, 0);
@@ -20,6 +21,12 @@ BtfRenderer::BtfRenderer(const PackageTextures& textures) : textures_(textures) 
         const glm::ivec2 origin = layout.weightTileOrigin(k, 0);
         u.level_tile[k] = glm::ivec4(origin, layout.level_sizes[k], 0);
     }
+    return u;
+}
+
+BtfRenderer::BtfRenderer(const PackageTextures& textures) : textures_(textures) {
+    if (!textures.hasBtf()) throw Error("BTF renderer: the package has no BTF parts");
+    const BtfUniforms u = btfUniforms(textures, "BTF renderer");
     glCreateBuffers(1, &btf_buffer_);
     glNamedBufferStorage(btf_buffer_, sizeof(BtfUniforms), &u, 0);
 }

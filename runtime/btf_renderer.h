@@ -26,6 +26,11 @@ struct alignas(16) BtfUniforms {
 };
 static_assert(sizeof(BtfUniforms) == 3 * 16 + kMaxBtfLevels * 16, "std140 layout of Btf");
 
+// The block for `textures`' package: pyramid shape, channel groups and each level's weight
+// tile. Shared by the flat and the curved BTF renderers. Throws Error naming `who` for more
+// than kMaxBtfLevels levels.
+BtfUniforms btfUniforms(const PackageTextures& textures, const char* who);
+
 class BtfRenderer {
 public:
     // `textures` must hold the BTF parts (hasBtf) and outlive the renderer; requires a current

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <optional>
 
 namespace btf {
 namespace {
@@ -44,10 +46,9 @@ float chordError(const BaseSurface& base, const BaseMesh& mesh, float h) {
 CurvedRenderer::CurvedRenderer(const PackageTextures& textures, const BaseSurface& base)
     : textures_(textures), base_(base) {
     if (!base.curved()) throw Error("curved renderer: the base is flat");
-    const PackageLayout& layout = textures.layout();
-    if (textures.hasBtf() && layout.levels() > kMaxBtfLevels)
-        throw Error("curved renderer: " + std::to_string(layout.levels()) +
-                    " pyramid levels, at most " + std::to_string(kMaxBtfLevels) + " supported");
+    // Checked first: a package with too many levels fails before any GL object exists.
+    std::optional<BtfUniforms> btf_block;
+    if (textures.hasBtf()) btf_block = btfUniforms(textures, "curved renderer");
     maps_ = std::make_unique<BaseMaps>(base);
     // Compile now, before the raw GL objects below exist: errors surface at construction.
     program({"CURVED_RELIEF"});
@@ -65,42 +66,18 @@ CurvedRenderer::CurvedRenderer(const PackageTextures& textures, const BaseSurfac
     std::vector<ShellVertex> vertices(mesh.uvs.size());
     for (size_t n = 0; n < vertices.size(); ++n)
         vertices[n] = {base.displaced(mesh.uvs[n], shell_height_), mesh.uvs[n]};
-    index_count_ = GLsizei(mesh.indices.size());
-
-    glCreateBuffers(1, &vertex_buffer_);
-    glNamedBufferStorage(vertex_buffer_, GLsizeiptr(vertices.size() * sizeof(ShellVertex)),
-                         vertices.data(), 0);
-    glCreateBuffers(1, &index_buffer_);
-    glNamedBufferStorage(index_buffer_, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)),
-                         mesh.indices.data(), 0);
-    glCreateVertexArrays(1, &vao_);
-    glVertexArrayVertexBuffer(vao_, 0, vertex_buffer_, 0, sizeof(ShellVertex));
-    glVertexArrayElementBuffer(vao_, index_buffer_);
-    glEnableVertexArrayAttrib(vao_, 0);
-    glVertexArrayAttribFormat(vao_, 0, 3, GL_FLOAT, GL_FALSE,
-                              GLuint(offsetof(ShellVertex, position)));
-    glVertexArrayAttribBinding(vao_, 0, 0);
-    glEnableVertexArrayAttrib(vao_, 1);
-    glVertexArrayAttribFormat(vao_, 1, 2, GL_FLOAT, GL_FALSE, GLuint(offsetof(ShellVertex, uv)));
-    glVertexArrayAttribBinding(vao_, 1, 0);
+    shell_ = std::make_unique<GlMesh>(
+        vertices, mesh.indices,
+        std::initializer_list<VertexAttribute>{{3, GLuint(offsetof(ShellVertex, position))},
+                                               {2, GLuint(offsetof(ShellVertex, uv))}});
 
     glCreateBuffers(1, &frame_buffer_);
     glNamedBufferStorage(frame_buffer_, sizeof(FrameUniforms), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glCreateBuffers(1, &curved_buffer_);
     glNamedBufferStorage(curved_buffer_, sizeof(CurvedUniforms), nullptr, GL_DYNAMIC_STORAGE_BIT);
-    if (textures.hasBtf()) {
-        // The same block as BtfRenderer's (runtime/btf_renderer.cpp).
-        BtfUniforms u{};
-        u.shape = glm::ivec4(layout.levels(), layout.groups, textures.info().resolution, 0);
-        for (int c = 0; c < 3; ++c) {
-            u.first_group[c] = layout.first_group[c];
-            u.group_count[c] = layout.group_count[c];
-        }
-        for (int level = 0; level < layout.levels(); ++level)
-            u.level_tile[level] =
-                glm::ivec4(layout.weightTileOrigin(level, 0), layout.level_sizes[level], 0);
+    if (btf_block) {
         glCreateBuffers(1, &btf_buffer_);
-        glNamedBufferStorage(btf_buffer_, sizeof(BtfUniforms), &u, 0);
+        glNamedBufferStorage(btf_buffer_, sizeof(BtfUniforms), &*btf_block, 0);
     }
 }
 
@@ -109,9 +86,6 @@ CurvedRenderer::~CurvedRenderer() {
     if (btf_buffer_) glDeleteBuffers(1, &btf_buffer_);
     glDeleteBuffers(1, &curved_buffer_);
     glDeleteBuffers(1, &frame_buffer_);
-    glDeleteVertexArrays(1, &vao_);
-    glDeleteBuffers(1, &index_buffer_);
-    glDeleteBuffers(1, &vertex_buffer_);
 }
 
 const GlProgram& CurvedRenderer::program(const std::vector<std::string>& defines) {
@@ -178,9 +152,7 @@ void CurvedRenderer::draw(const Camera& camera, const RenderSettings& settings) 
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);
     glFrontFace(GL_CCW);
-    glBindVertexArray(vao_);
-    glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
-    glBindVertexArray(0);
+    shell_->draw();
     glDisable(GL_CULL_FACE);
 }
 

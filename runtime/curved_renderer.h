@@ -102,8 +102,9 @@ public:
 
     // Draws settings.mode into the bound framebuffer (viewport camera.width x camera.height,
     // camera in world space, outside the volume: rays enter through the shell's front faces):
-    // RGB radiance, A = 1 where a ray meets the surface, depth of the hit. Throws Error for BTF / mixed modes without BTF parts, Interpolation::Fit
-    // without a fitted mean, or bad settings.
+    // RGB radiance, A = 1 where a ray meets the surface, depth of the hit. Throws Error for
+    // BTF / mixed modes without BTF parts, Interpolation::Fit without a fitted mean, or bad
+    // settings.
     void draw(const Camera& camera, const RenderSettings& settings);
 
     CurvedOptions& options() { return options_; }
@@ -120,8 +121,7 @@ private:
     BaseSurface base_;
     CurvedOptions options_;
     std::unique_ptr<BaseMaps> maps_;
-    GLuint vao_ = 0, vertex_buffer_ = 0, index_buffer_ = 0;
-    GLsizei index_count_ = 0;
+    std::unique_ptr<GlMesh> shell_;
     GLuint frame_buffer_ = 0, btf_buffer_ = 0, curved_buffer_ = 0;
     float shell_margin_ = 0.0f, shell_height_ = 0.0f;
     std::map<std::string, GlProgram> programs_;

@@ -19,21 +19,6 @@ namespace {
 
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
-void setRay(RTCRay& ray, const glm::vec3& o, const glm::vec3& d, float tnear, float tfar) {
-    ray.org_x = o.x;
-    ray.org_y = o.y;
-    ray.org_z = o.z;
-    ray.dir_x = d.x;
-    ray.dir_y = d.y;
-    ray.dir_z = d.z;
-    ray.tnear = tnear;
-    ray.tfar = tfar;
-    ray.time = 0.0f;
-    ray.mask = 0xffffffffu;
-    ray.id = 0;
-    ray.flags = 0;
-}
-
 // One triangle-mesh scene over `positions` and `indices` (Embree keeps its own copies).
 RTCScene buildScene(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
                     const char* what) {
@@ -144,7 +129,12 @@ CurvedTracer::CurvedTracer(const Scene& scene)
     // two orders and stays far below a texel, as the flat tracer's offset does.
     ray_offset_ = 2e-5f * (1.0f + scene.depth) * std::max(k, base_.boundingRadius(0.0f));
     surface_ = buildScene(positions_, indices_, "displaced curved surface");
-    shell_ = buildScene(shell, indices_, "curved volume shell");
+    try {
+        shell_ = buildScene(shell, indices_, "curved volume shell");
+    } catch (...) {
+        rtcReleaseScene(surface_);  // the destructor does not run for a throwing constructor
+        throw;
+    }
 }
 
 CurvedTracer::~CurvedTracer() {

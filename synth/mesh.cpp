@@ -18,21 +18,6 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 // origin (coordinates stay within a few units, float spacing ~5e-7 there).
 constexpr float kSegmentOverlap = 1e-5f;
 
-void setRay(RTCRay& ray, const glm::vec3& o, const glm::vec3& d, float tnear, float tfar) {
-    ray.org_x = o.x;
-    ray.org_y = o.y;
-    ray.org_z = o.z;
-    ray.dir_x = d.x;
-    ray.dir_y = d.y;
-    ray.dir_z = d.z;
-    ray.tnear = tnear;
-    ray.tfar = tfar;
-    ray.time = 0.0f;
-    ray.mask = 0xffffffffu;
-    ray.id = 0;
-    ray.flags = 0;
-}
-
 unsigned attachTriangles(RTCScene scene, const std::vector<float>& vertices,
                          const std::vector<uint32_t>& triangles, const char* what) {
     RTCDevice device = embreeDevice();

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -145,14 +146,15 @@ def montage(out_png: Path, images: list[Path], height: int = 160) -> None:
     run_cmd(args, None)
 
 
-def run_cmd(args: list, log=None, cwd: Path | None = None) -> float:
-    """Runs a command; returns its wall time in seconds. Raises ReportError with the last
-    line of its stderr when it fails."""
+def run_cmd(args: list, log=None, cwd: Path | None = None, env: dict | None = None) -> float:
+    """Runs a command, with `env` added to this process's environment; returns its wall time
+    in seconds. Raises ReportError with the last line of its stderr when it fails."""
     args = [str(a) for a in args]
     if log is not None:
         print("report: " + " ".join(args), file=log, flush=True)
+    full_env = None if env is None else {**os.environ, **{k: str(v) for k, v in env.items()}}
     start = time.perf_counter()
-    done = subprocess.run(args, cwd=cwd, capture_output=True, text=True)
+    done = subprocess.run(args, cwd=cwd, env=full_env, capture_output=True, text=True)
     seconds = time.perf_counter() - start
     if done.returncode != 0:
         tail = (done.stderr.strip() or done.stdout.strip()).splitlines()[-1:] or ["(no output)"]
@@ -168,6 +170,23 @@ def read_json(path: Path) -> dict:
         raise ReportError(f"missing result {path} (was the section run?)") from None
     except json.JSONDecodeError as e:
         raise ReportError(f"{path}: not valid JSON ({e})") from None
+
+
+def add_to_json(path: Path, fields: dict) -> None:
+    """Adds `fields` (e.g. the measured wall time of the run that wrote it) to a result file."""
+    data = read_json(path)
+    data.update(fields)
+    path.write_text(json.dumps(data, indent=1) + "\n")
+
+
+def preset_name(components) -> str:
+    """Component counts Y/Cb/Cr as the thesis's tables write them: "8/2/2"."""
+    return "/".join(str(c) for c in components)
+
+
+def gl_env(ctx) -> dict:
+    """llvmpipe rasterizes on the CPU with threads of its own: give it the report's budget."""
+    return {"LP_NUM_THREADS": ctx.threads}
 
 
 def image(path: str, caption: str) -> str:

@@ -9,9 +9,8 @@ section() reads it and joins the thesis's figures from ctx.thesis.
 
 from __future__ import annotations
 
-import json
-
-from common import ReportError, fmt, image, plot, read_json, run_cmd, table
+from common import (ReportError, add_to_json, fmt, image, plot, preset_name, read_json,
+                    run_cmd, table)
 
 NAME = "compression"
 
@@ -49,13 +48,7 @@ def run(ctx) -> None:
                        "--borders", ",".join(s["borders"]),
                        "--border-presets", ";".join(s["border_presets"]), "--sweep-scene", "stones",
                        "--threads", ctx.threads, "-o", out], ctx.log)
-    data = read_json(out)
-    data["wall_seconds"] = seconds
-    out.write_text(json.dumps(data, indent=1) + "\n")
-
-
-def preset_name(components) -> str:
-    return "/".join(str(c) for c in components)
+    add_to_json(out, {"wall_seconds": seconds})
 
 
 def section(ctx) -> str:

@@ -10,11 +10,10 @@ section() turns them into tables, a plot and image strips.
 
 from __future__ import annotations
 
-import json
 import math
-import os
 
-from common import ReportError, fmt, image, montage, plot, read_json, run_cmd, table
+from common import (ReportError, add_to_json, fmt, gl_env, image, montage, plot, read_json,
+                    run_cmd, table)
 
 NAME = "curved"
 LOOKUPS = [("thesis", "thesis: entry point, entry frame"),
@@ -40,23 +39,12 @@ def run(ctx) -> None:
     sets = [a for o in s["overrides"] for a in ("--set", o)]
     synth_seconds = run_cmd([ctx.bin / "btf-synth", scene, "-o", package, "-q",
                              "--threads", ctx.threads] + sets, ctx.log)
-    # llvmpipe rasterizes on the CPU with threads of its own: give it the report's budget.
-    saved = os.environ.get("LP_NUM_THREADS")
-    os.environ["LP_NUM_THREADS"] = str(ctx.threads)
-    try:
-        bench_seconds = run_cmd([ctx.bin / "bench-gl_curved", scene, package, "-o", results,
-                                 "--size", s["size"], "--ss", s["ss"],
-                                 "--views", ",".join(str(v) for v in s["views"])] + sets,
-                                ctx.log)
-    finally:
-        if saved is None:
-            del os.environ["LP_NUM_THREADS"]
-        else:
-            os.environ["LP_NUM_THREADS"] = saved
-    data = read_json(results / "curved.json")
-    data["synth_seconds"] = synth_seconds
-    data["bench_seconds"] = bench_seconds
-    (results / "curved.json").write_text(json.dumps(data, indent=1) + "\n")
+    bench_seconds = run_cmd([ctx.bin / "bench-gl_curved", scene, package, "-o", results,
+                             "--size", s["size"], "--ss", s["ss"],
+                             "--views", ",".join(str(v) for v in s["views"])] + sets,
+                            ctx.log, env=gl_env(ctx))
+    add_to_json(results / "curved.json",
+                {"synth_seconds": synth_seconds, "bench_seconds": bench_seconds})
 
 
 def rel_rmse(mse: float, mean: float) -> float:

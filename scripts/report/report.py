@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import Context, ReportError, fmt, table  # noqa: E402
+from common import Context, ReportError, table  # noqa: E402
 
 SECTIONS = ["synthesis", "compression", "runtime", "filtering", "curved"]
 

@@ -11,10 +11,8 @@ JSON; section() reads it and joins the thesis's figures from ctx.thesis.
 
 from __future__ import annotations
 
-import json
-import os
-
-from common import ReportError, fmt, image, plot, read_json, run_cmd, table
+from common import (ReportError, add_to_json, fmt, gl_env, image, plot, preset_name, read_json,
+                    run_cmd, table)
 
 NAME = "runtime"
 
@@ -42,27 +40,12 @@ def settings(small: bool) -> dict:
 def run(ctx) -> None:
     s = settings(ctx.small)
     out = ctx.section_results(NAME) / "runtime.json"
-    # llvmpipe rasterizes on the CPU with threads of its own: give it the report's budget.
-    saved = os.environ.get("LP_NUM_THREADS")
-    os.environ["LP_NUM_THREADS"] = str(ctx.threads)
-    try:
-        seconds = run_cmd([ctx.bin / "bench-gl_runtime_sweep", "--scene", "stones",
-                           "--resolution", s["resolution"], "--height-size", s["height_size"],
-                           "--size", s["size"], "--frames", s["frames"], "--rounds", s["rounds"],
-                           "--presets", ";".join(s["presets"]), "--steps", ",".join(s["steps"]),
-                           "--threads", ctx.threads, "-o", out], ctx.log)
-    finally:
-        if saved is None:
-            del os.environ["LP_NUM_THREADS"]
-        else:
-            os.environ["LP_NUM_THREADS"] = saved
-    data = read_json(out)
-    data["wall_seconds"] = seconds
-    out.write_text(json.dumps(data, indent=1) + "\n")
-
-
-def preset_name(components) -> str:
-    return "/".join(str(c) for c in components)
+    seconds = run_cmd([ctx.bin / "bench-gl_runtime_sweep", "--scene", "stones",
+                       "--resolution", s["resolution"], "--height-size", s["height_size"],
+                       "--size", s["size"], "--frames", s["frames"], "--rounds", s["rounds"],
+                       "--presets", ";".join(s["presets"]), "--steps", ",".join(s["steps"]),
+                       "--threads", ctx.threads, "-o", out], ctx.log, env=gl_env(ctx))
+    add_to_json(out, {"wall_seconds": seconds})
 
 
 def angles(pair) -> str:
