@@ -63,7 +63,7 @@ Image packageTexture(const Image& in, int channels, const std::string& name) {
     return out;
 }
 
-void addDirectionParts(Package& p, float depth) {
+void addDirectionParts(Package& p, float depth, bool tiled) {
     const Image index = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
     p.index = Image(kIndexMapWidth, kIndexMapHeight, 3);
     p.index_weight = Image(kIndexMapWidth, kIndexMapHeight, 3);
@@ -75,7 +75,7 @@ void addDirectionParts(Package& p, float depth) {
     p.projection = Image(2, kDirectionCount, 3);
     for (int view = 0; view < kDirectionCount; ++view) {
         const Direction d = direction(view);
-        const std::array<float, 6> q = rectifyingProjection(d.theta, d.phi, depth).parameters();
+        const std::array<float, 6> q = viewProjection(d.theta, d.phi, depth, tiled).parameters();
         for (int i = 0; i < 6; ++i) p.projection.at(i / 3, view, i % 3) = q[size_t(i)];
     }
 }

@@ -19,10 +19,11 @@ Image packageReliefMap(const Scene& scene);
 // for other channel counts.
 Image packageTexture(const Image& in, int channels, const std::string& name);
 
-// The direction parts of a package, which depend on the volume's depth only: the index map
-// (three nearest directions and weights, core/directions.h buildIndexMap) and the
-// projection map (the 6 rectifying-projection parameters per view).
-void addDirectionParts(Package& package, float depth);
+// The direction parts of a package, which depend on the volume's depth and tiling only: the
+// index map (three nearest directions and weights, core/directions.h buildIndexMap) and the
+// projection map (the 6 parameters per view of core/projection.h viewProjection: one period
+// of the surface when tiled, the projected volume's bounding box otherwise).
+void addDirectionParts(Package& package, float depth, bool tiled);
 
 // A package with the scene's header fields, relief map (or `relief` when given, e.g. built
 // in parallel) and Ta / Td / Ts, and no BTF parts.

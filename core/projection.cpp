@@ -104,6 +104,22 @@ RectifyingProjection rectifyingProjection(float theta, float phi, float depth) {
     return r;
 }
 
+RectifyingProjection tiledProjection(float theta, float phi, float depth) {
+    RectifyingProjection r = rectifyingProjection(theta, phi, depth);
+    // x = u - tx (h - depth): the top maps to (u, v), deeper points shift along the view's
+    // projection. The offsets are tan(theta) depth: float holds them to ~1e-7 of a period at
+    // the set's steepest view (tan 85 degrees = 11.4), ~1e-5 even at the grazing clamp
+    // (1000 depth), far below a texel either way.
+    r.sx = r.sy = 1.0f;
+    r.ox = r.tx * depth;
+    r.oy = r.ty * depth;
+    return r;
+}
+
+RectifyingProjection viewProjection(float theta, float phi, float depth, bool tiled) {
+    return tiled ? tiledProjection(theta, phi, depth) : rectifyingProjection(theta, phi, depth);
+}
+
 std::array<std::array<float, 4>, 4> thesisProjectionMatrix(float theta, float phi, float depth) {
     checkView(theta, phi, depth, "thesisProjectionMatrix");
     // The thesis derives the matrix for 0 <= phi <= 90 degrees; clamp in double so a float

@@ -38,6 +38,20 @@ struct RectifyingProjection {
 // shear stays representable (documented in the implementation).
 RectifyingProjection rectifyingProjection(float theta, float phi, float depth);
 
+// Tiled surfaces (thesis 4.3.1, "only render the top surface of the surface volume directly
+// to a square texture"): the image is one period of the surface seen through the top of the
+// volume, sx = sy = 1 and the top h = depth mapped to itself, (x, y) = (u, v). A tiled field
+// repeats with period 1, so every view's image is exactly periodic with period R pixels (no
+// border to fill, a 2 x 2 box pyramid stays periodic while its sides are even) and a volume
+// point's image point modulo 1 is a texel of every image, whatever the view; the runtime
+// looks the BTF up with the original texture coordinates of the entry point. Same shear and
+// grazing clamp as rectifyingProjection.
+RectifyingProjection tiledProjection(float theta, float phi, float depth);
+
+// The projection a scene's BTF images use: tiledProjection for a tiled surface, else
+// rectifyingProjection (the projected volume's bounding box; DESIGN.md "Rectified images").
+RectifyingProjection viewProjection(float theta, float phi, float depth, bool tiled);
+
 // The thesis's eq. 3.9 homogeneous 4 x 4 matrix (row vector times matrix, as printed) for
 // 0 <= phi <= pi/2, for the test that checks our form against it.
 std::array<std::array<float, 4>, 4> thesisProjectionMatrix(float theta, float phi, float depth);

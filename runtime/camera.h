@@ -70,14 +70,16 @@ inline Camera orbitCamera(const OrbitView& o, int width, int height) {
 }
 
 // The synthesizer's rectified framing for view (theta, phi), radians: the image square covers
-// [0, 1]^2 of image coordinates (x, y), (core/projection.h's RectifyingProjection for `depth`).
+// [0, 1]^2 of image coordinates (x, y), (core/projection.h's viewProjection for `depth` and
+// `tiled`: one period of a tiled surface, the projected volume's box otherwise).
 // NDC z runs from h = depth + margin (near) to h = -margin (far) along the view rays.
-inline Camera rectifiedCamera(float theta, float phi, float depth, int width, int height) {
+inline Camera rectifiedCamera(float theta, float phi, float depth, bool tiled, int width,
+                              int height) {
     Camera c;
     c.width = std::max(width, 1);
     c.height = std::max(height, 1);
     c.rectified = true;
-    const RectifyingProjection p = rectifyingProjection(theta, phi, depth);
+    const RectifyingProjection p = viewProjection(theta, phi, depth, tiled);
     // Built as clip -> volume, which is affine: a volume point on the ray through (x, y) at
     // height h is p.unproject((x, y), h).
     const double margin = 1e-3 * (1.0 + double(depth));

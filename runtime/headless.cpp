@@ -49,8 +49,8 @@ Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
     if (view.rectified) {
         if (packageBase(info))
             throw Error("--rectified: a curved base has no rectified framing (use --view)");
-        return rectifiedCamera(view.theta, view.phi, std::max(info.depth, 0.0f), view.width,
-                               view.height);
+        return rectifiedCamera(view.theta, view.phi, std::max(info.depth, 0.0f), info.tiled,
+                               view.width, view.height);
     }
     return orbitCamera(defaultOrbit(info, view, repeat), view.width, view.height);
 }

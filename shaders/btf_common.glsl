@@ -88,11 +88,13 @@ void nearestThree(vec3 w, out ivec3 index, out vec3 weight) {
 
 // Rectified image point (x, y) in [0, 1]^2 of volume point p for BTF view `view`
 // (core/projection.h: x = sx (u - tx h) + ox, y = sy (v - ty h) + oy).
-// Tiled: the BTF images show one tile's volume, and p + (m, n, 0) is the same surface point
-// for integers m, n, moving the image point by (m sx, n sy). A point that already lands in
-// the image stays (so the rectified framing reproduces the images pixel for pixel); any
-// other is moved into the middle period, [0.5 - s / 2, 0.5 + s / 2), which lies inside
-// [0, 1] because s = sx, sy <= 1 (the image covers at least the unit square).
+// Tiled: p + (m, n, 0) is the same surface point for integers m, n, moving the image point
+// by (m sx, n sy). A point that already lands in the image stays; any other is moved into
+// the middle period, [0.5 - s / 2, 0.5 + s / 2), which lies inside [0, 1] because s = sx,
+// sy <= 1. A tiled package's images are one period of the surface (core/projection.h
+// tiledProjection, s = 1): the reduction is then xy mod 1 and the entry point's image point
+// is its original texture coordinates (thesis 4.3.1). Packages written before framed a
+// tiled surface's projected volume box (s < 1), which the same reduction still reads.
 vec2 imagePoint(int view, vec3 p) {
     vec3 a = texelFetch(projection_map, ivec2(0, view), 0).xyz;  // sx, sy, tx
     vec3 b = texelFetch(projection_map, ivec2(1, view), 0).xyz;  // ty, ox, oy
@@ -107,6 +109,15 @@ vec2 imagePoint(int view, vec3 p) {
     return xy;
 }
 
+// Whether view `view`'s images are exactly one period of a tiled surface (tiledProjection:
+// sx = sy = 1, stored exactly), so that their pixels and every level whose texels tile the
+// period evenly wrap around at the image border.
+bool periodicImage(int view) {
+    if (!isTiled()) return false;
+    vec2 s = texelFetch(projection_map, ivec2(0, view), 0).xy;
+    return s.x == 1.0f && s.y == 1.0f;
+}
+
 // Level-0 pixel coordinates (continuous; column from u = 0, row from the top) of an image
 // point.
 vec2 imagePixel(vec2 xy) {
@@ -114,10 +125,32 @@ vec2 imagePixel(vec2 xy) {
     return vec2(xy.x * r, (1.0f - xy.y) * r);
 }
 
-// The weights of texel group g at level k for level-0 pixel position `pixel`.
-vec4 levelWeights(int k, int g, vec2 pixel) {
+// The weights of texel group g at level k for level-0 pixel position `pixel`. `periodic`:
+// the images are one period of a tiled surface (periodicImage). A level then wraps where its
+// s_k texels of 2^k pixels cover exactly the R pixels of the period, i.e. while 2^k divides
+// R (synth/pyramid.h: every level of a power-of-two R); a coarser level of an odd-sized
+// parent has a narrower last texel and is clamped as a non-periodic image is.
+vec4 levelWeights(int k, int g, vec2 pixel, bool periodic) {
     ivec4 tile = level_tile[k];
     int size = tile.z;
+    bool wraps = periodic && (size << k) == btf_shape.z;
+    if (hasFlag(FLAG_LINEAR_WEIGHTS) && wraps) {
+        // Bilinear between the level's texel centres across the period's border, by hand: the
+        // tile sits in an atlas, so the sampler cannot wrap it.
+        vec2 pos = pixel / float(1 << k) - 0.5f;
+        vec2 cell = floor(pos);
+        vec2 f = pos - cell;
+        // float mod is floored (GLSL's integer % is undefined for negative operands): the
+        // cell left of / above the first texel centre is the period's last; exact on integers
+        ivec2 i0 = ivec2(mod(cell, float(size)));
+        ivec2 i1 = (i0 + 1) % size;
+        ivec2 base = tile.xy + ivec2(g * size, 0);
+        vec4 w00 = texelFetch(weight_map, base + ivec2(i0.x, i0.y), 0);
+        vec4 w10 = texelFetch(weight_map, base + ivec2(i1.x, i0.y), 0);
+        vec4 w01 = texelFetch(weight_map, base + ivec2(i0.x, i1.y), 0);
+        vec4 w11 = texelFetch(weight_map, base + ivec2(i1.x, i1.y), 0);
+        return mix(mix(w00, w10, f.x), mix(w01, w11, f.x), f.y);
+    }
     if (hasFlag(FLAG_LINEAR_WEIGHTS)) {
         // Level-k texel i covers level-0 pixels [2^k i, 2^k (i + 1)): its centre is at
         // pixel / 2^k - 0.5 = i. Clamped to the tile's texel centres so the filter never
@@ -128,7 +161,9 @@ vec4 levelWeights(int k, int g, vec2 pixel) {
         return textureLod(weight_map, coord, 0.0f);
     }
     int r = btf_shape.z;
-    ivec2 p0 = clamp(ivec2(floor(pixel)), ivec2(0), ivec2(r - 1));
+    // periodic: pixel R (an image point of exactly 1) is pixel 0 of the next period
+    ivec2 p0 = periodic ? ivec2(mod(floor(pixel), float(r)))
+                        : clamp(ivec2(floor(pixel)), ivec2(0), ivec2(r - 1));
     ivec2 pk = min(p0 >> k, ivec2(size - 1));
     return texelFetch(weight_map, tile.xy + ivec2(g * size, 0) + pk, 0);
 }
@@ -136,6 +171,7 @@ vec4 levelWeights(int k, int g, vec2 pixel) {
 // sum over levels first..L-1 of sum_j d_kj e_kj (thesis eq. 4.1), level `first` scaled by
 // first_weight (thesis 4.1.3), in YCbCr.
 vec3 levelSum(int view, int light_index, vec2 pixel, int first, float first_weight) {
+    bool periodic = periodicImage(view);
     vec3 ycc = vec3(0.0f);
     for (int k = first; k < btf_shape.x; ++k) {
         float level_weight = k == first ? first_weight : 1.0f;
@@ -147,7 +183,7 @@ vec3 levelSum(int view, int light_index, vec2 pixel, int first, float first_weig
                 int g = first_group[c] + n;
                 vec4 e = texelFetch(eigen_map, ivec2(81 * k + light_index, 81 * g + view), 0);
                 vec4 lanes = vec4(lessThan(ivec4(0, 1, 2, 3) + 4 * n, ivec4(components[c])));
-                level[c] += dot(levelWeights(k, g, pixel) * lanes, e);
+                level[c] += dot(levelWeights(k, g, pixel, periodic) * lanes, e);
             }
         }
         ycc += level_weight * level;

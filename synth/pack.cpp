@@ -58,7 +58,7 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
                 p.mean.at(light, view, c) = btf.mean[(size_t(view) * kViews + light) * 3 + c];
     p.mean_fit = btf.mean_fit;
 
-    addDirectionParts(p, scene.depth);
+    addDirectionParts(p, scene.depth, scene.tiled);
 
     return p;
 }

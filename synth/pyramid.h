@@ -19,6 +19,13 @@
 //            Gaussian level);
 //   impute   as average here; the PCA stage then re-estimates the empty pixels
 //            (synth/compress.cpp, thesis 3.4 "Multiple PCA passes").
+// Tiled surfaces: their images are one period of the surface (core/projection.h
+// tiledProjection), and the blocks of an even side never straddle the image border, so a
+// level whose side times 2^k is R (every level of a power-of-two R, e.g. 64, 32, .., 4) is
+// exactly the box filter of the periodic image and periodic itself; no wrapping is needed.
+// From the first odd side on, the last block of a row or column is narrower (a wrapped
+// block would count column 0 twice), so such levels are periodic only up to that texel;
+// the runtime wraps its lookups only on the exact levels (shaders/btf_common.glsl).
 // Buffers hold all levels one after the other: level k at offset(k), s_k x s_k row-major,
 // row 0 the top row, as the raw BTF's images.
 #pragma once

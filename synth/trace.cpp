@@ -337,7 +337,8 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
 
 ViewSetup Tracer::Impl::viewSetup(const Direction& view) const {
     ViewSetup v;
-    v.projection = rectifyingProjection(view.theta, view.phi, depth);
+    // A tiled surface's image is one period of it (core/projection.h tiledProjection).
+    v.projection = viewProjection(view.theta, view.phi, depth, tiled);
     // The line of points with one image position: (u, v) - (tx, ty) h constant, so the view
     // direction is (tx, ty, 1) normalized (this keeps the projection's grazing clamp).
     v.wo = glm::normalize(glm::vec3(v.projection.tx, v.projection.ty, 1.0f));

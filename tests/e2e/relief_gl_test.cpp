@@ -109,7 +109,10 @@ TEST(ReliefGl, VGrooveMatchesEmbree) {
         EXPECT_EQ(c.both_covered, c.pixels);
         EXPECT_GE(c.psnr(), 40.0);
     }
-    EXPECT_GE(shadowed_pairs, 3);
+    // Two pairs with tiled images framed as one period (core/projection.h tiledProjection):
+    // at view 51,135 light 68,20 the period's pixels all land on facets facing away from
+    // the light (both renderers black), which the projected-box framing sampled differently.
+    EXPECT_GE(shadowed_pairs, 2);
 }
 
 }  // namespace

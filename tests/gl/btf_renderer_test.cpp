@@ -136,7 +136,8 @@ Image algorithm4(const Package& p, const Direction& view, const Direction& light
                  Interpolation interpolation) {
     const int r = p.info.resolution;
     const PackageLayout layout = packageLayout(p.info.level_sizes, p.info.components);
-    const RectifyingProjection camera = rectifyingProjection(view.theta, view.phi, p.info.depth);
+    const RectifyingProjection camera =
+        viewProjection(view.theta, view.phi, p.info.depth, p.info.tiled);
     const glm::vec3 v = glm::normalize(glm::vec3(camera.tx, camera.ty, 1.0f));
     const glm::vec3 l = light.vector();
     auto triple = [&](const glm::vec3& w, std::array<int, 3>& index, std::array<float, 3>& weight) {

@@ -82,7 +82,7 @@ inline Package makeTestPackage(const TestPackageOptions& o = {}) {
         p.mean_fit = fit;
     }
 
-    addDirectionParts(p, o.depth);
+    addDirectionParts(p, o.depth, o.tiled);
 
     // A smooth field (a few cosines), periodic when tiled.
     Image height(o.height_size, o.height_size, 1);

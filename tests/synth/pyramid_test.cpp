@@ -142,3 +142,54 @@ TEST(Pyramid, LaplacianOfConstantImageIsZero) {
     for (size_t i = 0; i < shape.pixels(last); ++i)
         ASSERT_NEAR(levels[shape.offset(last) + i], 0.37f, 1e-7f);
 }
+
+// A tiled surface's images are one period of it (core/projection.h tiledProjection). The
+// 2 x 2 blocks of an even side never straddle the border, so the pyramid of a power-of-two
+// periodic image is periodic itself: rolling the image by a multiple of 2^(L-1) pixels (one
+// texel of the coarsest level) rolls every level by the matching number of texels, exactly
+// (the same values are summed in the same order), the Laplacian levels included.
+TEST(Pyramid, PeriodicImageKeepsItsPeriodOnEveryLevel) {
+    const int r = 32;
+    const PyramidShape shape = pyramidShape(r);  // 32, 16, 8, 4
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> value(0.0f, 1.0f);
+    std::vector<float> image(shape.pixels(0)), mask(shape.pixels(0), 1.0f);
+    for (float& v : image) v = value(rng);
+    const int last = shape.levels() - 1, sx = 8 * 1, sy = 8 * 3;  // level-3 texels of 8 px
+    std::vector<float> rolled(image.size());
+    for (int y = 0; y < r; ++y)
+        for (int x = 0; x < r; ++x)
+            rolled[size_t(y) * r + x] = image[size_t((y + sy) % r) * r + (x + sx) % r];
+    std::vector<float> coverage(shape.total), a(shape.total), b(shape.total), scratch(shape.total);
+    buildCoveragePyramid(shape, mask.data(), coverage.data());
+    buildFilterPyramid(shape, image.data(), coverage.data(), BorderMode::Average, a.data(),
+                       scratch.data());
+    buildFilterPyramid(shape, rolled.data(), coverage.data(), BorderMode::Average, b.data(),
+                       scratch.data());
+    for (int k = 0; k <= last; ++k) {
+        const int s = shape.sizes[k], dx = sx >> k, dy = sy >> k;
+        for (int y = 0; y < s; ++y)
+            for (int x = 0; x < s; ++x)
+                ASSERT_EQ(b[shape.offset(k) + size_t(y) * s + x],
+                          a[shape.offset(k) + size_t((y + dy) % s) * s + (x + dx) % s])
+                    << "level " << k << " texel " << x << "," << y;
+    }
+}
+
+// An odd side cannot stay periodic: its last block holds one column (the missing one is
+// weighted 0, never wrapped to column 0, which would count that pixel twice), so that texel
+// averages fewer pixels than the others. Pinned here so a change to it is deliberate.
+TEST(Pyramid, OddSideLastBlockIsNarrowNotWrapped) {
+    const int r = 5;  // levels 5, 3
+    const PyramidShape shape = pyramidShape(r);
+    std::vector<float> image(shape.pixels(0)), mask(shape.pixels(0), 1.0f);
+    for (int y = 0; y < r; ++y)
+        for (int x = 0; x < r; ++x) image[size_t(y) * r + x] = float(x);
+    std::vector<float> coverage(shape.total), out(shape.total), scratch(shape.total);
+    buildCoveragePyramid(shape, mask.data(), coverage.data());
+    buildFilterPyramid(shape, image.data(), coverage.data(), BorderMode::Average, out.data(),
+                       scratch.data());
+    const float* g1 = out.data() + shape.offset(1);  // the Gaussian level
+    EXPECT_EQ(g1[0], 0.5f);                          // columns 0, 1
+    EXPECT_EQ(g1[2], 4.0f);                          // column 4 alone, not (4 + 0) / 2
+}
