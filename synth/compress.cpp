@@ -200,7 +200,11 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
     options.components = settings.components[channel];
     PcaResult pca;
     for (int pass = 0; pass < stats.passes; ++pass) {
-        pca = truncatedPca(x, options);
+        // Passes 2..N redo the PCA of a matrix that changed only on the weighted entries: they
+        // refine the previous pass's subspace (pca.h, "Warm start").
+        options.warm_start = pass > 0 ? &pca : nullptr;
+        PcaResult next = truncatedPca(x, options);
+        pca = std::move(next);
         stats.products += pca.matrix_products;
         if (pass + 1 < stats.passes && pca.components() > 0) blendWeightedEntries(x, entries, &pca);
     }

@@ -31,10 +31,13 @@
 // average (the thesis's modes: the filling is what the PCA sees) and weight 0 with impute,
 // whose N passes are this same iteration (impute-N runs N passes, the others
 // kCoverageWeightPasses). A level with every texel fully covered in every view (a tiled
-// surface) has nothing to weight: one pass, as before. The passes cost PCA time (stones at
-// R 64 on 2 shared cores: 8.6 s -> 22 s, the stage 13 s -> 25 s); only the originals of the
-// weighted entries are kept aside, not a second matrix (on stones 3% of the level-0 matrix,
-// 9% of level 1's; with impute the empty ones too).
+// surface) has nothing to weight: one pass, as before. Passes 2..N start from the previous
+// pass's subspace (synth/pca.h, PcaMethod::WarmStart), which they barely turn: on stones at
+// R 64, 1 spp, the PCA takes 3.1 s with the warm start and 4.0 s with cold Spectra passes,
+// at the same weighted errors to 5e-6 relative (bench-stage2, measured side by side). Only
+// the originals of the weighted entries are kept aside, not a second matrix (with the
+// average border at 1 spp level 0 has none and runs one pass; with impute the empty
+// entries are kept too).
 //
 // Closed loop: levels are compressed coarse to fine, and each level's PCA residual (its
 // matrix minus W E^T, nearest-upsampled) is added to the next finer level's matrix on the

@@ -148,6 +148,153 @@ bool runSpectra(Operator& op, int nev, double tolerance, Eigen::MatrixXd& vector
     return false;
 }
 
+// Orthonormal columns spanning `basis` in order (thin QR), each with the sign of its input.
+Eigen::MatrixXd orthonormalize(const Eigen::MatrixXd& basis) {
+    const Index n = basis.rows(), k = basis.cols();
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
+    Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(n, k);
+    for (Index j = 0; j < k; ++j)
+        if (q.col(j).dot(basis.col(j)) < 0.0) q.col(j) = -q.col(j);
+    return q;
+}
+
+// Vectors a warm start carries: the n wanted and kWarmStartOversampling n more, within half
+// the dimension (span[Q, Y] must fit).
+Index warmStartBlock(Index n, Index dim) {
+    const Index extra = Index(std::ceil(kWarmStartOversampling * double(n)));
+    return std::max<Index>(n, std::min<Index>(n + extra, dim / 2));
+}
+
+// Block products for the warm start (pca.h, "Warm start"): for m x b vectors V on the small
+// side, H = X^T V (D x b) and A V = X H in pixel space (m = P), H = X V (P x b) and
+// A V = X^T H in direction space (m = D). X is cut into chunks of whole columns (pixel
+// space) or rows (direction space) that are converted to double, C (m x c) = the chunk as
+// columns of the small side; then H's rows for the chunk are C^T V and A V gains C (C^T V),
+// both while C is in cache. Fixed pieces and ordered sums keep it thread-count independent.
+class BlockOperator {
+public:
+    explicit BlockOperator(const MatrixRef& data)
+        : data_(data), pixel_space_(data.rows() <= data.cols()) {}
+    Index dim() const { return pixel_space_ ? data_.rows() : data_.cols(); }
+    Index other() const { return pixel_space_ ? data_.cols() : data_.rows(); }
+
+    // half = H (other x b), product = A V (m x b).
+    void apply(const Eigen::MatrixXd& v, Eigen::MatrixXd& half, Eigen::MatrixXd& product) {
+        const Index m = dim(), n = other(), b = v.cols();
+        half.resize(n, b);
+        partial_.resize(kPieces);
+        tbb::parallel_for(0, kPieces, [&](int piece) {
+            Eigen::MatrixXd& part = partial_[size_t(piece)];
+            part.setZero(m, b);
+            Eigen::MatrixXd chunk;
+            const Index end = pieceBegin(n, piece + 1);
+            for (Index first = pieceBegin(n, piece); first < end; first += kChunk) {
+                const Index count = std::min(kChunk, end - first);
+                if (pixel_space_)
+                    chunk = data_.middleCols(first, count).cast<double>();
+                else
+                    chunk = data_.middleRows(first, count).transpose().cast<double>();
+                half.middleRows(first, count).noalias() = chunk.transpose() * v;
+                part.noalias() += chunk * half.middleRows(first, count);
+            }
+        });
+        product = partial_[0];
+        for (int piece = 1; piece < kPieces; ++piece) product += partial_[size_t(piece)];
+    }
+
+private:
+    // 64 columns of a 4096-pixel level are 2 MiB of doubles: in cache between the two GEMMs.
+    static constexpr Index kChunk = 64;
+    const MatrixRef& data_;
+    bool pixel_space_;
+    std::vector<Eigen::MatrixXd> partial_;
+};
+
+// Orthonormal columns spanning the part of `r` outside span(q) (q orthonormal): classical
+// Gram-Schmidt against q and the columns taken so far, twice (the second pass removes what
+// rounding left of the first), dropping columns that lie in the span already. In the last
+// steps the residual is tiny, so its directions carry rounding of relative 1e-16 / (their
+// norm); columns below 1e-10 of their norm before projection are dropped rather than
+// normalised into noise.
+Eigen::MatrixXd orthonormalComplement(const Eigen::MatrixXd& q, const Eigen::MatrixXd& r) {
+    Eigen::MatrixXd out(r.rows(), r.cols());
+    Index taken = 0;
+    for (Index j = 0; j < r.cols(); ++j) {
+        Eigen::VectorXd v = r.col(j);
+        const double before = v.norm();
+        if (!(before > 0.0)) continue;
+        for (int pass = 0; pass < 2; ++pass) {
+            v -= q * (q.transpose() * v);
+            if (taken > 0) v -= out.leftCols(taken) * (out.leftCols(taken).transpose() * v);
+        }
+        const double after = v.norm();
+        if (!(after > 1e-10 * before)) continue;
+        out.col(taken++) = v / after;
+    }
+    return out.leftCols(taken);
+}
+
+// Warm start: refines `start` (m x n, the previous result's vectors on the small side) to
+// the leading n eigenvectors of A by block Krylov steps (pca.h, "Warm start"). vectors:
+// m x n; values: their Ritz values, descending; half: H of the vectors (X^T U in pixel
+// space: the unnormalised eigen-ABRDFs).
+void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, Eigen::MatrixXd& vectors,
+                    Eigen::VectorXd& values, Eigen::MatrixXd& half, long& products, int& steps) {
+    BlockOperator op(data);
+    const Index n = start.cols();
+    Eigen::MatrixXd q = orthonormalize(start), aq, tq;
+    op.apply(q, tq, aq);
+    products += long(q.cols());
+    // Rayleigh-Ritz on span(basis), keeping the leading `block` Ritz vectors (pca.h: the
+    // n wanted and kWarmStartOversampling more). M = H^T H is the projected A (A = H^T H) and
+    // is formed from the half products, so it is positive semi-definite to rounding.
+    const Index block = warmStartBlock(n, op.dim());
+    double turned = 0.0;
+    const auto rayleighRitz = [&](const Eigen::MatrixXd& basis, const Eigen::MatrixXd& a_basis,
+                                  const Eigen::MatrixXd& h_basis) {
+        const Eigen::MatrixXd m = h_basis.transpose() * h_basis;
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
+        const Index k = m.rows();
+        const Index keep = std::min(k, block);
+        const Index old = q.cols();
+        Eigen::MatrixXd rot(k, keep);
+        values.resize(keep);
+        for (Index j = 0; j < keep; ++j) {  // Eigen sorts ascending
+            rot.col(j) = eig.eigenvectors().col(k - 1 - j);
+            values[j] = eig.eigenvalues()[k - 1 - j];
+        }
+        // The leading n new vectors' part outside the old span (the old Q is the first
+        // columns of the basis, orthonormal to the rest): the sine of how far the step
+        // turned the wanted subspace (Frobenius, so at least the largest angle's).
+        turned = rot.bottomRows(k - old).leftCols(n).norm();
+        q = basis * rot;
+        aq = a_basis * rot;
+        tq = h_basis * rot;
+    };
+    rayleighRitz(q, aq, tq);  // orders the start
+    for (steps = 0; steps < kWarmStartMaxSteps; ++steps) {
+        // The residual of the Ritz pairs, A Q - Q Theta, is A Q outside span(Q).
+        const Eigen::MatrixXd y = orthonormalComplement(q, aq);
+        if (y.cols() == 0) break;  // span(Q) is invariant: exact
+        Eigen::MatrixXd ay, ty;
+        op.apply(y, ty, ay);
+        products += long(y.cols());
+        const Index k = q.cols() + y.cols();
+        Eigen::MatrixXd basis(q.rows(), k), a_basis(q.rows(), k), h_basis(tq.rows(), k);
+        basis << q, y;
+        a_basis << aq, ay;
+        h_basis << tq, ty;
+        rayleighRitz(basis, a_basis, h_basis);
+        if (!(turned > kWarmStartTolerance)) {
+            ++steps;
+            break;
+        }
+    }
+    vectors = q.leftCols(n);
+    half = tq.leftCols(n);
+    values.conservativeResize(n);
+}
+
 // Leading `count` eigenpairs of a symmetric matrix, descending, by the dense solver.
 void denseEigen(const Eigen::MatrixXd& gram, int count, Eigen::MatrixXd& vectors,
                 Eigen::VectorXd& values) {
@@ -159,16 +306,6 @@ void denseEigen(const Eigen::MatrixXd& gram, int count, Eigen::MatrixXd& vectors
         values[j] = solver.eigenvalues()[n - 1 - j];
         vectors.col(j) = solver.eigenvectors().col(n - 1 - j);
     }
-}
-
-// Orthonormal columns spanning `basis` in order (thin QR), each with the sign of its input.
-Eigen::MatrixXd orthonormalize(const Eigen::MatrixXd& basis) {
-    const Index n = basis.rows(), k = basis.cols();
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
-    Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(n, k);
-    for (Index j = 0; j < k; ++j)
-        if (q.col(j).dot(basis.col(j)) < 0.0) q.col(j) = -q.col(j);
-    return q;
 }
 
 double sumOfSquares(const MatrixRef& data) {
@@ -199,6 +336,8 @@ const char* pcaMethodName(PcaMethod method) {
             return "gram-spectra";
         case PcaMethod::Dense:
             return "dense";
+        case PcaMethod::WarmStart:
+            return "warm-start";
     }
     return "?";
 }
@@ -248,10 +387,21 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
     }
     const bool pixel_space = p <= d;
 
-    PcaMethod method = options.method;
+    PcaMethod method = options.method == PcaMethod::WarmStart ? PcaMethod::Auto : options.method;
+    // A warm start replaces the matrix-free solver and, below dense_limit, the dense one where
+    // that costs more: a step is a block of vectors' worth of one pass over X, the Gram
+    // matrix min(P, D) vectors' worth (traced stones' 256-pixel level, Y: 24 against 256).
+    // It needs room for span[Q, Y] (2 n + 1 <= min(P, D)).
+    const PcaResult* warm = options.warm_start;
+    const bool warm_usable = warm && warm->components() >= wanted && warm->eigen.rows() == d &&
+                             warm->weights.rows() == p && 2 * Index(wanted) + 1 <= dim;
+    if (method == PcaMethod::Auto && warm_usable &&
+        (dim > options.dense_limit || kWarmStartDenseRatio * warmStartBlock(wanted, dim) <= dim))
+        method = PcaMethod::WarmStart;
     if (method == PcaMethod::Auto)
         method = dim <= options.dense_limit || 2 * Index(wanted) + 1 > dim ? PcaMethod::Dense
                                                                            : PcaMethod::MatrixFree;
+    if (method == PcaMethod::MatrixFree && warm_usable) method = PcaMethod::WarmStart;
     // Spectra needs nev < dim: the last component of a square problem comes from the dense
     // solver.
     if (method != PcaMethod::Dense && wanted >= dim) {
@@ -259,10 +409,19 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
         result.note = "dense: as many components as dimensions";
     }
 
-    Eigen::MatrixXd vectors;
+    Eigen::MatrixXd vectors, half;  // half: X^T U of pixel-space vectors, when a solver has it
     Eigen::VectorXd values;
     bool solved = false;
-    if (method == PcaMethod::MatrixFree) {
+    if (method == PcaMethod::WarmStart) {
+        // The previous weights are the pixel-space vectors scaled by their singular values,
+        // the previous eigen-ABRDFs the direction-space ones.
+        const Eigen::MatrixXd start = pixel_space ? warm->weights.leftCols(wanted).cast<double>()
+                                                  : warm->eigen.leftCols(wanted).cast<double>();
+        warmStartEigen(data, start, vectors, values, half, result.matrix_products,
+                       result.warm_steps);
+        result.data_passes = 1 + result.warm_steps;  // the start's product, then one per step
+        solved = true;
+    } else if (method == PcaMethod::MatrixFree) {
         if (pixel_space) {
             PixelSpaceOperator op(data);
             solved =
@@ -286,6 +445,7 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
         method = PcaMethod::Dense;
     }
     result.method = method;
+    if (method != PcaMethod::WarmStart) result.data_passes = result.matrix_products;
 
     // Drop numerical-noise components (rank-deficient data): the rest are the rank.
     const double largest = values.size() > 0 ? values[0] : 0.0;
@@ -301,7 +461,9 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
     // space the eigenvectors are the eigen-ABRDFs. Re-orthonormalised in double so that the
     // weights below are exact projections (thesis eq. 3.10).
     Eigen::MatrixXd basis;
-    if (pixel_space) {
+    if (pixel_space && half.cols() > 0) {
+        basis = half.leftCols(kept);
+    } else if (pixel_space) {
         const Eigen::MatrixXf u = vectors.leftCols(kept).cast<float>();
         Eigen::MatrixXf e(d, kept);
         tbb::parallel_for(0, kPieces, [&](int piece) {

@@ -12,11 +12,43 @@
 //   Dense       the Gram matrix and Eigen's dense SelfAdjointEigenSolver (every eigenpair);
 //   Auto        Dense for tiny problems (min(P, D) <= dense_limit, or n above half of
 //               min(P, D), where Lanczos would span nearly everything anyway; Spectra needs
-//               n < min(P, D)), MatrixFree otherwise. Measured on the traced stones BTF at
+//               n < min(P, D)), MatrixFree otherwise, or WarmStart where a previous result
+//               is given. Measured on the traced stones BTF at
 //               R = 64, Y, 16 components (bench/pca.cpp; 2 shared cores): level 0 (4096 px)
 //               matrix-free 0.9 s, Gram + Spectra 34 s (forming the double Gram matrix is
 //               most of it), dense 95 s; level 1 (1024 px) 0.66 s vs dense 5.4 s; level 2
-//               (256 px) 0.10 vs 0.18 s; level 3 (64 px) 0.009 vs 0.024 s.
+//               (256 px) 0.10 vs 0.18 s; level 3 (64 px) 0.009 vs 0.024 s;
+//   WarmStart   refinement of a previous result on a nearby matrix (below); asked for
+//               without one, it is Auto.
+//
+// Warm start (PcaOptions::warm_start): an iterative fit that redoes the PCA of a matrix that
+// changed a little (the coverage-weighted passes of compress.cpp change a few percent of the
+// entries per pass) starts from the previous subspace instead of a cold solve. Block Krylov
+// iteration of depth 2 with Rayleigh-Ritz: with Q the current vectors on the small side (A =
+// X X^T or X^T X; the n wanted and kWarmStartOversampling n more, which carry the directions
+// that compete with the n-th, so the wanted ones converge at a rate set by the (b+1)-th
+// eigenvalue, not the (n+1)-th), each step orthonormalises the residual Y = (I - Q Q^T) A Q and
+// keeps the leading Ritz pairs of A on span[Q, Y]. A step is one pass over X for the whole
+// block (double GEMMs on chunks of X converted to double, each chunk used for both X^T v and
+// X (X^T v) while it is in cache), where Lanczos makes one pass per vector and the dense
+// solver forms the whole Gram matrix. The captured energy never falls (the span holds the
+// previous Q; Ky Fan), so an EM pass stays a descent step however early it stops. It stops
+// when a step turns the wanted subspace by less than kWarmStartTolerance (the next pass's
+// fill values move with the subspace, to first order: an energy test would stop far too
+// early, energy being second order in the angle), or after kWarmStartMaxSteps. Auto takes
+// it over the matrix-free solver, and over the dense one where the Gram matrix costs more
+// than kWarmStartDenseRatio blocks (min(P, D) >= that many block widths). Without a usable
+// previous result (other shape, fewer components than asked for, no room for span[Q, Y]) the
+// cold solver runs.
+//
+// Measured on traced stones (bench-stage2 --set btf.spp=1: R 64, 16/4/4; 2 shared cores,
+// cold and warm runs alternating, two each): PCA 4.0 s cold, 3.1 s warm, stage 2 5.3 ->
+// 4.4 s; the levels' coverage-weighted errors agree to 5e-6 relative or better (level 1 Y
+// 3.662427e-3 cold, 3.662429e-3 warm; level 2 Y 1.235592e-3 both), and bench-gl_filtering's
+// BTF-to-mipmap ratios to 5 digits (0.69655, 0.28435, 0.01275 at lods 1-3). Level 2 gains
+// most (Y 0.53 -> 0.26 s, Cb and Cr 0.53 -> 0.15 s each; level 1 Cb and Cr 0.26 -> 0.20 s);
+// level 1 Y, where Spectra needs few products per pass, costs 0.32 -> 0.45 s.
+//
 // Rank: components whose eigenvalue is below kPcaRankTolerance times the largest are dropped,
 // and data whose mean square is below kPcaVarianceFloor^2 gets none (a grayscale surface's
 // Cb/Cr), so asking for more components than the rank returns the rank, never a solver
@@ -29,7 +61,7 @@
 
 namespace btf {
 
-enum class PcaMethod { Auto, MatrixFree, GramSpectra, Dense };
+enum class PcaMethod { Auto, MatrixFree, GramSpectra, Dense, WarmStart };
 const char* pcaMethodName(PcaMethod method);
 
 // Relative eigenvalue below which a component is numerical noise. The products are exact to
@@ -40,11 +72,28 @@ inline constexpr double kPcaRankTolerance = 1e-10;
 // 10^4 times below an 8-bit display step and far above float noise of exact zeros (0).
 inline constexpr double kPcaVarianceFloor = 1e-7;
 
+// Warm start (see above): extra vectors per wanted one; the sine of the turn of the wanted
+// subspace that ends the refinement (traced stones, cold vs warm coverage-weighted error:
+// 1e-3 rad and 3e-3 rad both agree to 1e-6 relative, 3e-3 saving a fifth of the products;
+// a test on the energy, a step gaining under 1e-5 of what is still missed, without
+// oversampling, missed by 1e-3 at level 2); a step cap; and the Gram-to-block cost ratio
+// above which the warm start replaces the dense solver (a warm pass took about 4 steps of
+// one block each there, and forming the Gram matrix costs min(P, D) vectors' worth).
+inline constexpr double kWarmStartOversampling = 0.5;
+inline constexpr double kWarmStartTolerance = 3e-3;
+inline constexpr int kWarmStartMaxSteps = 40;
+inline constexpr long kWarmStartDenseRatio = 8;
+
+struct PcaResult;
+
 struct PcaOptions {
     int components = 0;  // n asked for (>= 0)
     PcaMethod method = PcaMethod::Auto;
     double tolerance = 1e-9;  // Spectra's relative eigenvalue tolerance
     int dense_limit = 512;    // Auto: Dense when min(P, D) <= this
+    // A result of the PCA of a nearby matrix of the same shape (see "Warm start"); must stay
+    // alive during the call. nullptr: a cold start.
+    const PcaResult* warm_start = nullptr;
 };
 
 struct PcaResult {
@@ -53,7 +102,9 @@ struct PcaResult {
     Eigen::VectorXd eigenvalues;         // k eigenvalues of X^T X, descending
     double energy = 0.0;                 // sum of squares of X
     PcaMethod method = PcaMethod::Auto;  // the solver that ran
-    long matrix_products = 0;            // operator applications (Spectra) or 0
+    long matrix_products = 0;            // operator applications to one vector, or 0
+    long data_passes = 0;                // passes over X for them (a warm step does a block)
+    int warm_steps = 0;                  // block Krylov steps of a warm start
     double seconds = 0.0;
     std::string note;  // what fell back, if anything did
 

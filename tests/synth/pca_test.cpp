@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 using namespace btf;
 
@@ -146,6 +148,146 @@ TEST(Pca, ResultDoesNotDependOnThreadCount) {
         two = truncatedPca(x, options);
     }
     ASSERT_EQ(one.components(), two.components());
+    EXPECT_TRUE(one.eigen == two.eigen);  // bit for bit
+    EXPECT_TRUE(one.weights == two.weights);
+}
+
+namespace {
+
+// The coverage-weighted fit of compress.cpp on a synthetic problem: a slowly decaying spectrum
+// (the 12th and 13th singular values 3% apart, which slows any solver) with outliers (a tenth of
+// the entries, weight 0.05 .. 0.95, values off by noise of 3x the data's scale, like a border
+// texel's filling) and EM for weighted low-rank approximation: each pass
+// sets the weighted entries to c x + (1 - c) W E^T of the previous pass and redoes the PCA.
+struct EmRun {
+    double weighted_error = 0.0;  // sum c (x - W E^T)^2 / sum c after the last pass
+    long later_products = 0;      // operator products (per vector) of passes 2..N
+    long later_data_passes = 0;   // and the passes over the matrix they took
+    std::string later_method;
+};
+
+EmRun weightedEm(int p, int d, int components, int passes, bool warm) {
+    Eigen::MatrixXf data = spectrumMatrix(p, d, 80, 0.97, 11);
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
+    std::normal_distribution<float> normal;
+    std::vector<Eigen::Index> rows, cols;
+    std::vector<float> weight;
+    const float scale = 3.0f * std::sqrt(data.squaredNorm() / float(data.size()));
+    for (Eigen::Index j = 0; j < d; ++j)
+        for (Eigen::Index i = 0; i < p; ++i)
+            if (uniform(rng) < 0.1f) {
+                rows.push_back(i);
+                cols.push_back(j);
+                weight.push_back(0.05f + 0.9f * uniform(rng));
+                data(i, j) += scale * normal(rng);
+            }
+    Eigen::MatrixXf x = data;
+    PcaOptions options;
+    options.components = components;
+    options.method = PcaMethod::MatrixFree;
+    PcaResult pca;
+    EmRun run;
+    for (int pass = 0; pass < passes; ++pass) {
+        options.warm_start = warm && pass > 0 ? &pca : nullptr;
+        PcaResult next = truncatedPca(x, options);
+        pca = std::move(next);
+        if (pass > 0) {
+            run.later_products += pca.matrix_products;
+            run.later_data_passes += pca.data_passes;
+            run.later_method = pcaMethodName(pca.method);
+        }
+        for (size_t e = 0; e < rows.size(); ++e) {
+            const float fit = pca.weights.row(rows[e]).dot(pca.eigen.row(cols[e]));
+            x(rows[e], cols[e]) = weight[e] * data(rows[e], cols[e]) + (1.0f - weight[e]) * fit;
+        }
+    }
+    const Eigen::MatrixXd residual =
+        data.cast<double>() - pca.weights.cast<double>() * pca.eigen.cast<double>().transpose();
+    double sum = residual.squaredNorm(), total = double(data.size());
+    for (size_t e = 0; e < rows.size(); ++e) {  // weight 1 was counted for every entry
+        const double r = residual(rows[e], cols[e]);
+        sum -= (1.0 - weight[e]) * r * r;
+        total -= 1.0 - weight[e];
+    }
+    run.weighted_error = sum / total;
+    return run;
+}
+
+}  // namespace
+
+TEST(Pca, WarmStartedPassesReachTheColdPassesError) {
+    // Pixel space (P < D) and direction space (P > D).
+    for (auto [p, d] : {std::pair{500, 900}, std::pair{900, 500}}) {
+        const EmRun cold = weightedEm(p, d, 12, 4, false), warm = weightedEm(p, d, 12, 4, true);
+        EXPECT_EQ(cold.later_method, "matrix-free");
+        EXPECT_EQ(warm.later_method, "warm-start");
+        // Measured 6e-8 and 6e-9 relative apart; float rounding of W and E alone moves the
+        // error by about 1e-7. 5e-6 leaves 50 times that, and fails a refinement cut short:
+        // one block step per pass misses by 2e-5 and 3e-5 here. Far below what the passes
+        // gain (the first pass's error is 1.012 times the fourth's).
+        EXPECT_NEAR(warm.weighted_error, cold.weighted_error, 5e-6 * cold.weighted_error)
+            << p << " x " << d;
+        // The cost that counts for a memory-bound product: passes over the matrix. Lanczos
+        // makes one per vector product (measured 147 here), a warm step one for its whole
+        // block (measured 15); per vector the warm start does more products (180 vs 147),
+        // but a block product of b vectors costs far less than b single ones.
+        EXPECT_LT(2 * warm.later_data_passes, cold.later_data_passes) << p << " x " << d;
+    }
+    // Passes matter here: one pass leaves a larger weighted error than four.
+    const EmRun one = weightedEm(500, 900, 12, 1, false), four = weightedEm(500, 900, 12, 4, true);
+    EXPECT_GT(one.weighted_error, 1.01 * four.weighted_error);
+}
+
+TEST(Pca, WarmStartOfTheSameMatrixKeepsItsSubspace) {
+    // A converged start is already the answer: one step finds nothing to add.
+    const Eigen::MatrixXf x = spectrumMatrix(600, 800, 40, 0.8, 13);
+    PcaOptions options;
+    options.components = 6;
+    options.method = PcaMethod::MatrixFree;
+    const PcaResult cold = truncatedPca(x, options);
+    options.warm_start = &cold;
+    const PcaResult warm = truncatedPca(x, options);
+    ASSERT_EQ(warm.components(), 6);
+    EXPECT_EQ(warm.method, PcaMethod::WarmStart);
+    EXPECT_LE(warm.warm_steps, 2);
+    EXPECT_LT(largestPrincipalAngle(warm.eigen, cold.eigen), 1e-6);  // as for Spectra vs dense
+    EXPECT_NEAR(relativeResidual(x, warm), relativeResidual(x, cold), 1e-7);
+}
+
+TEST(Pca, WarmStartWithTooFewComponentsStartsCold) {
+    const Eigen::MatrixXf x = spectrumMatrix(600, 800, 40, 0.8, 14);
+    PcaOptions options;
+    options.components = 3;
+    options.method = PcaMethod::MatrixFree;
+    const PcaResult few = truncatedPca(x, options);
+    options.components = 6;
+    options.warm_start = &few;
+    const PcaResult more = truncatedPca(x, options);
+    EXPECT_EQ(more.method, PcaMethod::MatrixFree);
+    EXPECT_EQ(more.components(), 6);
+}
+
+TEST(Pca, WarmStartDoesNotDependOnThreadCount) {
+    const Eigen::MatrixXf x = spectrumMatrix(600, 700, 40, 0.8, 15);
+    Eigen::MatrixXf y = x;
+    y.topRows(30) *= 1.5f;  // a nearby matrix
+    PcaOptions options;
+    options.components = 6;
+    options.method = PcaMethod::MatrixFree;
+    const PcaResult start = truncatedPca(x, options);
+    options.warm_start = &start;
+    PcaResult one, two;
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+        one = truncatedPca(y, options);
+    }
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+        two = truncatedPca(y, options);
+    }
+    ASSERT_EQ(one.method, PcaMethod::WarmStart);
+    EXPECT_GT(one.warm_steps, 1);         // it did refine
     EXPECT_TRUE(one.eigen == two.eigen);  // bit for bit
     EXPECT_TRUE(one.weights == two.weights);
 }
