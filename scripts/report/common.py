@@ -57,7 +57,9 @@ def fmt(x) -> str:
         magnitude = abs(x)
         if 1e-3 <= magnitude < 1e5:
             digits = max(0, 3 - int(math.floor(math.log10(magnitude))))
-            return f"{x:.{digits}f}"
+            text = f"{x:.{digits}f}"
+            # Trailing zeros say nothing here (4 significant digits at most): 0.5, 1.5, 8.
+            return text.rstrip("0").rstrip(".") if "." in text else text
         return f"{x:.3e}"
     return str(x)
 

@@ -37,7 +37,7 @@ from common import Context, ReportError, table  # noqa: E402
 SECTIONS = ["synthesis", "compression", "runtime", "filtering", "curved"]
 
 
-def machine_lines(root: Path) -> list[str]:
+def machine_lines(root: Path, out: Path) -> list[str]:
     cpu = "unknown CPU"
     try:
         for line in open("/proc/cpuinfo"):
@@ -49,7 +49,9 @@ def machine_lines(root: Path) -> list[str]:
     try:
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
                                 capture_output=True, text=True).stdout.strip() or "unknown"
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain"],
+        # The report's own folders do not make the tree dirty.
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", ".",
+                                f":!{out.relative_to(root) if out.is_relative_to(root) else 'docs/report'}"],
                                capture_output=True, text=True).stdout.strip()
     except OSError:
         commit, dirty = "unknown", ""
@@ -132,7 +134,7 @@ def main() -> int:
             "measured by the command that wrote this page; the thesis's figures come from "
             "`bench/thesis-figures.json` (Ecke 2012, chapter 5). Times are wall-clock seconds on "
             "this machine, so only ratios measured in the same run compare directly.",
-            "", *machine_lines(root), ""]
+            "", *machine_lines(root, out), ""]
     contents = ["## Contents", ""] + [f"- [{n}](#{n})" for n, _ in timings] + [""]
     foot = ["## How long this report took", "", table(["section", "wall time [s]"], timings)]
     text = "\n".join(head + contents) + "\n" + "\n".join(parts) + "\n" + "\n".join(foot)
