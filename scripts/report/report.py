@@ -37,7 +37,23 @@ from common import Context, ReportError, table  # noqa: E402
 SECTIONS = ["synthesis", "compression", "runtime", "filtering", "curved"]
 
 
-def machine_lines(root: Path, out: Path) -> list[str]:
+def source_state(root: Path, out: Path) -> dict:
+    """The commit the runs were made from, and whether the tree had other changes (the
+    report's own folder does not count)."""
+    try:
+        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                                capture_output=True, text=True).stdout.strip() or "unknown"
+        own = out.relative_to(root) if out.is_relative_to(root) else None
+        exclude = [f":!{own}"] if own else []
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", ".",
+                                *exclude], capture_output=True, text=True).stdout.strip()
+    except OSError:
+        commit, dirty = "unknown", ""
+    return {"commit": commit, "dirty": bool(dirty),
+            "date": datetime.datetime.now().strftime("%Y-%m-%d %H:%M")}
+
+
+def machine_lines(state: dict) -> list[str]:
     cpu = "unknown CPU"
     try:
         for line in open("/proc/cpuinfo"):
@@ -46,21 +62,12 @@ def machine_lines(root: Path, out: Path) -> list[str]:
                 break
     except OSError:
         pass
-    try:
-        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
-                                capture_output=True, text=True).stdout.strip() or "unknown"
-        # The report's own folders do not make the tree dirty.
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", ".",
-                                f":!{out.relative_to(root) if out.is_relative_to(root) else 'docs/report'}"],
-                               capture_output=True, text=True).stdout.strip()
-    except OSError:
-        commit, dirty = "unknown", ""
     return [
         f"- Machine: {cpu}, {os.cpu_count()} logical cores, {platform.system()} "
         f"{platform.release()}; OpenGL through Mesa llvmpipe (a CPU rasterizer) unless the "
         f"runtime section says otherwise.",
-        f"- Commit: `{commit}`{' (with uncommitted changes)' if dirty else ''}; generated "
-        f"{datetime.datetime.now().strftime('%Y-%m-%d %H:%M')}.",
+        f"- Measured at commit `{state['commit']}`"
+        f"{' (with uncommitted changes)' if state['dirty'] else ''} on {state['date']}.",
     ]
 
 
@@ -114,6 +121,14 @@ def main() -> int:
     ctx = Context(root=root, bin=args.bin.resolve(), results=results, out=out, img=img,
                   small=args.small, threads=args.threads, thesis=thesis)
 
+    # Which source the figures come from: recorded when the runs are made, reused by --no-run.
+    state_file = results / "source.json"
+    if args.no_run and state_file.exists():
+        state = json.loads(state_file.read_text())
+    else:
+        state = source_state(root, out)
+        state_file.write_text(json.dumps(state))
+
     parts, timings = [], []
     for name in [s for s in SECTIONS if s in names]:
         module = importlib.import_module(name)
@@ -126,7 +141,13 @@ def main() -> int:
         except ReportError as e:
             print(f"report: {name}: {e}", file=sys.stderr)
             return 1
-        timings.append([name, time.perf_counter() - start])
+        seconds = time.perf_counter() - start
+        if args.no_run:  # the time the runs took, not this rewrite's
+            seconds = state.get("seconds", {}).get(name, seconds)
+        state.setdefault("seconds", {})[name] = seconds
+        timings.append([name, seconds])
+    if not args.no_run:
+        state_file.write_text(json.dumps(state))
 
     head = ["# Evaluation report" + (" (small mode: a smoke test, not the figures)" if args.small else ""),
             "",
@@ -134,7 +155,7 @@ def main() -> int:
             "measured by the command that wrote this page; the thesis's figures come from "
             "`bench/thesis-figures.json` (Ecke 2012, chapter 5). Times are wall-clock seconds on "
             "this machine, so only ratios measured in the same run compare directly.",
-            "", *machine_lines(root, out), ""]
+            "", *machine_lines(state), ""]
     contents = ["## Contents", ""] + [f"- [{n}](#{n})" for n, _ in timings] + [""]
     foot = ["## How long this report took", "", table(["section", "wall time [s]"], timings)]
     text = "\n".join(head + contents) + "\n" + "\n".join(parts) + "\n" + "\n".join(foot)
