@@ -15,7 +15,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -70,13 +69,7 @@ inline void writeJson(const nlohmann::json& doc, const std::string& path, int in
         std::cout << text;
         return;
     }
-    AtomicFile file(path);
-    {
-        std::ofstream stream(file.tempPath());
-        stream << text;
-        if (!stream) throw Error("cannot write " + path);
-    }
-    file.commit();
+    writeTextAtomic(path, text);
 }
 
 // Runs `run(argc, argv)`; an exception becomes "NAME: message" on stderr and status 1.

@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <optional>
 #include <tuple>
 
@@ -194,16 +193,6 @@ void createOutputFolder(const fs::path& dir) {
                     (ec ? " (" + ec.message() + ")" : ""));
 }
 
-void writeJsonFile(const fs::path& path, const json& j) {
-    AtomicFile file(path);
-    {
-        std::ofstream out(file.tempPath());
-        out << j.dump(2) << "\n";
-        if (!out) throw Error("cannot write " + path.string());
-    }
-    file.commit();
-}
-
 CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pairs,
                      const CheckOptions& options) {
     if (pairs.empty()) throw Error("no view/light pairs to check");
@@ -251,7 +240,7 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
     json camera_json = {{"kind", "rectified (thesis eq. 3.9)"}};
     if (curved) {
         // The framing does not depend on the view direction: one orbit describes every pair.
-        const OrbitView orbit = defaultOrbit(gl.textures().info(), ViewSpec{});
+        const OrbitView orbit = gl.orbit(ViewSpec{});
         camera_json = {{"kind", "orbit (perspective) around the centre, world z up"},
                        {"distance", orbit.distance},
                        {"fovy_degrees", degrees(orbit.fovy)},
@@ -284,7 +273,7 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
         settings.light = light.vector();
         settings.shadows = true;  // and only if the scene has them (render_settings.h)
         Timer timer;
-        const Camera camera = makeCamera(gl.textures().info(), spec);
+        const Camera camera = gl.camera(spec);
         const Image gl_image = resolveSamples(gl.render(camera, settings), k, k);
         r.gl_seconds = timer.seconds();
 
@@ -380,7 +369,7 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
                     {"min_coverage_agreement", kTargetCoverageAgreement},
                     {"over", "pairs away from grazing views"},
                     {"met", result.away_from_grazing.meets_target}};
-    if (write) writeJsonFile(options.output_dir / "check.json", j);
+    if (write) writeTextAtomic(options.output_dir / "check.json", j.dump(2) + "\n");
     return result;
 }
 

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <random>
 
@@ -72,6 +73,15 @@ void AtomicFile::commit() {
     std::filesystem::rename(temp_, target_, ec);
     if (ec) throw Error("cannot write " + target_.string() + ": " + ec.message());
     committed_ = true;
+}
+
+void writeTextAtomic(const std::filesystem::path& path, const std::string& text) {
+    AtomicFile file(path);
+    std::ofstream out(file.tempPath());
+    out << text;
+    out.close();  // a full disk may show only when the last buffer is flushed
+    if (!out) throw Error("cannot write " + path.string());
+    file.commit();
 }
 
 void removePendingTempFiles() noexcept {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 namespace btf {
 
@@ -24,6 +25,11 @@ private:
     std::filesystem::path temp_;
     bool committed_ = false;
 };
+
+// Writes `text` to `path` through an AtomicFile. Throws Error "cannot write PATH" when the
+// temporary cannot be written (a missing folder, a full disk) or renamed; the target is then
+// as it was and no temporary is left.
+void writeTextAtomic(const std::filesystem::path& path, const std::string& text);
 
 // Removes every live AtomicFile's temporary; called from the SIGINT/SIGTERM handler so an
 // interrupted run leaves no partial file. Async-signal-safe (unlink only).

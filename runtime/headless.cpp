@@ -16,11 +16,16 @@
 
 namespace btf {
 
-OrbitView defaultOrbit(const PackageInfo& info, const ViewSpec& view, int repeat) {
+namespace {
+
+// defaultOrbit and makeCamera for the package's base, parsed once by the caller
+// (packageBase).
+OrbitView orbitFor(const PackageInfo& info, const std::optional<BaseSurface>& base,
+                   const ViewSpec& view, int repeat) {
     OrbitView o;
     o.theta = view.theta;
     o.phi = view.phi;
-    if (const std::optional<BaseSurface> base = packageBase(info)) {
+    if (base) {
         // The bounding sphere of the displaced surface spans 80% of half the image height.
         o.target = base->center();
         o.distance = view.distance.value_or(base->boundingRadius(std::max(info.depth, 0.0f)) /
@@ -39,7 +44,8 @@ OrbitView defaultOrbit(const PackageInfo& info, const ViewSpec& view, int repeat
     return o;
 }
 
-Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
+Camera cameraFor(const PackageInfo& info, const std::optional<BaseSurface>& base,
+                 const ViewSpec& view, int repeat) {
     if (view.width < 1 || view.height < 1 || view.width > 16384 || view.height > 16384)
         throw Error("image size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
                     " outside 1x1 .. 16384x16384");
@@ -47,12 +53,21 @@ Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
         view.theta >= 0.5f * kPi)
         throw Error("view theta must be in [0, 90) degrees");
     if (view.rectified) {
-        if (packageBase(info))
-            throw Error("--rectified: a curved base has no rectified framing (use --view)");
+        if (base) throw Error("--rectified: a curved base has no rectified framing (use --view)");
         return rectifiedCamera(view.theta, view.phi, std::max(info.depth, 0.0f), info.tiled,
                                view.width, view.height);
     }
-    return orbitCamera(defaultOrbit(info, view, repeat), view.width, view.height);
+    return orbitCamera(orbitFor(info, base, view, repeat), view.width, view.height);
+}
+
+}  // namespace
+
+OrbitView defaultOrbit(const PackageInfo& info, const ViewSpec& view, int repeat) {
+    return orbitFor(info, packageBase(info), view, repeat);
+}
+
+Camera makeCamera(const PackageInfo& info, const ViewSpec& view, int repeat) {
+    return cameraFor(info, packageBase(info), view, repeat);
 }
 
 HeadlessRenderer::HeadlessRenderer(const Package& package, bool debug_context) {
@@ -61,13 +76,22 @@ HeadlessRenderer::HeadlessRenderer(const Package& package, bool debug_context) {
     textures_ = std::make_unique<PackageTextures>(package);
     glFinish();
     upload_seconds_ = timer.seconds();
-    if (const std::optional<BaseSurface> base = packageBase(package.info)) {
-        curved_ = std::make_unique<CurvedRenderer>(*textures_, *base);
+    base_ = packageBase(package.info);
+    if (base_) {
+        curved_ = std::make_unique<CurvedRenderer>(*textures_, *base_);
     } else {
         relief_ = std::make_unique<ReliefRenderer>(*textures_);
         if (textures_->hasBtf()) btf_ = std::make_unique<BtfRenderer>(*textures_);
     }
     context_->checkErrors("uploading the package");
+}
+
+Camera HeadlessRenderer::camera(const ViewSpec& view, int repeat) const {
+    return cameraFor(textures_->info(), base_, view, repeat);
+}
+
+OrbitView HeadlessRenderer::orbit(const ViewSpec& view, int repeat) const {
+    return orbitFor(textures_->info(), base_, view, repeat);
 }
 
 HeadlessRenderer::~HeadlessRenderer() {

@@ -8,6 +8,7 @@
 // makeCamera frame the whole object and RenderSettings::light is a world direction.
 #pragma once
 
+#include "core/base_surface.h"
 #include "core/package.h"
 #include "core/package_surface.h"  // surfacePackage: relief-only packages for btf-check
 #include "core/scene.h"
@@ -74,6 +75,11 @@ public:
     FrameTiming time(const Camera& camera, const RenderSettings& settings, int frames,
                      Image* image = nullptr);
 
+    // makeCamera and defaultOrbit for this renderer's package, without parsing its scene
+    // JSON again (the base is read once, here).
+    Camera camera(const ViewSpec& view, int repeat = 1) const;
+    OrbitView orbit(const ViewSpec& view, int repeat = 1) const;
+
     const PackageTextures& textures() const { return *textures_; }
     // The curved renderer of a curved package (its options can be changed), else nullptr.
     CurvedRenderer* curved() { return curved_.get(); }
@@ -83,6 +89,7 @@ public:
 private:
     void draw(const Camera& camera, const RenderSettings& settings);
 
+    std::optional<BaseSurface> base_;  // packageBase of the package: nullopt when flat
     std::unique_ptr<GlContext> context_;
     std::unique_ptr<PackageTextures> textures_;
     std::unique_ptr<ReliefRenderer> relief_;

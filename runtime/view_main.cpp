@@ -18,7 +18,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -248,13 +247,7 @@ int run(const Arguments& a) {
             stats["timing"] = {{"frames", timing->frames},       {"mean_ms", timing->mean_ms},
                                {"median_ms", timing->median_ms}, {"min_ms", timing->min_ms},
                                {"max_ms", timing->max_ms},       {"fps", timing->fps()}};
-        AtomicFile file(a.stats);
-        {
-            std::ofstream out(file.tempPath());
-            out << stats.dump(2) << "\n";
-            if (!out) throw Error("--stats " + a.stats + ": cannot write");
-        }
-        file.commit();
+        writeTextAtomic(a.stats, stats.dump(2) + "\n");
     }
     return 0;
 }

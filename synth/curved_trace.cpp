@@ -12,45 +12,53 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
+#include <type_traits>
 
 namespace btf {
 namespace {
 
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
+// Owners of Embree handles, so that a throwing checkEmbree releases what was made so far.
+struct SceneRelease {
+    void operator()(RTCScene scene) const { rtcReleaseScene(scene); }
+};
+struct GeometryRelease {
+    void operator()(RTCGeometry geometry) const { rtcReleaseGeometry(geometry); }
+};
+using ScenePtr = std::unique_ptr<std::remove_pointer_t<RTCScene>, SceneRelease>;
+using GeometryPtr = std::unique_ptr<std::remove_pointer_t<RTCGeometry>, GeometryRelease>;
+
 // One triangle-mesh scene over `positions` and `indices` (Embree keeps its own copies).
-RTCScene buildScene(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+ScenePtr buildScene(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
                     const char* what) {
     RTCDevice device = embreeDevice();
-    RTCScene scene = rtcNewScene(device);
+    ScenePtr scene(rtcNewScene(device));
     checkEmbree("rtcNewScene");
     // Robust traversal: pixel-centre rays can run exactly along mesh edges (see synth/mesh.cpp).
-    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
-    RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+    rtcSetSceneFlags(scene.get(), RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene.get(), RTC_BUILD_QUALITY_HIGH);
+    GeometryPtr geometry(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_VERTEX,
+                                                           0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
                                                            positions.size()));
     auto* ib = static_cast<uint32_t*>(
-        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+        rtcSetNewGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                 3 * sizeof(uint32_t), indices.size() / 3));
     checkEmbree(what);
-    if (!vb || !ib) {
-        rtcReleaseGeometry(geometry);
-        rtcReleaseScene(scene);
-        throw Error(std::string("Embree could not allocate the ") + what);
-    }
+    if (!vb || !ib) throw Error(std::string("Embree could not allocate the ") + what);
     for (size_t k = 0; k < positions.size(); ++k) {
         vb[3 * k] = positions[k].x;
         vb[3 * k + 1] = positions[k].y;
         vb[3 * k + 2] = positions[k].z;
     }
     std::copy(indices.begin(), indices.end(), ib);
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometry(scene, geometry);
-    rtcReleaseGeometry(geometry);
-    rtcCommitScene(scene);
+    rtcCommitGeometry(geometry.get());
+    rtcAttachGeometry(scene.get(), geometry.get());
+    geometry.reset();  // the scene holds its own reference
+    rtcCommitScene(scene.get());
     checkEmbree(what);
     return scene;
 }
@@ -128,13 +136,11 @@ CurvedTracer::CurvedTracer(const Scene& scene)
     // ~1e-7 relative); 2e-5 of the volume's thickness scale (1 + depth) k clears that by
     // two orders and stays far below a texel, as the flat tracer's offset does.
     ray_offset_ = 2e-5f * (1.0f + scene.depth) * std::max(k, base_.boundingRadius(0.0f));
-    surface_ = buildScene(positions_, indices_, "displaced curved surface");
-    try {
-        shell_ = buildScene(shell, indices_, "curved volume shell");
-    } catch (...) {
-        rtcReleaseScene(surface_);  // the destructor does not run for a throwing constructor
-        throw;
-    }
+    // Owned here until both are built: the destructor does not run for a throwing constructor.
+    ScenePtr surface = buildScene(positions_, indices_, "displaced curved surface");
+    ScenePtr volume_shell = buildScene(shell, indices_, "curved volume shell");
+    surface_ = surface.release();
+    shell_ = volume_shell.release();
 }
 
 CurvedTracer::~CurvedTracer() {

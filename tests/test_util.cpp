@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "core/error.h"
+
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -26,6 +28,15 @@ std::filesystem::path sourcePath(const std::string& relative) {
 
 std::filesystem::path binPath(const std::string& name) {
     return std::filesystem::path(BTF_BIN_DIR) / name;
+}
+
+std::string errorOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
 }
 
 int runCommand(const std::string& command, std::string* output) {

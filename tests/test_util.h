@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace btf::test {
@@ -15,6 +16,10 @@ std::filesystem::path sourcePath(const std::string& relative);
 
 // Path of a built binary in build/bin.
 std::filesystem::path binPath(const std::string& name);
+
+// The message of the btf::Error that `f` throws, or "" when it returns normally (any other
+// exception propagates, so the test fails on it).
+std::string errorOf(const std::function<void()>& f);
 
 // Runs a shell command, returns its exit status; stdout+stderr captured into `output`.
 int runCommand(const std::string& command, std::string* output = nullptr);

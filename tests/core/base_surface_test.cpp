@@ -6,11 +6,11 @@
 
 #include "core/error.h"
 #include "core/math.h"
+#include "test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
 #include <limits>
 
 namespace btf {
@@ -25,18 +25,9 @@ BaseSurface sphere(json params = json::object()) {
     return BaseSurface::make(BaseShape::Sphere, params, true);
 }
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
-}
-
 void expectRefused(BaseShape shape, const json& params, bool tiled,
                    const std::vector<std::string>& parts) {
-    const std::string message = errorOf([&] { BaseSurface::make(shape, params, tiled); });
+    const std::string message = test::errorOf([&] { BaseSurface::make(shape, params, tiled); });
     ASSERT_FALSE(message.empty()) << "accepted: " << params.dump();
     EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
     for (const auto& part : parts)
@@ -256,7 +247,7 @@ TEST(BaseSurface, MeshNormalsUvsAndOrientationAreConsistent) {
         meshAreas(m, &world, &texture);
         EXPECT_NEAR(texture, double(s.repeat().x * s.repeat().y), 1e-4);
     }
-    EXPECT_NE(errorOf([] { torus().tessellate(0, 4); }).find("segments"), std::string::npos);
+    EXPECT_NE(test::errorOf([] { torus().tessellate(0, 4); }).find("segments"), std::string::npos);
 }
 
 TEST(BaseSurface, HeightScaleIsTheMeanTileSideAndBoundsHold) {
@@ -318,7 +309,7 @@ TEST(BaseSurface, ParametersHaveDefaultsAndBadOnesNameTheKey) {
 
 TEST(BaseSurface, SceneFilesValidateTheirBase) {
     const json untiled = {{"version", 1}, {"base", {{"shape", "sphere"}}}};
-    const std::string message = errorOf([&] { sceneFromJson(untiled, {}); });
+    const std::string message = test::errorOf([&] { sceneFromJson(untiled, {}); });
     EXPECT_NE(message.find("tiled"), std::string::npos) << message;
 
     json tiled = untiled;

@@ -10,7 +10,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <functional>
 #include <limits>
 
 namespace btf {
@@ -36,15 +35,6 @@ void writeWithOiio(const fs::path& path, const Image& image, OIIO::TypeDesc type
     ASSERT_TRUE(out->open(path.string(), spec));
     ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, image.data.data()));
     ASSERT_TRUE(out->close());
-}
-
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
 }
 
 TEST(Image, ExrRoundTripIsExact) {
@@ -136,14 +126,14 @@ TEST(Image, NonFiniteValuesSurviveExrAndAreFound) {
 
 TEST(Image, MissingAndBrokenFilesNameTheFile) {
     const fs::path dir = test::tempDir("image_errors");
-    const std::string missing = errorOf([&] { readImage(dir / "nothere.png"); });
+    const std::string missing = test::errorOf([&] { readImage(dir / "nothere.png"); });
     EXPECT_NE(missing.find("nothere.png"), std::string::npos) << missing;
 
     {
         std::ofstream junk(dir / "junk.png");
         junk << "this is not a png\nsecond line\n";
     }
-    const std::string broken = errorOf([&] { readImage(dir / "junk.png"); });
+    const std::string broken = test::errorOf([&] { readImage(dir / "junk.png"); });
     EXPECT_NE(broken.find("junk.png"), std::string::npos) << broken;
     EXPECT_EQ(broken.find('\n'), std::string::npos) << "one line: " << broken;
 }
@@ -159,11 +149,11 @@ TEST(Image, WritesAreAtomicAndFailuresLeaveNothing) {
     EXPECT_EQ(files, 1u);
 
     const std::string no_dir =
-        errorOf([&] { writeImage(dir / "no" / "b.exr", rampImage(2, 2, 1)); });
+        test::errorOf([&] { writeImage(dir / "no" / "b.exr", rampImage(2, 2, 1)); });
     EXPECT_NE(no_dir.find("b.exr"), std::string::npos) << no_dir;
     EXPECT_FALSE(fs::exists(dir / "no" / "b.exr"));
 
-    const std::string empty = errorOf([&] { writeImage(dir / "c.exr", Image()); });
+    const std::string empty = test::errorOf([&] { writeImage(dir / "c.exr", Image()); });
     EXPECT_FALSE(empty.empty());
     EXPECT_FALSE(fs::exists(dir / "c.exr"));
 }

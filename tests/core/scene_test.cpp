@@ -13,7 +13,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <functional>
 #include <limits>
 
 namespace btf {
@@ -22,19 +21,10 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
-}
-
 // Expects `doc` to be refused with one line containing every string in `parts`.
 void expectRefused(const json& doc, const std::vector<std::string>& parts,
                    const fs::path& base_dir = {}, const std::vector<std::string>& overrides = {}) {
-    const std::string message = errorOf([&] { sceneFromJson(doc, base_dir, overrides); });
+    const std::string message = test::errorOf([&] { sceneFromJson(doc, base_dir, overrides); });
     ASSERT_FALSE(message.empty()) << "accepted: " << doc.dump();
     EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
     for (const auto& part : parts)
@@ -318,20 +308,20 @@ TEST(Scene, MapAlphaRangesFollowTheModels) {
 
 TEST(Scene, SceneFilesAndErrorsNameTheFile) {
     const fs::path dir = test::tempDir("scene_files");
-    const std::string missing = errorOf([&] { loadScene(dir / "none.json"); });
+    const std::string missing = test::errorOf([&] { loadScene(dir / "none.json"); });
     EXPECT_NE(missing.find("none.json"), std::string::npos) << missing;
     {
         std::ofstream f(dir / "broken.json");
         f << "{\"version\": 1,\n \"depth\": }\n";
     }
-    const std::string broken = errorOf([&] { loadScene(dir / "broken.json"); });
+    const std::string broken = test::errorOf([&] { loadScene(dir / "broken.json"); });
     EXPECT_NE(broken.find("broken.json"), std::string::npos) << broken;
     EXPECT_NE(broken.find("invalid JSON"), std::string::npos) << broken;
     {
         std::ofstream f(dir / "typo.json");
         f << R"({"version": 1, "btf": {"sp": 16}})";
     }
-    const std::string typo = errorOf([&] { loadScene(dir / "typo.json"); });
+    const std::string typo = test::errorOf([&] { loadScene(dir / "typo.json"); });
     EXPECT_EQ(
         typo.rfind("scene " + (dir / "typo.json").string() + ": unknown key 'btf.sp' (known: ", 0),
         0u)

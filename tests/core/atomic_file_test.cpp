@@ -1,0 +1,72 @@
+// Atomic text writes (core/atomic_file.h writeTextAtomic): the content lands whole, an
+// overwrite leaves no tail of the old file, no temporary stays behind, and a failed write
+// leaves the target as it was with a one-line error naming the file.
+#include "core/atomic_file.h"
+
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+namespace btf {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string readText(const fs::path& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::vector<std::string> filesIn(const fs::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir))
+        names.push_back(entry.path().filename().string());
+    return names;
+}
+
+TEST(AtomicFile, WritesTheTextAndLeavesNoTemporary) {
+    const fs::path dir = test::tempDir("text");
+    const std::string first =
+        "{\n  \"a\": 1,\n  \"long\": \"" + std::string(10000, 'x') + "\"\n}\n";
+    writeTextAtomic(dir / "out.json", first);
+    EXPECT_EQ(readText(dir / "out.json"), first);
+
+    // A shorter text replaces the file whole: no tail of the first one survives.
+    writeTextAtomic(dir / "out.json", "{}\n");
+    EXPECT_EQ(readText(dir / "out.json"), "{}\n");
+    EXPECT_EQ(filesIn(dir), std::vector<std::string>{"out.json"}) << "temporary left behind";
+}
+
+TEST(AtomicFile, MissingFolderIsOneLineNamingTheFile) {
+    const fs::path dir = test::tempDir("missing");
+    const std::string message =
+        test::errorOf([&] { writeTextAtomic(dir / "no" / "out.json", "{}\n"); });
+    EXPECT_NE(message.find("out.json"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
+    EXPECT_TRUE(filesIn(dir).empty());
+}
+
+TEST(AtomicFile, FailedWriteLeavesTheOldFileIntact) {
+    const fs::path dir = test::tempDir("intact");
+    // A name near the 255-byte limit of a file name: the target (253 bytes) fits, but its
+    // temporary ".NAME.tmp-PID-TAG.ext" (at least 9 bytes longer) cannot be created, so the
+    // write fails before the rename (file permissions would not do: tests may run as root).
+    const fs::path target = dir / (std::string(248, 'n') + ".json");
+    {
+        std::ofstream old(target);
+        old << "old\n";
+    }
+    ASSERT_EQ(readText(target), "old\n");
+    const std::string message = test::errorOf([&] { writeTextAtomic(target, "new\n"); });
+    EXPECT_NE(message.find("cannot write"), std::string::npos) << message;
+    EXPECT_EQ(readText(target), "old\n");
+    EXPECT_EQ(filesIn(dir).size(), 1u) << "temporary left behind";
+}
+
+}  // namespace
+}  // namespace btf
