@@ -10,6 +10,7 @@
 #include "synth/stage2.h"
 #include "synth/trace.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
@@ -190,6 +191,10 @@ void run(const Arguments& a, json& stats) {
                 std::to_string(trace_stats.shadow_rays) + " shadow, " +
                 std::to_string(trace_stats.bounce_rays) + " bounce)");
     }
+    // The tracer is gone: hand its freed heap back to the system before stage 2, whose peak it
+    // would otherwise raise (glibc keeps freed small blocks in its arenas; bench-stage2 does
+    // the same).
+    malloc_trim(0);
     if (!image_mode) {
         stats["sizes"]["raw_btf_bytes"] = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
         stats["sizes"]["resolution"] = raw.resolution;

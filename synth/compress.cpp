@@ -8,6 +8,7 @@
 #include "synth/pca.h"
 #include "synth/pyramid.h"
 
+#include <malloc.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -399,29 +400,56 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
     std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
     Progress progress("compress", size_t(levels) * 3);
 
-    // One channel at a time, all its levels, coarse to fine (closed loop; see compress.h,
-    // "Memory" and "Closed loop"): each level's residual goes into the next finer level's
-    // matrix before that one is compressed, and is freed as soon as it has.
+    // One channel at a time, coarse to fine (closed loop; see compress.h, "Memory" and
+    // "Closed loop"): each level's residual goes into the next finer level's matrix before
+    // that one is compressed, and the coarser matrix is freed as soon as it has. Levels
+    // 1..L-1 (a third of level 0's size together) are built and compressed first; level 0,
+    // most of the memory, is built only then, so that it is never alive beside the coarser
+    // matrices and their PCA workspaces: only level 1's matrix waits for it, to hand over its
+    // residual. (Building in two pieces filters every image twice: the filter step took 3.17 s
+    // against 3.03 s on stones at R 64, 1 spp, run side by side.)
     for (int c = 0; c < 3; ++c) {
-        std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
         std::array<bool, 3> channels{false, false, false};
         channels[c] = true;
-        Timer build;
-        buildLevelMatrices(raw, shape, coverage, settings.border, 0, levels - 1, channels,
-                           matrices);
-        seconds_filter += build.seconds();
-        Timer pca;
-        for (int k = levels - 1; k >= 0; --k) {
-            Eigen::MatrixXf& x = matrices[size_t(k)][c];
+        const auto build = [&](int first, int last) {  // matrices[k - first][c]
+            Timer timer;
+            std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
+            buildLevelMatrices(raw, shape, coverage, settings.border, first, last, channels,
+                               matrices);
+            seconds_filter += timer.seconds();
+            return matrices;
+        };
+        const auto compress = [&](Eigen::MatrixXf& x, int k) {
+            Timer timer;
             level_stats[size_t(k) * 3 + c] =
                 compressLevel(x, k, c, ctx, settings, out.levels[size_t(k)][c], out.mean);
-            if (k > 0)
-                addUpsampledResidual(x, out.levels[size_t(k)][c], ctx, k,
-                                     matrices[size_t(k) - 1][c]);
-            x.resize(0, 0);
+            seconds_pca += timer.seconds();
             progress.advance();
+        };
+        // Level k's residual into the finer matrix; then level k is done and its matrix goes.
+        const auto carry = [&](Eigen::MatrixXf& x, int k, Eigen::MatrixXf& finer) {
+            Timer timer;
+            addUpsampledResidual(x, out.levels[size_t(k)][c], ctx, k, finer);
+            x.resize(0, 0);
+            seconds_pca += timer.seconds();
+        };
+        Eigen::MatrixXf level1;  // waits for level 0's matrix (see above)
+        if (levels > 1) {
+            std::vector<std::array<Eigen::MatrixXf, 3>> coarse = build(1, levels - 1);
+            for (int k = levels - 1; k >= 1; --k) {
+                Eigen::MatrixXf& x = coarse[size_t(k) - 1][c];
+                compress(x, k);
+                if (k > 1) carry(x, k, coarse[size_t(k) - 2][c]);
+            }
+            level1 = std::move(coarse[0][c]);
         }
-        seconds_pca += pca.seconds();
+        // The coarse levels' PCA workspaces went back to the allocator's per-thread arenas,
+        // which keep them (9 MiB at R 64, 1 spp): hand them back before the largest matrix.
+        malloc_trim(0);
+        std::vector<std::array<Eigen::MatrixXf, 3>> fine = build(0, 0);
+        Eigen::MatrixXf& x0 = fine[0][c];
+        if (levels > 1) carry(level1, 1, x0);
+        compress(x0, 0);
     }
     progress.finish();
 

@@ -49,10 +49,17 @@
 // "Filtering correctness"). The package layout and the renderers are unchanged:
 // reconstruction is the same sum.
 //
-// Memory: the raw BTF stays as it is; the matrices of all levels are built and compressed one
-// channel at a time (about 1/3 of the raw size at a time, R^2 x 6561 floats for level 0 and
-// a third of that for all the others), coarse to fine, each freed once its residual has gone
-// into the next level. The channels are not run concurrently because three level-0 matrices
+// Memory: the raw BTF stays as it is (the error pass reads it last); the level matrices are
+// built and compressed one channel at a time (R^2 x 6561 floats for level 0, a third of that
+// for all the others together), coarse to fine, each freed once its residual has gone into
+// the next finer level. Levels 1..L-1 are built first and level 0 only when they are done,
+// so that the level-0 matrix never shares the memory with the coarser levels' matrices and
+// PCA workspaces: on stones at R 64, 1 spp (bench-stage2, run side by side) the whole
+// pipeline's peak fell from 629 to 583 MiB, 2.04x to 1.89x the raw BTF (309 MiB; the shared
+// libraries hold 122 MiB), for 0.14 s more filtering (every image is filtered twice). What
+// is left at the peak is the raw BTF, level 0's and level 1's matrices (level 1's residual
+// goes into level 0) and the libraries: 1.74x the raw BTF at least while the raw BTF is
+// kept whole. The channels are not run concurrently because three level-0 matrices
 // together would exceed the 1.5x-raw memory target; each PCA is parallel inside.
 #pragma once
 
