@@ -133,7 +133,4 @@ nlohmann::json sceneJson(const Scene& scene, const std::string& file,
 // Creates the output folder `dir` (and its parents); Error naming it if that fails.
 void createOutputFolder(const std::filesystem::path& dir);
 
-// Writes `j` (2-space indent) to `path` atomically. Throws Error naming the path.
-void writeJsonFile(const std::filesystem::path& path, const nlohmann::json& j);
-
 }  // namespace btf

@@ -1,5 +1,6 @@
 #include "check/filtering.h"
 
+#include "core/atomic_file.h"
 #include "core/degrees.h"
 #include "core/directions.h"
 #include "core/error.h"
@@ -434,7 +435,7 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
     j["target"] = {{"min_lod", kTargetMinLod},
                    {"btf_to_mipmap_at_most", kTargetBtfToMipmapRatio},
                    {"met", result.target_met}};
-    if (write) writeJsonFile(options.output_dir / "filtering.json", j);
+    if (write) writeTextAtomic(options.output_dir / "filtering.json", j.dump(2) + "\n");
     return result;
 }
 
