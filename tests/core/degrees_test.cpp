@@ -13,8 +13,8 @@ TEST(Degrees, ParsesExactlyTwoNumbers) {
     const auto b = parseDegreePair("0.5,-720");
     ASSERT_TRUE(b);
     EXPECT_EQ(b->second, -720.0f);
-    for (const char* bad : {"", "30", "30,", ",45", "30;45", "30,45,0", "30x,45", "30,45y", "a,b",
-                            "1e99,0"})
+    for (const char* bad :
+         {"", "30", "30,", ",45", "30;45", "30,45,0", "30x,45", "30,45y", "a,b", "1e99,0"})
         EXPECT_FALSE(parseDegreePair(bad)) << bad;
 }
 
