@@ -11,6 +11,7 @@
 // 3 with --strict when the targets are missed.
 #include "check/check.h"
 #include "core/atomic_file.h"
+#include "core/command_line.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/scene.h"
@@ -121,15 +122,8 @@ int main(int argc, char** argv) {
     app.add_flag("--strict", a.strict, "exit 3 when the targets are missed");
     app.add_flag("-q,--quiet", a.quiet, "no progress or messages (errors only)");
     app.add_flag("-v,--verbose", a.verbose, "more messages");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
-        return 0;
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "btf-check: %s (see --help)\n", e.what());
-        return 2;
-    }
+    if (const std::optional<int> stop = btf::parseCommandLine(app, argc, argv, "btf-check"))
+        return *stop;
     try {
         return run(a);
     } catch (const std::exception& e) {  // btf::Error and anything a library throws

@@ -1,6 +1,7 @@
 #include "synth/cli.h"
 
 #include "core/atomic_file.h"
+#include "core/command_line.h"
 #include "core/degrees.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -241,15 +242,8 @@ int runSynth(int argc, char** argv) {
     app.add_option("--stats", a.stats, "write timings, ray counts, sizes and peak memory as JSON");
     app.add_flag("-q,--quiet", a.quiet, "no progress or messages (errors only)");
     app.add_flag("-v,--verbose", a.verbose, "more messages");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
-        return 0;
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "btf-synth: %s (see --help)\n", e.what());
-        return 2;
-    }
+    if (const std::optional<int> stop = parseCommandLine(app, argc, argv, "btf-synth"))
+        return *stop;
     json stats = {{"command", "btf-synth"}, {"error", nullptr}};
     int status = 0;
     try {
