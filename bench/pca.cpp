@@ -1,5 +1,5 @@
 // Spectra's truncated PCA against Eigen's dense SelfAdjointEigenSolver on the same level-0
-// matrix, in one run (issue 4 target: >= 20x faster at equal reconstruction error). Also
+// matrix, in one run, at equal reconstruction error. Also
 // times the two Spectra operators (matrix-free and explicit Gram) that synth/pca.cpp chooses
 // between.
 //

@@ -1,6 +1,5 @@
 // Stage 2 (filter + compress + pack, synth/stage2.h) on a traced scene: wall time per step
-// and peak memory against the raw BTF's size (issue 4 targets for the default scene at 1 spp:
-// the whole pipeline <= 10 s on 2 cores, peak memory <= 1.5x the raw BTF).
+// and peak memory against the raw BTF's size (the README's Measurements quote both).
 //
 //   bench-stage2 [SCENE.json] [--set KEY=VALUE ...] [--from-raw RAW.exr] [--raw-out RAW.exr]
 //                [-o OUT.btf.exr] [--no-errors]

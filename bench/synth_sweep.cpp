@@ -1,4 +1,4 @@
-// Synthesis accuracy against time (issue 6, part 1): how close the traced BTF images come to
+// Synthesis accuracy against time (the evaluation report's first section): how close the traced BTF images come to
 // a high-sample reference, and what each setting costs, for the three knobs of stage 1
 // (synth/trace.h):
 //   spp              btf.spp in {1, 2, 4, 8, 16, 64} (pixel integration: edges, shadow

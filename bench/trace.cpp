@@ -1,4 +1,4 @@
-// Stage 1 benchmarks (issue 3): the tracer against a bare Embree loop over the same rays,
+// Stage 1 benchmarks: the tracer against a bare Embree loop over the same rays,
 // the default scene's stage time, how time grows with resolution, spp and bounces, and the
 // peak memory at R = 128. Every ratio is measured in one run.
 //

@@ -1,4 +1,4 @@
-// btf-check on curved bases (check/check.h, issue 7): the GL curved relief renderer (bent rays
+// btf-check on curved bases (check/check.h): the GL curved relief renderer (bent rays
 // in tangent space, thesis algorithm 5) against the Embree-traced displaced base mesh
 // (synth/curved_trace.h) on a constant-height sphere and a small stones torus, a negative
 // control that the comparison sees a relief of the wrong depth, and the command line.

@@ -1,5 +1,5 @@
 // The Embree mesh against an independent brute-force ray / height-field intersection built
-// straight from notes/surface.md (double precision, every triangle and wall tested).
+// straight from the README's Surface convention (double precision, every triangle and wall tested).
 #include "synth/mesh.h"
 #include "core/error.h"
 #include "core/relief_map.h"
