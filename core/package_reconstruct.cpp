@@ -1,0 +1,76 @@
+// CPU reconstruction from a package (thesis algorithm 3) and the fitted mean it may use.
+#include "core/package_internal.h"
+
+#include "core/error.h"
+#include "core/ycbcr.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace btf {
+
+MeanFit meanFitFromImage(const Image& image) {
+    MeanFit fit;
+    for (int c = 0; c < 3; ++c) {
+        fit.ka[c] = image.at(0, 0, c);
+        fit.kd[c] = image.at(1, 0, c);
+        fit.ks[c] = image.at(2, 0, c);
+    }
+    fit.shininess = image.at(3, 0, 0);
+    return fit;
+}
+
+Image meanFitImage(const MeanFit& fit) {
+    Image image(4, 1, 3);
+    for (int c = 0; c < 3; ++c) {
+        image.at(0, 0, c) = fit.ka[c];
+        image.at(1, 0, c) = fit.kd[c];
+        image.at(2, 0, c) = fit.ks[c];
+    }
+    image.at(3, 0, 0) = fit.shininess;
+    return image;
+}
+
+glm::vec3 evalMeanFit(const MeanFit& fit, const glm::vec3& light, const glm::vec3& view) {
+    const float n_dot_l = std::clamp(light.z, 0.0f, 1.0f);
+    const glm::vec3 sum = light + view;
+    const float len = glm::length(sum);
+    // l = -v has no half vector; n is the limit of h for v and l both near the normal and a
+    // finite choice otherwise (the 81 directions never meet this case).
+    const glm::vec3 h = len > 1e-6f ? sum / len : glm::vec3(0, 0, 1);
+    const float n_dot_h = std::clamp(h.z, 0.0f, 1.0f);
+    return fit.ka + fit.kd * n_dot_l + fit.ks * std::pow(n_dot_h, fit.shininess);
+}
+
+Image reconstructImage(const Package& package, int view, int light, int finest_level,
+                       bool fitted_mean) {
+    const PackageInfo& info = package.info;
+    const PackageLayout layout = packageLayout(info.level_sizes, info.components);
+    const int r = info.resolution;
+    const int levels = info.levels();
+    if (view < 0 || view >= kViews || light < 0 || light >= kViews)
+        throw Error("reconstructImage: view/light index out of range");
+    if (fitted_mean && !package.mean_fit)
+        throw Error("reconstructImage: the package has no fitted mean (btf:mean is direct)");
+    glm::vec3 mu = meanValue(package, view, light);
+    if (fitted_mean)
+        mu = evalMeanFit(*package.mean_fit, direction(light).vector(), direction(view).vector());
+    Image out(r, r, 3);
+    for (int y = 0; y < r; ++y) {
+        for (int x = 0; x < r; ++x) {
+            glm::vec3 ycc = mu;
+            for (int k = std::max(finest_level, 0); k < levels; ++k) {
+                for (int c = 0; c < 3; ++c) {
+                    for (int j = 0; j < info.level_components[k][c]; ++j)
+                        ycc[c] += weightValue(package, layout, k, c, j, x >> k, y >> k) *
+                                  eigenValue(package, layout, k, c, j, view, light);
+                }
+            }
+            const glm::vec3 rgb = ycbcrToRgb(ycc);
+            for (int c = 0; c < 3; ++c) out.at(x, y, c) = rgb[c];
+        }
+    }
+    return out;
+}
+
+}  // namespace btf

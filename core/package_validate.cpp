@@ -1,0 +1,152 @@
+// Package validation: every attribute and part against the layout in core/package.h.
+#include "core/package_internal.h"
+
+#include "core/error.h"
+#include "core/ycbcr.h"
+
+#include <cmath>
+
+namespace btf {
+namespace {
+
+bool validBorder(const std::string& border) {
+    if (border == "none" || border == "black" || border == "average") return true;
+    const std::string prefix = "impute-";
+    if (border.rfind(prefix, 0) != 0 || border.size() == prefix.size()) return false;
+    for (size_t i = prefix.size(); i < border.size(); ++i)
+        if (border[i] < '0' || border[i] > '9') return false;
+    return std::stoi(border.substr(prefix.size())) >= 1;
+}
+
+void checkPart(const Image& image, const std::string& where, const std::string& name, int width,
+               int height, int channels) {
+    if (image.width != width || image.height != height || image.channels != channels)
+        throw Error(where + ": part '" + name + "' is " + std::to_string(image.width) + "x" +
+                    std::to_string(image.height) + " with " + std::to_string(image.channels) +
+                    " channels, expected " + std::to_string(width) + "x" + std::to_string(height) +
+                    " with " + std::to_string(channels));
+    if (image.data.size() != size_t(width) * height * channels)
+        throw Error(where + ": part '" + name + "' holds " + std::to_string(image.data.size()) +
+                    " values, expected " + std::to_string(size_t(width) * height * channels));
+    const long bad = findNonFinite(image);
+    if (bad >= 0)
+        throw Error(where + ": part '" + name + "' holds a non-finite value at texel " +
+                    std::to_string(bad / channels));
+}
+
+// A texture part: 1 x 1 or the relief map's size.
+void checkTexturePart(const Image& image, const Image& relief, const std::string& where,
+                      const std::string& name, int channels) {
+    if (image.width == 1 && image.height == 1)
+        checkPart(image, where, name, 1, 1, channels);
+    else
+        checkPart(image, where, name, relief.width, relief.height, channels);
+}
+
+}  // namespace
+
+void validatePackage(const Package& p, const std::string& where) {
+    const PackageInfo& info = p.info;
+    if (info.format_version != kPackageFormatVersion)
+        throw Error(where + ": btf:format_version is " + std::to_string(info.format_version) +
+                    ", this build reads " + std::to_string(kPackageFormatVersion));
+    if (info.direction_set != kPackageDirectionSet)
+        throw Error(where + ": btf:directions is \"" + info.direction_set + "\", expected \"" +
+                    kPackageDirectionSet + "\"");
+    if (info.color_space != kPackageColorSpace)
+        throw Error(where + ": btf:color is \"" + info.color_space + "\", expected \"" +
+                    kPackageColorSpace + "\"");
+    if (info.resolution < 1 || info.resolution > 8192)
+        throw Error(where + ": btf:resolution " + std::to_string(info.resolution) +
+                    " is outside [1, 8192]");
+    if (info.level_sizes != pyramidLevelSizes(info.resolution))
+        throw Error(where + ": btf:level_sizes \"" +
+                    joinInts(info.level_sizes.data(), info.level_sizes.size()) +
+                    "\" disagrees with btf:resolution " + std::to_string(info.resolution) +
+                    " (expected \"" +
+                    joinInts(pyramidLevelSizes(info.resolution).data(),
+                             pyramidLevelSizes(info.resolution).size()) +
+                    "\")");
+    const int levels = info.levels();
+    for (int c = 0; c < 3; ++c) {
+        if (info.components[c] < 0 || info.components[c] > kViews * kViews)
+            throw Error(where + ": btf:components has " + std::to_string(info.components[c]) +
+                        " for " + kChannelNames[c] + ", outside [0, 6561]");
+        if (info.requested_components[c] < info.components[c])
+            throw Error(where + ": btf:components exceeds btf:requested_components for " +
+                        kChannelNames[c]);
+    }
+    if (int(info.level_components.size()) != levels)
+        throw Error(where + ": btf:level_components has " +
+                    std::to_string(info.level_components.size()) + " levels, btf:levels is " +
+                    std::to_string(levels));
+    std::array<int, 3> most{0, 0, 0};
+    for (int k = 0; k < levels; ++k)
+        for (int c = 0; c < 3; ++c) {
+            const int kept = info.level_components[k][c];
+            if (kept < 0 || kept > info.components[c])
+                throw Error(where + ": btf:level_components gives level " + std::to_string(k) +
+                            " " + kChannelNames[c] + " " + std::to_string(kept) +
+                            " components, outside [0, " + std::to_string(info.components[c]) + "]");
+            most[c] = std::max(most[c], kept);
+        }
+    if (most != info.components)
+        throw Error(where + ": btf:components \"" + joinInts(info.components.data(), 3) +
+                    "\" is not the most btf:level_components keeps (\"" + joinInts(most.data(), 3) +
+                    "\")");
+    if (!validBorder(info.border))
+        throw Error(where + ": btf:border is \"" + info.border +
+                    "\", expected none, black, average or impute-N");
+    if (info.mean != "direct" && info.mean != "fit")
+        throw Error(where + ": btf:mean is \"" + info.mean + "\", expected direct or fit");
+    if (info.diffuse_model != "none" && info.diffuse_model != "lambert" &&
+        info.diffuse_model != "oren-nayar")
+        throw Error(where + ": btf:diffuse_model is \"" + info.diffuse_model + "\"");
+    if (info.specular_model != "none" && info.specular_model != "blinn-phong" &&
+        info.specular_model != "cook-torrance")
+        throw Error(where + ": btf:specular_model is \"" + info.specular_model + "\"");
+    if (!std::isfinite(info.depth) || info.depth < 0.0f)
+        throw Error(where + ": btf:depth is not a finite non-negative number");
+    if (!std::isfinite(info.light_intensity))
+        throw Error(where + ": btf:light_intensity is not finite");
+
+    const PackageLayout layout = packageLayout(info.level_sizes, info.components);
+    checkPart(p.eigen, where, "eigen", layout.eigen_size.x, layout.eigen_size.y, 4);
+    checkPart(p.weight, where, "weight", layout.weight_size.x, layout.weight_size.y, 4);
+    checkPart(p.mean, where, "mean", kViews, kViews, 3);
+    if (p.mean_fit.has_value() != (info.mean == "fit"))
+        throw Error(where + (p.mean_fit ? ": part 'mean_fit' is present but btf:mean is direct"
+                                        : ": btf:mean is fit but part 'mean_fit' is missing"));
+    if (p.mean_fit) {
+        checkPart(meanFitImage(*p.mean_fit), where, "mean_fit", 4, 1, 3);
+        const float s = p.mean_fit->shininess;
+        if (!(s >= kMinFitShininess && s <= kMaxFitShininess))
+            throw Error(where + ": part 'mean_fit' has shininess " + std::to_string(s) +
+                        ", outside [1, 10000]");
+    }
+    checkPart(p.index, where, "index", kIndexMapWidth, kIndexMapHeight, 3);
+    checkPart(p.index_weight, where, "index_weight", kIndexMapWidth, kIndexMapHeight, 3);
+    for (size_t i = 0; i < p.index.data.size(); ++i) {
+        const float id = p.index.data[i];
+        if (id < 0.0f || id > float(kViews - 1) || id != std::floor(id))
+            throw Error(where + ": part 'index' texel " + std::to_string(i / 3) + " holds " +
+                        std::to_string(id) + ", not a direction index");
+        const float w = p.index_weight.data[i];
+        // Weights come from barycentric coordinates: a little rounding outside [0, 1] is
+        // fine, anything else is a broken map.
+        if (w < -1e-4f || w > 1.0f + 1e-4f)
+            throw Error(where + ": part 'index_weight' texel " + std::to_string(i / 3) +
+                        " holds weight " + std::to_string(w) + ", outside [0, 1]");
+    }
+    checkPart(p.projection, where, "projection", 2, kViews, 3);
+    if (p.relief.width < 1 || p.relief.height < 1 || p.relief.channels != 4)
+        throw Error(where + ": part 'relief' is " + std::to_string(p.relief.width) + "x" +
+                    std::to_string(p.relief.height) + " with " + std::to_string(p.relief.channels) +
+                    " channels, expected 4 channels");
+    checkPart(p.relief, where, "relief", p.relief.width, p.relief.height, 4);
+    checkTexturePart(p.ambient, p.relief, where, "ambient", 3);
+    checkTexturePart(p.diffuse, p.relief, where, "diffuse", 4);
+    checkTexturePart(p.specular, p.relief, where, "specular", 4);
+}
+
+}  // namespace btf
