@@ -3,6 +3,7 @@
 // shaders/relief_common.glsl, and a cache of programs compiled with different #defines.
 #pragma once
 
+#include "core/shared_glsl.h"
 #include "runtime/camera.h"
 #include "runtime/gl_program.h"
 #include "runtime/render_settings.h"
@@ -17,14 +18,14 @@
 
 namespace btf {
 
-// Flags of FrameUniforms::models.z (shaders/relief_common.glsl FLAG_*).
-inline constexpr int kFlagTiled = 1;
-inline constexpr int kFlagShadows = 2;
-inline constexpr int kFlagFlat = 4;
-inline constexpr int kFlagForcedLod = 8;
-inline constexpr int kFlagShowLod = 16;
-inline constexpr int kFlagLinearWeights = 32;
-inline constexpr int kFlagMipmap = 64;  // TextureFilter::Mipmap
+// Flags of FrameUniforms::models.z: the shaders' own constants (shaders/shared_constants.glsl).
+using glsl::kFlagFlat;
+using glsl::kFlagForcedLod;
+using glsl::kFlagLinearWeights;
+using glsl::kFlagMipmap;
+using glsl::kFlagShadows;
+using glsl::kFlagShowLod;
+using glsl::kFlagTiled;
 
 // Uniform block `Frame` (binding 0) of shaders/relief_common.glsl, std140.
 struct alignas(16) FrameUniforms {

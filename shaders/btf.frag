@@ -35,7 +35,7 @@ void main() {
 #else
     colour = btfRadiance(hit.entry, v, light.xyz, lod);
 #endif
-    if (hasFlag(FLAG_SHOW_LOD)) colour = lodColour(lod);
+    if (hasFlag(kFlagShowLod)) colour = lodColour(lod);
     frag_colour = vec4(colour, 1.0f);
     gl_FragDepth = windowDepth(hit.position);
 }

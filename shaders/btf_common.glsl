@@ -1,7 +1,8 @@
 // BTF decompression (thesis 4.1, algorithms 3 and 4): direction indices, the rectifying
 // projection per view, mean + weighted eigen-ABRDFs per pyramid level, YCbCr -> RGB.
 //
-// Package layout: core/package.h (eigen texel (81 k + light, 81 g + view); weight tile (k, g)
+// Package layout: core/package.h (eigen texel (81 k + light, 81 g + view), 81 =
+// kDirectionCount; weight tile (k, g)
 // at level_tile[k].xy + (g s_k, 0), pixel (px, py) of level k at tile + (px, py), py = 0 the
 // image's top row; mean texel (light, view); projection texels (0, view) = (sx, sy, tx),
 // (1, view) = (ty, ox, oy); index maps over phi (x) and theta (y, row 0 = theta 0)).
@@ -9,7 +10,9 @@
 #ifndef BTF_BTF_COMMON_GLSL
 #define BTF_BTF_COMMON_GLSL
 
+#include "mean_fit.glsl"
 #include "relief_common.glsl"
+#include "shared_constants.glsl"
 #include "ycbcr.glsl"
 
 #define MAX_LEVELS 16
@@ -134,7 +137,7 @@ vec4 levelWeights(int k, int g, vec2 pixel, bool periodic) {
     ivec4 tile = level_tile[k];
     int size = tile.z;
     bool wraps = periodic && (size << k) == btf_shape.z;
-    if (hasFlag(FLAG_LINEAR_WEIGHTS) && wraps) {
+    if (hasFlag(kFlagLinearWeights) && wraps) {
         // Bilinear between the level's texel centres across the period's border, by hand: the
         // tile sits in an atlas, so the sampler cannot wrap it.
         vec2 pos = pixel / float(1 << k) - 0.5f;
@@ -151,7 +154,7 @@ vec4 levelWeights(int k, int g, vec2 pixel, bool periodic) {
         vec4 w11 = texelFetch(weight_map, base + ivec2(i1.x, i1.y), 0);
         return mix(mix(w00, w10, f.x), mix(w01, w11, f.x), f.y);
     }
-    if (hasFlag(FLAG_LINEAR_WEIGHTS)) {
+    if (hasFlag(kFlagLinearWeights)) {
         // Level-k texel i covers level-0 pixels [2^k i, 2^k (i + 1)): its centre is at
         // pixel / 2^k - 0.5 = i. Clamped to the tile's texel centres so the filter never
         // reaches a neighbouring tile.
@@ -181,7 +184,8 @@ vec3 levelSum(int view, int light_index, vec2 pixel, int first, float first_weig
             int used = min(group_count[c], (components[c] + 3) / 4);
             for (int n = 0; n < used; ++n) {
                 int g = first_group[c] + n;
-                vec4 e = texelFetch(eigen_map, ivec2(81 * k + light_index, 81 * g + view), 0);
+                ivec2 texel = ivec2(kDirectionCount * k + light_index, kDirectionCount * g + view);
+                vec4 e = texelFetch(eigen_map, texel, 0);
                 vec4 lanes = vec4(lessThan(ivec4(0, 1, 2, 3) + 4 * n, ivec4(components[c])));
                 level[c] += dot(levelWeights(k, g, pixel, periodic) * lanes, e);
             }
@@ -195,19 +199,14 @@ vec3 meanAt(int view, int light_index) {
     return texelFetch(mean_map, ivec2(light_index, view), 0).xyz;
 }
 
-// core/package.h evalMeanFit (thesis eq. 3.12): ka + kd (n.l) + ks (n.h)^s, n = +z.
+// The fitted mean (mean_fit.glsl) with the parameters of the mean_fit part (core/package.h
+// meanFitImage: x = 0 ka, 1 kd, 2 ks, 3 (s, 0, 0)).
 vec3 fittedMean(vec3 l, vec3 v) {
     vec3 ka = texelFetch(mean_fit_map, ivec2(0, 0), 0).xyz;
     vec3 kd = texelFetch(mean_fit_map, ivec2(1, 0), 0).xyz;
     vec3 ks = texelFetch(mean_fit_map, ivec2(2, 0), 0).xyz;
     float s = texelFetch(mean_fit_map, ivec2(3, 0), 0).x;
-    float n_dot_l = clamp(l.z, 0.0f, 1.0f);
-    vec3 sum = l + v;
-    float len = length(sum);
-    // l = -v has no half vector: n, as on the CPU
-    vec3 h = len > 1e-6f ? sum / len : vec3(0.0f, 0.0f, 1.0f);
-    // base >= 0 and s >= 1: pow is defined
-    return ka + kd * n_dot_l + ks * pow(clamp(h.z, 0.0f, 1.0f), s);
+    return meanFit(ka, kd, ks, s, l, v);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -103,7 +103,7 @@ void main() {
                  (lod + 1.0f) * curvedBtfRadiance(hit, view, 0.0f);
     }
 #endif
-    if (hasFlag(FLAG_SHOW_LOD)) colour = lodColour(lod);
+    if (hasFlag(kFlagShowLod)) colour = lodColour(lod);
     frag_colour = vec4(colour, 1.0f);
     gl_FragDepth = windowDepth(hit.world);
 }

@@ -213,15 +213,15 @@ bool traceCurvedSurface(vec3 start, vec2 uv, vec3 d, int binary_steps, out Curve
 // counts as lit, as for the flat renderer's shadow rays. Object-scale shadows (one part of
 // the torus on another) lie outside the volume and are not traced (thesis 4.3 neither).
 float curvedLightVisibility(CurvedHit hit, vec3 l) {
-    if (!hasFlag(FLAG_SHADOWS)) return 1.0f;
+    if (!hasFlag(kFlagShadows)) return 1.0f;
     // behind the hit triangle's plane: the solid (the sign of ng . l is that of the volume
     // normal against J^-1 l)
     if (dot(hit.ng, l) <= 0.0f) return 0.0f;
     float depth = volumeDepth();
     if (hit.p.z >= volume.w * depth) return 1.0f;  // nothing is above the highest point
-    // Lift straight up (a height field is always left that way), by the tracer's 2e-5 (1 +
-    // depth) and at least twice the hit's own bracket, in volume units.
-    float lift = max(2e-5f * (1.0f + depth), 2.0f * hit.error / heightScale());
+    // Lift straight up (a height field is always left that way), by the tracer's rayLift and
+    // at least twice the hit's own bracket, in volume units.
+    float lift = max(rayLift(depth), 2.0f * hit.error / heightScale());
     CurvedMarch m;
     return marchCurved(hit.p + vec3(0.0f, 0.0f, lift), l, depth, steps.z, 0, m) ? 0.0f : 1.0f;
 }
@@ -242,7 +242,7 @@ vec3 curvedReliefRadiance(CurvedHit hit, vec3 view) {
 // distance measured in tiles: lod_params hold R x the pixel footprint per (u, v) unit, and
 // one tile spans sqrt(s_u s_v) world units there.
 float curvedLod(vec3 entry_world, TangentFrame f) {
-    if (hasFlag(FLAG_FORCED_LOD)) return lod_params.w;
+    if (hasFlag(kFlagForcedLod)) return lod_params.w;
     float distance = length(entry_world - eye.xyz);
     float tile = sqrt(f.scale.x * f.scale.y);  // >= 1e-6 (tangentFrame's floor)
     // max(): a zero footprint (a point at the eye) has no finite logarithm

@@ -13,7 +13,8 @@
 // - no swizzles beyond single components: GLM_FORCE_XYZW_ONLY leaves only .x .y .z .w, so
 //   write vec3(td) for td.rgb and td.w for td.a;
 // - no arrays, structs with constructors, or `out` keywords: use OUT(T) / INOUT(T);
-// - functions are declared BTF_INLINE (a header included by many C++ files needs inline);
+// - functions are declared BTF_INLINE (a header included by many C++ files needs inline),
+//   constants BTF_CONST (constexpr in C++, so that static_asserts can compare them);
 // - pow(x, y) is undefined in GLSL for x < 0, and for x = 0 with y <= 0: guard its base.
 #ifndef BTF_PRELUDE_GLSL
 #define BTF_PRELUDE_GLSL
@@ -38,6 +39,8 @@ using glm::exp2;
 using glm::floor;
 using glm::fract;
 using glm::inversesqrt;
+using glm::isinf;
+using glm::isnan;
 using glm::length;
 using glm::log;
 using glm::log2;
@@ -52,16 +55,23 @@ using glm::sqrt;
 #define OUT(T) T&
 #define INOUT(T) T&
 #define BTF_INLINE inline
+#define BTF_CONST constexpr
 
 #else  // GLSL
 
 #define OUT(T) out T
 #define INOUT(T) inout T
 #define BTF_INLINE
+#define BTF_CONST const
 
 #endif
 
 const float kPi = 3.14159265358979f;
 const float kInvPi = 0.318309886183791f;
+
+// Neither NaN nor infinite (GLSL has no isfinite).
+BTF_INLINE bool isFiniteValue(float x) {
+    return !isnan(x) && !isinf(x);
+}
 
 #endif  // BTF_PRELUDE_GLSL

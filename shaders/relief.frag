@@ -10,7 +10,7 @@ void main() {
     SurfaceHit hit;
     if (!traceSurface(ray, steps.y, hit)) discard;
     vec3 colour = reliefRadiance(hit, -ray.direction);
-    if (hasFlag(FLAG_SHOW_LOD)) colour = lodColour(fragmentLod(hit.entry));
+    if (hasFlag(kFlagShowLod)) colour = lodColour(fragmentLod(hit.entry));
     frag_colour = vec4(colour, 1.0f);
     gl_FragDepth = windowDepth(hit.position);
 }

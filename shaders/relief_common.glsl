@@ -4,16 +4,16 @@
 //
 // Relaxed cone stepping: Policarpo & Oliveira 2008, "Relaxed Cone Stepping for Relief
 // Mapping", GPU Gems 3 ch. 18, with the corrected cone ratios of thesis section 3.1.2
-// (algorithm 2); the stepping is core/relief_trace.cpp's traceRelief, line for line, and the
-// cell lookup is core/relief_map.cpp's ReliefMap::cellAt / heightAt / normalAt /
-// coneRatioAlong. Shading: thesis eq. 3.5 through lighting.glsl, with synth/trace.cpp's
+// (algorithm 2); the stepping is core/relief_trace.cpp's traceRelief with the rules of
+// relief_step.glsl, which both compile, and the cell lookup is core/relief_map.cpp's
+// ReliefMap::cellAt / heightAt / normalAt / coneRatioAlong. Shading: thesis eq. 3.5 through lighting.glsl, with synth/trace.cpp's
 // visibility rules (light behind the hit triangle's plane or a shadow-ray hit: unlit).
 //
 // Texture conventions (runtime/textures.h): every package part is uploaded as is, file row y
 // = GL texel row y, and read with texelFetch, so "row" below is the file's row (row 0 = the
 // v = 1 edge). Relief texels are the height image's grid (core/relief_map.h) and Ta, Td, Ts
-// follow core/scene.h's Texture::sample: texel row j sits at v = 1 - j / (H - 1), or
-// v = 1 - j / H (mod 1) when tiled. The one exception: with FLAG_MIPMAP, Ta, Td and Ts are
+// follow grid.glsl, which Texture::sample compiles too: texel row j sits at v = 1 - j / (H - 1),
+// or v = 1 - j / H (mod 1) when tiled. The one exception: with kFlagMipmap, Ta, Td and Ts are
 // read trilinearly with textureGrad (sampleColour), whose normalized coordinates are
 // converted from (u, v) under that same convention.
 //
@@ -21,16 +21,10 @@
 #ifndef BTF_RELIEF_COMMON_GLSL
 #define BTF_RELIEF_COMMON_GLSL
 
+#include "grid.glsl"
 #include "lighting.glsl"
-
-// Frame flags (FrameUniforms::models.z, runtime/surface_pass.h).
-#define FLAG_TILED 1
-#define FLAG_SHADOWS 2
-#define FLAG_FLAT 4
-#define FLAG_FORCED_LOD 8
-#define FLAG_SHOW_LOD 16
-#define FLAG_LINEAR_WEIGHTS 32
-#define FLAG_MIPMAP 64
+#include "relief_step.glsl"
+#include "shared_constants.glsl"
 
 // Mirrors runtime/surface_pass.h's FrameUniforms (std140).
 layout(std140, binding = 0) uniform Frame {
@@ -40,7 +34,7 @@ layout(std140, binding = 0) uniform Frame {
     vec4 light;          // xyz unit vector toward the light (tangent space), w = E0
     vec4 volume;         // x depth, y patch side E (0 = unbounded tiled), z min, w max height
     vec4 lod_params;     // lod = log2(max(distance * x + y, tiny)) + z, or w when forced
-    ivec4 models;        // x diffuse model, y specular model, z flags, w BTF resolution R
+    ivec4 models;        // x diffuse model, y specular model, z flags kFlag*, w BTF resolution R
     ivec4 steps;         // x cone steps, y binary steps, z shadow cone steps
     ivec4 viewport;      // xy framebuffer size in pixels
     ivec4 components;    // xyz: eigen-ABRDFs summed for Y, Cb, Cr (component preset)
@@ -51,16 +45,11 @@ layout(binding = TEX_AMBIENT) uniform sampler2D ambient_map;
 layout(binding = TEX_DIFFUSE) uniform sampler2D diffuse_map;
 layout(binding = TEX_SPECULAR) uniform sampler2D specular_map;
 
-// Same minimum step as core/relief_map.h (kMinStepSamples, kMinStepHeight).
-const float kMinStepSamples = 1.0f / 64.0f;
-const float kMinStepHeight = 1.0f / 4096.0f;
-const float kHuge = 1e30f;
-
 bool hasFlag(int flag) {
     return (models.z & flag) != 0;
 }
 bool isTiled() {
-    return hasFlag(FLAG_TILED);
+    return hasFlag(kFlagTiled);
 }
 float volumeDepth() {
     return volume.x;
@@ -180,37 +169,9 @@ vec3 cellGeometricNormal(Cell c) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Textures on the height grid: core/scene.h Texture::sample (bilinear, clamped or wrapped),
-// by hand from texelFetch so that the weights are exact floats as on the CPU.
+// Textures on the height grid: grid.glsl, clamped or wrapped as the frame says.
 vec4 sampleGrid(sampler2D map, vec2 uv) {
-    ivec2 size = textureSize(map, 0);
-    int w = size.x, h = size.y;
-    int x0, x1, y0, y1;
-    float fx, fy;
-    if (isTiled()) {
-        float x = (uv.x - floor(uv.x)) * float(w);
-        float y = ((1.0f - uv.y) - floor(1.0f - uv.y)) * float(h);
-        x0 = min(int(x), w - 1);
-        y0 = min(int(y), h - 1);
-        fx = x - float(x0);
-        fy = y - float(y0);
-        x1 = (x0 + 1) % w;
-        y1 = (y0 + 1) % h;
-    } else {
-        float x = clamp(uv.x, 0.0f, 1.0f) * float(max(w - 1, 0));
-        float y = (1.0f - clamp(uv.y, 0.0f, 1.0f)) * float(max(h - 1, 0));
-        x0 = min(int(x), max(w - 2, 0));
-        y0 = min(int(y), max(h - 2, 0));
-        fx = min(x - float(x0), 1.0f);
-        fy = min(y - float(y0), 1.0f);
-        x1 = min(x0 + 1, w - 1);
-        y1 = min(y0 + 1, h - 1);
-    }
-    vec4 t00 = texelFetch(map, ivec2(x0, y0), 0), t10 = texelFetch(map, ivec2(x1, y0), 0);
-    vec4 t01 = texelFetch(map, ivec2(x0, y1), 0), t11 = texelFetch(map, ivec2(x1, y1), 0);
-    vec4 top = t00 + fx * (t10 - t00);
-    vec4 bottom = t01 + fx * (t11 - t01);
-    return top + fy * (bottom - top);
+    return gridSample(map, uv, isTiled());
 }
 
 // ---------------------------------------------------------------------------------------
@@ -248,17 +209,20 @@ float windowDepth(vec3 p) {
 // direction (any length, direction.z < 0). Stops at t_limit (in direction's units) or where
 // the ray leaves the volume: the bottom, or the side of the patch [0, E]^2 when bounded.
 // Returns true on a hit with the final bracket [t_lo, t_hi] (t_hit its middle).
+// Unlike the CPU reference, which knows the unit square only and refuses an entry outside
+// it, this bounds the path by the patch and leaves the entry to the callers, which clamp it.
 bool traceRelief(vec3 entry, vec3 direction, float t_limit, int cone_steps, int binary_steps,
                  out float t_hit, out float t_lo, out float t_hi) {
     t_hit = 0.0f;
     t_lo = 0.0f;
     t_hi = 0.0f;
-    if (!(direction.z < 0.0f)) return false;  // rays must descend to meet the surface
+    if (!steppableRay(entry, direction)) return false;
     float depth = volumeDepth();
     // height units: z / depth (depth > 0 here; the flat depth-0 case never steps)
     vec3 p0 = vec3(entry.xy, entry.z / depth);
     vec3 d = vec3(direction.xy, direction.z / depth);
     float t_bottom = max(0.0f, p0.z / -d.z);
+    if (!isFiniteValue(t_bottom)) return false;
     float t_end = min(t_bottom, t_limit);
     float side = patchSide();
     if (side > 0.0f) {
@@ -272,22 +236,20 @@ bool traceRelief(vec3 entry, vec3 direction, float t_limit, int cone_steps, int 
     vec2 horizontal = run > 0.0f ? d.xy / run : vec2(0.0f);
     float fall = -d.z;
     vec2 spacing = reliefSpacing();
-    float min_dt = min(run > 0.0f ? kMinStepSamples * min(spacing.x, spacing.y) / run : kHuge,
-                       kMinStepHeight / fall);
+    float min_dt = minConeStep(run, fall, min(spacing.x, spacing.y));
     float t_prev = 0.0f;
     float t = 0.0f;
     for (int n = 0;; ++n) {
         vec3 p = p0 + t * d;
         Cell c = reliefCell(p.xy);
-        // land exactly on the floor, not 1 ulp above
-        float gap = (t >= t_bottom ? 0.0f : p.z) - cellHeight(c);
+        float gap = rayHeight(t, t_bottom, p.z) - cellHeight(c);
         if (gap <= 0.0f) {
             if (n == 0) return true;
             float lo = t_prev, hi = t;
             for (int b = 0; b < binary_steps; ++b) {
                 float mid = 0.5f * (lo + hi);
                 vec3 q = p0 + mid * d;
-                float g = (mid >= t_bottom ? 0.0f : q.z) - heightAt(q.xy);
+                float g = rayHeight(mid, t_bottom, q.z) - heightAt(q.xy);
                 if (g <= 0.0f) {
                     hi = mid;
                 } else {
@@ -300,10 +262,7 @@ bool traceRelief(vec3 entry, vec3 direction, float t_limit, int cone_steps, int 
             return true;
         }
         if (n >= cone_steps || t >= t_end) return false;
-        // thesis fig. 3.3: go to where the ray leaves the relaxed cone on the surface below p;
-        // c > 0 and fall > 0, so the divisor is > 0
-        float cone = cellConeRatio(c, horizontal);
-        float dt = max(cone * gap / (run + cone * fall), min_dt);
+        float dt = coneStep(cellConeRatio(c, horizontal), gap, run, fall, min_dt);
         t_prev = t;
         t = min(t + dt, t_end);
     }
@@ -402,7 +361,7 @@ bool traceSurface(Ray r, int binary_steps, out SurfaceHit hit) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Mipmapped colour textures (FLAG_MIPMAP): ordinary mipmapping of a relief-mapped surface.
+// Mipmapped colour textures (kFlagMipmap): ordinary mipmapping of a relief-mapped surface.
 // The footprint is the pixel's on the horizontal plane through the ray's entry into the
 // volume (for a top-face entry, exactly the screen-space derivative of the entry point), not
 // that of the hit: the hit jumps across occlusion edges from pixel to pixel, the plane does
@@ -453,13 +412,13 @@ vec4 sampleColour(sampler2D map, vec2 uv, vec2 duv_dx, vec2 duv_dy) {
 // (synth/trace.cpp's rules: only height-field points are occludable; nothing lies above the
 // highest point).
 float lightVisibility(SurfaceHit hit, vec3 l) {
-    if (hit.wall >= 0 || !hasFlag(FLAG_SHADOWS) || hasFlag(FLAG_FLAT)) return 1.0f;
+    if (hit.wall >= 0 || !hasFlag(kFlagShadows) || hasFlag(kFlagFlat)) return 1.0f;
     if (dot(hit.ng, l) <= 0.0f) return 0.0f;  // behind the triangle's plane: the solid
     float depth = volumeDepth();
     if (hit.position.z >= volume.w * depth) return 1.0f;
-    // Lift off the surface as the tracer does (2e-5 (1 + depth)), and at least twice the
-    // hit's own search error, so the shadow ray cannot start below its own triangle.
-    float lift = max(2e-5f * (1.0f + depth), 2.0f * hit.error);
+    // Lift off the surface as the tracer does (rayLift), and at least twice the hit's own
+    // search error, so the shadow ray cannot start below its own triangle.
+    float lift = max(rayLift(depth), 2.0f * hit.error);
     vec3 q = hit.position + hit.ng * lift;
     // A hit on (or within rounding of) a concave crease or vertex: the lift along one
     // triangle's normal can end under a steeper neighbour, inside the solid, and the shadow
@@ -495,7 +454,7 @@ vec3 reliefRadiance(SurfaceHit hit, vec3 view) {
     if (!isTiled()) uv = clamp(uv, 0.0f, 1.0f);  // walls: textures of the border texel
     vec3 ta;
     vec4 td, ts;
-    if (hasFlag(FLAG_MIPMAP)) {
+    if (hasFlag(kFlagMipmap)) {
         vec2 duv_dx, duv_dy;
         entryFootprint(hit.entry, duv_dx, duv_dy);
         ta = sampleColour(ambient_map, uv, duv_dx, duv_dy).xyz;
@@ -520,7 +479,7 @@ vec3 reliefRadiance(SurfaceHit hit, vec3 view) {
 // perspective camera, lod_params.y = R * pixel footprint for an orthographic one, so that
 // distance * x + y = R / (pixels per unit length).
 float fragmentLod(vec3 point) {
-    if (hasFlag(FLAG_FORCED_LOD)) return lod_params.w;
+    if (hasFlag(kFlagForcedLod)) return lod_params.w;
     float distance = length(point - eye.xyz);
     // max(): a zero footprint (a point at the eye) has no finite logarithm
     return log2(max(distance * lod_params.x + lod_params.y, 1e-20f)) + lod_params.z;

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/lighting.h"
+#include "core/shared_glsl.h"
 #include "synth/embree_device.h"
 #include "synth/shading_normals.h"
 
@@ -132,10 +133,9 @@ CurvedTracer::CurvedTracer(const Scene& scene)
             indices_.insert(indices_.end(), {c00, c10, c11, c00, c11, c01});
         }
     }
-    // Hit points carry float rounding of the world coordinates (|x| <= the bounding radius,
-    // ~1e-7 relative); 2e-5 of the volume's thickness scale (1 + depth) k clears that by
-    // two orders and stays far below a texel, as the flat tracer's offset does.
-    ray_offset_ = 2e-5f * (1.0f + scene.depth) * std::max(k, base_.boundingRadius(0.0f));
+    // The flat lift (rayLift) scaled to world units: hit points carry float rounding of the
+    // world coordinates, |x| <= the bounding radius (about 1e-7 relative).
+    ray_offset_ = glsl::rayLift(scene.depth) * std::max(k, base_.boundingRadius(0.0f));
     // Owned here until both are built: the destructor does not run for a throwing constructor.
     ScenePtr surface = buildScene(positions_, indices_, "displaced curved surface");
     ScenePtr volume_shell = buildScene(shell, indices_, "curved volume shell");

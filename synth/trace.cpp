@@ -6,6 +6,7 @@
 #include "core/math.h"
 #include "core/projection.h"
 #include "core/relief_map.h"
+#include "core/shared_glsl.h"
 #include "synth/rng.h"
 #include "synth/sampling.h"
 #include "synth/shading_normals.h"
@@ -323,10 +324,7 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
         // covers depth 0, which buildReliefMap refuses.
         relief = shadingNormalMap(s.height, s.depth, s.tiled);
     }
-    // Hit points carry float rounding of |coordinates| <= 1 + depth (about 1e-7 relative);
-    // 2e-5 (1 + depth) clears that by two orders while staying far below a texel of any
-    // height field up to 4096 samples (2.4e-4).
-    ray_offset = 2e-5f * (1.0f + depth);
+    ray_offset = glsl::rayLift(depth);  // the shaders' shadow-ray lift
     origin_height = mesh.maxHeight() + 1e-4f * (1.0f + depth);
     strata_rows = strataRows(spp);
     strata_columns = spp / strata_rows;

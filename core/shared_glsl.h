@@ -1,0 +1,21 @@
+// The code and constants the GPU and the CPU both need, compiled as C++ from the shader
+// files (the one source; shaders/prelude.glsl says how such code is written):
+//   shaders/shared_constants.glsl  kDirectionCount, the frame flag bits kFlag*, rayLift
+//   shaders/grid.glsl              bilinear sampling on the height grid (Texture::sample)
+//   shaders/mean_fit.glsl          the fitted mean ABRDF (evalMeanFit)
+//   shaders/relief_step.glsl       the rules of relaxed cone stepping (traceRelief)
+// All in namespace btf::glsl; the GLSL macros (OUT, INOUT, BTF_INLINE) stay defined.
+#pragma once
+
+#include "core/directions.h"
+
+#include <glm/glm.hpp>
+
+namespace btf::glsl {
+#include "shaders/grid.glsl"
+#include "shaders/mean_fit.glsl"
+#include "shaders/relief_step.glsl"
+#include "shaders/shared_constants.glsl"
+
+static_assert(kDirectionCount == btf::kDirectionCount, "the shaders' direction count");
+}  // namespace btf::glsl

@@ -1,0 +1,31 @@
+// Values the runtime, the shaders and the synthesizer must agree on, written once. GLSL
+// includes this file; C++ includes it through core/shared_glsl.h (inside namespace
+// btf::glsl, see shaders/prelude.glsl).
+#ifndef BTF_SHARED_CONSTANTS_GLSL
+#define BTF_SHARED_CONSTANTS_GLSL
+
+#include "prelude.glsl"
+
+// Size of the direction set (core/directions.h, checked in core/shared_glsl.h): the
+// package's eigen and mean maps are blocks of kDirectionCount x kDirectionCount texels.
+BTF_CONST int kDirectionCount = 81;
+
+// Bits of the frame flags, FrameUniforms::models.z (runtime/surface_pass.h, the Frame block
+// of relief_common.glsl).
+BTF_CONST int kFlagTiled = 1;
+BTF_CONST int kFlagShadows = 2;
+BTF_CONST int kFlagFlat = 4;
+BTF_CONST int kFlagForcedLod = 8;
+BTF_CONST int kFlagShowLod = 16;
+BTF_CONST int kFlagLinearWeights = 32;
+BTF_CONST int kFlagMipmap = 64;  // TextureFilter::Mipmap
+
+// How far a secondary ray starts off its surface point, in volume units, for a volume of
+// thickness `depth` (relative to the side of the unit square). Hit points carry float
+// rounding of coordinates up to 1 + depth (about 1e-7 relative): 2e-5 (1 + depth) clears
+// that by two orders while staying far below a texel of any height field up to 4096 samples.
+BTF_INLINE float rayLift(float depth) {
+    return 2e-5f * (1.0f + depth);
+}
+
+#endif  // BTF_SHARED_CONSTANTS_GLSL
