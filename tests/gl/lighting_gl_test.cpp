@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/lighting.h"
 #include "core/math.h"
+#include "gl/gl_compute.h"
 #include "runtime/gl_context.h"
 #include "runtime/gl_program.h"
 #include "test_util.h"
@@ -14,7 +15,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <memory>
 #include <random>
 
 namespace btf {
@@ -164,36 +164,11 @@ std::vector<GpuInput> makeInputs(int count, unsigned seed) {
     return inputs;
 }
 
-class LightingGl : public testing::Test {
-protected:
-    static void SetUpTestSuite() { context_ = std::make_unique<GlContext>(); }
-    static void TearDownTestSuite() { context_.reset(); }
-    static std::unique_ptr<GlContext> context_;
-};
-std::unique_ptr<GlContext> LightingGl::context_;
+class LightingGl : public test::GlContextTest {};
 
 std::vector<vec4> runShader(GlContext& context, const std::vector<GpuInput>& inputs) {
-    const auto dir = test::tempDir("lighting_gl");
-    std::ofstream(dir / "lighting_test.comp") << kComputeShader;
-    GlProgram program = GlProgram::compute("lighting_test.comp", {}, dir);
-
-    GLuint buffers[2];
-    glCreateBuffers(2, buffers);
-    glNamedBufferStorage(buffers[0], GLsizeiptr(inputs.size() * sizeof(GpuInput)), inputs.data(),
-                         0);
-    std::vector<vec4> outputs(inputs.size() * kOutputsPerInput);
-    glNamedBufferStorage(buffers[1], GLsizeiptr(outputs.size() * sizeof(vec4)), nullptr, 0);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, buffers[0]);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, buffers[1]);
-    program.use();
-    glUniform1ui(program.uniformLocation("count"), GLuint(inputs.size()));
-    glDispatchCompute(GLuint((inputs.size() + 63) / 64), 1, 1);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    glGetNamedBufferSubData(buffers[1], 0, GLsizeiptr(outputs.size() * sizeof(vec4)),
-                            outputs.data());
-    glDeleteBuffers(2, buffers);
-    context.checkErrors("the lighting compute shader");
-    return outputs;
+    return test::runComputeShader(context, "lighting_test", kComputeShader, inputs,
+                                  kOutputsPerInput);
 }
 
 // How far the C++ result moves when n, l, v change by rounding-sized amounts: the

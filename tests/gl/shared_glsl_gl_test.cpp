@@ -1,0 +1,377 @@
+// The GLSL build of the code the GPU and the CPU share (core/shared_glsl.h: grid sampling,
+// the fitted mean, the relief stepping rules, the ray lift), run in compute shaders on the
+// headless EGL context (Mesa llvmpipe in CI), against the C++ functions the synthesizer and
+// the package reader call (Texture::sample, evalMeanFit, glsl::* in relief_trace.cpp).
+#include "core/package.h"
+#include "core/scene.h"
+#include "core/shared_glsl.h"
+#include "gl/gl_compute.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+namespace btf {
+namespace {
+
+using glm::vec3;
+using glm::vec4;
+
+uint32_t bitsOf(float x) {
+    uint32_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+
+// Distance in units in the last place between two finite floats of any sign (0 for +0, -0).
+double ulpDistance(float a, float b) {
+    auto ordered = [](float x) {
+        const int64_t magnitude = int64_t(bitsOf(x) & 0x7fffffffu);
+        return bitsOf(x) >> 31 ? -magnitude : magnitude;
+    };
+    return double(std::llabs(ordered(a) - ordered(b)));
+}
+
+bool sameBits(float a, float b) {
+    return bitsOf(a) == bitsOf(b) || (a == 0.0f && b == 0.0f);
+}
+
+class SharedGlsl : public test::GlContextTest {};
+
+// ---------------------------------------------------------------------------------------
+// Grid sampling: grid.glsl gridSample (the shaders' sampleGrid) vs Texture::sample.
+
+const char* const kGridShader = R"(#include "grid.glsl"
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Inputs { vec4 inputs[]; };  // u, v, tiled
+layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
+layout(binding = 0) uniform sampler2D map;
+uniform uint count;
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= count) return;
+    outputs[i] = gridSample(map, inputs[i].xy, inputs[i].z != 0.0);
+}
+)";
+
+// Coordinates that meet every branch: random ones in and beyond the unit square, the sample
+// positions of both conventions and their neighbouring floats, the edges, far-away and
+// non-finite values.
+std::vector<float> gridCoordinates(int texels, std::mt19937& rng) {
+    std::uniform_real_distribution<float> wide(-1.5f, 2.5f);
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<float> out = {0.0f,
+                              -0.0f,
+                              1.0f,
+                              std::nextafter(1.0f, 0.0f),
+                              std::nextafter(0.0f, -1.0f),
+                              1e7f,
+                              -1e7f,
+                              1e30f,
+                              std::nanf(""),
+                              inf,
+                              -inf};
+    for (int i = 0; i <= texels; ++i) {
+        for (const float t :
+             {float(i) / float(std::max(texels - 1, 1)), float(i) / float(texels)}) {
+            out.insert(out.end(), {t, std::nextafter(t, -inf), std::nextafter(t, inf), t - 1.0f});
+        }
+    }
+    for (int n = 0; n < 256; ++n) out.push_back(wide(rng));
+    return out;
+}
+
+GLuint uploadRgba(const Image& image) {
+    GLuint texture = 0;
+    glCreateTextures(GL_TEXTURE_2D, 1, &texture);
+    glTextureStorage2D(texture, 1, GL_RGBA32F, image.width, image.height);
+    // file row j = GL row j, as runtime/textures.h uploads the package's parts
+    glTextureSubImage2D(texture, 0, 0, 0, image.width, image.height, GL_RGBA, GL_FLOAT,
+                        image.data.data());
+    glTextureParameteri(texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return texture;
+}
+
+TEST_F(SharedGlsl, GridSampleMatchesTextureSample) {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> value(-1.0f, 2.0f);
+    const int sizes[][2] = {{1, 1}, {1, 5}, {2, 2}, {3, 7}, {16, 9}, {64, 33}};
+    long compared = 0, differing = 0;
+    double worst_ulps = 0.0;
+    for (const auto& size : sizes) {
+        Texture texture;
+        texture.image = Image(size[0], size[1], 4);
+        for (float& x : texture.image.data) x = value(rng);
+        std::vector<vec4> inputs;
+        const std::vector<float> us = gridCoordinates(size[0], rng);
+        const std::vector<float> vs = gridCoordinates(size[1], rng);
+        for (size_t n = 0; n < us.size() * 4; ++n) {
+            // every u with several v, both conventions
+            inputs.emplace_back(us[n % us.size()], vs[(n * 7 + n / us.size()) % vs.size()],
+                                float(n % 2), 0.0f);
+        }
+        const GLuint id = uploadRgba(texture.image);
+        const std::vector<vec4> gpu =
+            test::runComputeShader(*context_, "grid_test", kGridShader, inputs, 1,
+                                   [&](const GlProgram&) { glBindTextureUnit(0, id); });
+        glDeleteTextures(1, &id);
+        for (size_t n = 0; n < inputs.size(); ++n) {
+            float cpu[4] = {0, 0, 0, 0};
+            texture.sample(inputs[n].x, inputs[n].y, inputs[n].z != 0.0f, cpu);
+            for (int c = 0; c < 4; ++c) {
+                ++compared;
+                const float b = gpu[n][c];
+                ASSERT_TRUE(std::isfinite(cpu[c]) && std::isfinite(b))
+                    << size[0] << "x" << size[1] << " at " << inputs[n].x << ", " << inputs[n].y;
+                if (sameBits(cpu[c], b)) continue;
+                ++differing;
+                worst_ulps = std::max(worst_ulps, ulpDistance(cpu[c], b));
+                if (differing <= 10) {
+                    ADD_FAILURE() << size[0] << "x" << size[1] << " (u, v) = (" << inputs[n].x
+                                  << ", " << inputs[n].y << ") tiled " << inputs[n].z << " channel "
+                                  << c << ": C++ " << cpu[c] << " GLSL " << b;
+                }
+            }
+        }
+    }
+    std::printf("grid: %ld values, %ld differ, worst %.0f ulps\n", compared, differing, worst_ulps);
+    // Bit-exact: subtractions, products and float <-> int conversions, each rounded once in
+    // both builds, and texelFetch returns the stored floats.
+    EXPECT_EQ(differing, 0);
+}
+
+// ---------------------------------------------------------------------------------------
+// The fitted mean: mean_fit.glsl meanFit (the shaders' fittedMean) vs evalMeanFit.
+
+struct alignas(16) MeanFitInput {
+    vec4 ka, kd, ks, s, l, v;  // s.x = shininess
+};
+static_assert(sizeof(MeanFitInput) == 6 * 16, "std430 array stride of the shader's Input");
+
+const char* const kMeanFitShader = R"(#include "mean_fit.glsl"
+layout(local_size_x = 64) in;
+struct Input { vec4 ka; vec4 kd; vec4 ks; vec4 s; vec4 l; vec4 v; };
+layout(std430, binding = 0) readonly buffer Inputs { Input inputs[]; };
+layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
+uniform uint count;
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= count) return;
+    Input p = inputs[i];
+    outputs[i] = vec4(meanFit(p.ka.xyz, p.kd.xyz, p.ks.xyz, p.s.x, p.l.xyz, p.v.xyz), 0.0);
+}
+)";
+
+vec3 randomUnit(std::mt19937& rng) {
+    std::normal_distribution<float> gauss;
+    for (;;) {
+        const vec3 w(gauss(rng), gauss(rng), gauss(rng));
+        const float len = glm::length(w);
+        if (len > 1e-3f) return w / len;
+    }
+}
+
+// The 81 x 81 direction pairs the package's table holds, then random and adversarial pairs:
+// v = -l (no half vector), v = l, lights below the horizon, h = n; fits over the whole
+// shininess range with Cb, Cr coefficients of either sign.
+std::vector<MeanFitInput> meanFitInputs(std::mt19937& rng) {
+    std::uniform_real_distribution<float> coefficient(-0.5f, 1.5f), unit(0.0f, 1.0f);
+    std::vector<MeanFitInput> inputs;
+    for (int n = 0; n < kDirectionCount * kDirectionCount + 4096; ++n) {
+        MeanFitInput in;
+        in.ka = vec4(coefficient(rng), coefficient(rng), coefficient(rng), 0.0f);
+        in.kd = vec4(coefficient(rng), coefficient(rng), coefficient(rng), 0.0f);
+        in.ks = vec4(coefficient(rng), coefficient(rng), coefficient(rng), 0.0f);
+        const int p = n % 5;
+        const float s = p == 0   ? kMinFitShininess
+                        : p == 1 ? kMaxFitShininess
+                                 : kMinFitShininess * std::pow(kMaxFitShininess, unit(rng));
+        in.s = vec4(s, 0.0f, 0.0f, 0.0f);
+        vec3 l, v;
+        if (n < kDirectionCount * kDirectionCount) {
+            l = direction(n % kDirectionCount).vector();
+            v = direction(n / kDirectionCount).vector();
+        } else {
+            l = randomUnit(rng);
+            switch (n % 6) {
+                case 0:
+                    v = -l;
+                    break;
+                case 1:
+                    v = l;
+                    break;
+                case 2:
+                    v = vec3(-l.x, -l.y, l.z);
+                    break;  // h = n
+                case 3:
+                    l.z = -std::abs(l.z);
+                    v = randomUnit(rng);
+                    break;
+                default:
+                    v = randomUnit(rng);
+                    break;
+            }
+        }
+        in.l = vec4(l, 0.0f);
+        in.v = vec4(v, 0.0f);
+        inputs.push_back(in);
+    }
+    return inputs;
+}
+
+TEST_F(SharedGlsl, MeanFitMatchesEvalMeanFit) {
+    std::mt19937 rng(22);
+    const std::vector<MeanFitInput> inputs = meanFitInputs(rng);
+    const std::vector<vec4> gpu =
+        test::runComputeShader(*context_, "mean_fit_test", kMeanFitShader, inputs, 1);
+    long differing = 0, failures = 0;
+    double worst_ratio = 0.0, worst_relative = 0.0;
+    for (size_t n = 0; n < inputs.size(); ++n) {
+        const MeanFitInput& p = inputs[n];
+        const MeanFit fit{vec3(p.ka), vec3(p.kd), vec3(p.ks), p.s.x};
+        const vec3 cpu = evalMeanFit(fit, vec3(p.l), vec3(p.v));
+        const float n_dot_l = glm::clamp(p.l.z, 0.0f, 1.0f);
+        const vec3 h = glm::normalize(vec3(p.l) + vec3(p.v));
+        const float n_dot_h = std::isfinite(h.z) ? glm::clamp(h.z, 0.0f, 1.0f) : 1.0f;
+        const float specular = std::pow(n_dot_h, p.s.x);
+        for (int c = 0; c < 3; ++c) {
+            const double a = cpu[c], b = gpu[n][c];
+            ASSERT_TRUE(std::isfinite(b)) << "input " << n;
+            if (sameBits(cpu[c], gpu[n][c])) continue;
+            ++differing;
+            // Tolerance: the sum's rounding, a few ulps of its largest term (2^-21 of
+            // |ka| + |kd| n.l + |ks| p), plus the specular term's own: n.h may differ by an ulp
+            // or two (llvmpipe's length and division round differently), which the exponent
+            // multiplies by s (s 2^-22 relative), and GLSL's pow need only be accurate to a
+            // few ulps of exp2(s log2 n.h) (GLSL 4.50 section 4.7.1: 2^-20 (1 + |s log2 n.h|)
+            // relative, log2's error scaled by the exponent).
+            const double terms = std::abs(p.ka[c]) + std::abs(p.kd[c]) * n_dot_l +
+                                 std::abs(p.ks[c]) * specular;
+            const double exponent = n_dot_h > 0.0f ? std::abs(p.s.x * std::log2(n_dot_h)) : 0.0;
+            const double pow_error = std::abs(p.ks[c]) * specular *
+                                     (p.s.x * 0x1p-22 + 0x1p-20 * (1.0 + exponent));
+            const double tolerance = 0x1p-21 * terms + pow_error;
+            const double error = std::abs(a - b);
+            worst_ratio = std::max(worst_ratio, error / tolerance);
+            if (terms > 0.0) worst_relative = std::max(worst_relative, error / terms);
+            if (error > tolerance && ++failures <= 10) {
+                ADD_FAILURE() << "input " << n << " channel " << c << " s " << p.s.x << ": C++ "
+                              << a << " GLSL " << b << " tolerance " << tolerance;
+            }
+        }
+    }
+    std::printf(
+        "mean fit: %zu values, %ld differ, max error / (sum of |terms|) %.3g, max "
+        "error / tolerance %.3g\n",
+        inputs.size() * 3, differing, worst_relative, worst_ratio);
+    EXPECT_EQ(failures, 0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Relief stepping rules (relief_step.glsl) and the ray lift (shared_constants.glsl).
+
+struct alignas(16) StepInput {
+    vec4 entry, direction;  // steppableRay
+    vec4 step;              // minConeStep(x run, y fall, z spacing); coneStep(w cone, ...)
+    vec4 more;              // x gap, y min_dt, z t, w t_bottom
+    vec4 height;            // x z for rayHeight, y depth for rayLift
+};
+static_assert(sizeof(StepInput) == 5 * 16, "std430 array stride of the shader's Input");
+
+const char* const kStepShader = R"(#include "relief_step.glsl"
+#include "shared_constants.glsl"
+layout(local_size_x = 64) in;
+struct Input { vec4 entry; vec4 direction; vec4 step; vec4 more; vec4 height; };
+layout(std430, binding = 0) readonly buffer Inputs { Input inputs[]; };
+layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
+uniform uint count;
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= count) return;
+    Input p = inputs[i];
+    outputs[2u * i] = vec4(steppableRay(p.entry.xyz, p.direction.xyz) ? 1.0 : 0.0,
+                           minConeStep(p.step.x, p.step.y, p.step.z),
+                           coneStep(p.step.w, p.more.x, p.step.x, p.step.y, p.more.y),
+                           rayHeight(p.more.z, p.more.w, p.height.x));
+    outputs[2u * i + 1u] = vec4(rayLift(p.height.y), 0.0, 0.0, 0.0);
+}
+)";
+
+std::vector<StepInput> stepInputs(std::mt19937& rng) {
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    auto logUniform = [&](float lo, float hi) { return lo * std::pow(hi / lo, unit(rng)); };
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
+    // direction.z and one other component of every kind steppableRay tells apart
+    const float zs[] = {-1.0f, -1e-6f, -1e-11f, -1e-13f, 0.0f, -0.0f, 0.5f, -inf, nan, -1e-40f};
+    const float others[] = {0.0f, 0.3f, -2.0f, 1e30f, inf, -inf, nan, 1e-40f};
+    std::vector<StepInput> inputs;
+    for (int n = 0; n < 8192; ++n) {
+        StepInput in;
+        const vec3 d = randomUnit(rng);
+        in.entry = vec4(unit(rng), unit(rng), 0.1f * unit(rng), 0.0f);
+        in.direction = vec4(d.x, d.y, -std::abs(d.z), 0.0f);
+        if (n % 2 == 0) in.direction.z = zs[(n / 2) % 10];
+        if (n % 3 == 0) (n % 6 == 0 ? in.entry : in.direction)[(n / 3) % 3] = others[(n / 6) % 8];
+        const float run = n % 7 == 0 ? 0.0f : logUniform(1e-6f, 10.0f);
+        const float fall = logUniform(1e-9f, 10.0f);
+        in.step = vec4(run, fall, 1.0f / float(2 + n % 4096), logUniform(1e-6f, 1.0f));
+        const float t_bottom = logUniform(1e-3f, 1e3f);
+        const float t = n % 5 == 0 ? t_bottom : t_bottom * 2.0f * unit(rng);
+        in.more = vec4(logUniform(1e-8f, 1.0f), logUniform(1e-9f, 1e-2f), t, t_bottom);
+        in.height = vec4(unit(rng), n % 11 == 0 ? 0.0f : logUniform(1e-3f, 10.0f), 0.0f, 0.0f);
+        inputs.push_back(in);
+    }
+    return inputs;
+}
+
+TEST_F(SharedGlsl, ReliefStepRulesMatchCpp) {
+    std::mt19937 rng(23);
+    const std::vector<StepInput> inputs = stepInputs(rng);
+    const std::vector<vec4> gpu =
+        test::runComputeShader(*context_, "relief_step_test", kStepShader, inputs, 2);
+    const char* const names[5] = {"steppableRay", "minConeStep", "coneStep", "rayHeight",
+                                  "rayLift"};
+    long differing[5] = {0, 0, 0, 0, 0}, steppable = 0;
+    double worst_ulps[5] = {0, 0, 0, 0, 0};
+    for (size_t n = 0; n < inputs.size(); ++n) {
+        const StepInput& p = inputs[n];
+        const bool ok = glsl::steppableRay(vec3(p.entry), vec3(p.direction));
+        steppable += ok;
+        const float cpu[5] = {ok ? 1.0f : 0.0f, glsl::minConeStep(p.step.x, p.step.y, p.step.z),
+                              glsl::coneStep(p.step.w, p.more.x, p.step.x, p.step.y, p.more.y),
+                              glsl::rayHeight(p.more.z, p.more.w, p.height.x),
+                              glsl::rayLift(p.height.y)};
+        const float out[5] = {gpu[2 * n].x, gpu[2 * n].y, gpu[2 * n].z, gpu[2 * n].w,
+                              gpu[2 * n + 1].x};
+        for (int k = 0; k < 5; ++k) {
+            if (sameBits(cpu[k], out[k])) continue;
+            ++differing[k];
+            worst_ulps[k] = std::max(worst_ulps[k], ulpDistance(cpu[k], out[k]));
+            if (differing[k] <= 5) {
+                ADD_FAILURE() << names[k] << " input " << n << ": C++ " << cpu[k] << " GLSL "
+                              << out[k] << " (direction " << p.direction.x << ", " << p.direction.y
+                              << ", " << p.direction.z << ")";
+            }
+        }
+    }
+    for (int k = 0; k < 5; ++k) {
+        std::printf("%s: %zu values, %ld differ, worst %.0f ulps\n", names[k], inputs.size(),
+                    differing[k], worst_ulps[k]);
+    }
+    // both outcomes of the guard are exercised
+    EXPECT_GT(steppable, 100);
+    EXPECT_LT(steppable, long(inputs.size()) - 100);
+    // Bit-exact: single comparisons, products, sums and quotients, each rounded once in both
+    // builds, and the guard's NaN and infinity tests.
+    for (int k = 0; k < 5; ++k) EXPECT_EQ(differing[k], 0) << names[k];
+}
+
+}  // namespace
+}  // namespace btf
