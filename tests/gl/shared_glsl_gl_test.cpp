@@ -66,17 +66,9 @@ void main() {
 std::vector<float> gridCoordinates(int texels, std::mt19937& rng) {
     std::uniform_real_distribution<float> wide(-1.5f, 2.5f);
     const float inf = std::numeric_limits<float>::infinity();
-    std::vector<float> out = {0.0f,
-                              -0.0f,
-                              1.0f,
-                              std::nextafter(1.0f, 0.0f),
-                              std::nextafter(0.0f, -1.0f),
-                              1e7f,
-                              -1e7f,
-                              1e30f,
-                              std::nanf(""),
-                              inf,
-                              -inf};
+    const float one_below = std::nextafter(1.0f, 0.0f), zero_below = std::nextafter(0.0f, -1.0f);
+    std::vector<float> out = {0.0f,  -0.0f, 1.0f,          one_below, zero_below, 1e7f,
+                              -1e7f, 1e30f, std::nanf(""), inf,       -inf};
     for (int i = 0; i <= texels; ++i) {
         for (const float t :
              {float(i) / float(std::max(texels - 1, 1)), float(i) / float(texels)}) {
@@ -252,11 +244,11 @@ TEST_F(SharedGlsl, MeanFitMatchesEvalMeanFit) {
             // multiplies by s (s 2^-22 relative), and GLSL's pow need only be accurate to a
             // few ulps of exp2(s log2 n.h) (GLSL 4.50 section 4.7.1: 2^-20 (1 + |s log2 n.h|)
             // relative, log2's error scaled by the exponent).
-            const double terms = std::abs(p.ka[c]) + std::abs(p.kd[c]) * n_dot_l +
-                                 std::abs(p.ks[c]) * specular;
+            const double terms =
+                std::abs(p.ka[c]) + std::abs(p.kd[c]) * n_dot_l + std::abs(p.ks[c]) * specular;
             const double exponent = n_dot_h > 0.0f ? std::abs(p.s.x * std::log2(n_dot_h)) : 0.0;
-            const double pow_error = std::abs(p.ks[c]) * specular *
-                                     (p.s.x * 0x1p-22 + 0x1p-20 * (1.0 + exponent));
+            const double pow_error =
+                std::abs(p.ks[c]) * specular * (p.s.x * 0x1p-22 + 0x1p-20 * (1.0 + exponent));
             const double tolerance = 0x1p-21 * terms + pow_error;
             const double error = std::abs(a - b);
             worst_ratio = std::max(worst_ratio, error / tolerance);
