@@ -66,8 +66,9 @@ struct Cell {
     float fu, fv;             // local coordinates in [0, 1]
 };
 
-// relief::locateAxis: x in texel units along an axis of n samples.
+// relief::locateAxis (core/relief_cones.h): x in texel units along an axis of n samples.
 void locateAxis(float x, int n, bool tiled, out int c0, out int c1, out float f) {
+    if (!isFiniteValue(x)) x = 0.0f;  // keep every index inside the map, whatever the input
     if (tiled) {
         x -= floor(x / float(n)) * float(n);
         c0 = min(int(x), n - 1);  // x can round up to n
