@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/math.h"
+#include "core/names.h"
 #include "runtime/headless.h"
 #include "runtime/textures.h"
 #include "synth/curved_trace.h"
@@ -103,16 +104,6 @@ json pairJson(const PairResult& r) {
             {"gl_seconds", r.gl_seconds},
             {"embree_seconds", r.embree_seconds},
             {"image", r.image.empty() ? json(nullptr) : json(r.image)}};
-}
-
-const char* diffuseName(DiffuseModel m) {
-    return m == DiffuseModel::None ? "none" : m == DiffuseModel::Lambert ? "lambert" : "oren-nayar";
-}
-
-const char* specularName(SpecularModel m) {
-    return m == SpecularModel::None         ? "none"
-           : m == SpecularModel::BlinnPhong ? "blinn-phong"
-                                            : "cook-torrance";
 }
 
 }  // namespace
@@ -319,8 +310,8 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
     json& j = result.json;
     j["command"] = "btf-check";
     j["scene"] = sceneJson(scene, options.scene_file, options.overrides);
-    j["scene"]["diffuse_model"] = diffuseName(scene.diffuse_model);
-    j["scene"]["specular_model"] = specularName(scene.specular_model);
+    j["scene"]["diffuse_model"] = toString(scene.diffuse_model);
+    j["scene"]["specular_model"] = toString(scene.specular_model);
     j["scene"]["effective"] = scene.json;
     j["settings"] = {{"size", size},
                      {"spp", options.spp},
@@ -332,7 +323,7 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
                      {"camera", camera_json}};
     if (curved) {
         const BaseSurface& base = curved_tracer->base();
-        j["base"] = {{"shape", scene.base == BaseShape::Torus ? "torus" : "sphere"},
+        j["base"] = {{"shape", toString(scene.base)},
                      {"params", scene.base_params},
                      {"height_scale", base.heightScale()},
                      {"bounding_radius", base.boundingRadius(scene.depth)},

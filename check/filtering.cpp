@@ -374,8 +374,8 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
                     {"levels", info.levels()},
                     {"components", {info.components[0], info.components[1], info.components[2]}},
                     {"spp", scene_in.btf.spp},
-                    {"border", info.border},
-                    {"mean", info.mean}};
+                    {"border", borderName(info.border, info.impute_passes)},
+                    {"mean", toString(info.mean)}};
     j["settings"] = {{"lods", options.lods},
                      {"truth",
                       {{"size", truth_size},

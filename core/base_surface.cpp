@@ -3,6 +3,9 @@
 #include "core/base_surface.h"
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "core/names.h"
+#include "core/package.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,20 +21,7 @@ using nlohmann::json;
 
 constexpr double kTwoPi = 6.283185307179586;
 constexpr double kPiD = 3.141592653589793;
-constexpr int kMaxRepeat = 4096;  // tiles per direction; more is a typo, not a surface
 constexpr int kMaxSegments = 65536;
-
-const char* shapeName(BaseShape shape) {
-    switch (shape) {
-        case BaseShape::Plane:
-            return "plane";
-        case BaseShape::Torus:
-            return "torus";
-        case BaseShape::Sphere:
-            return "sphere";
-    }
-    return "?";
-}
 
 std::string key(const std::string& name) {
     return "base.params." + name;
@@ -53,7 +43,7 @@ public:
             std::string list;
             for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
             throw Error(
-                key(name) + ": unknown key for a " + shapeName(shape) +
+                key(name) + ": unknown key for a " + toString(shape) +
                 (list.empty() ? " base (it takes no parameters)" : " base (known: " + list + ")"));
         }
     }
@@ -80,14 +70,16 @@ public:
             return glm::vec2(fallback);
         }
         const std::string expected = key("repeat") + ": expected [U, V] with whole numbers in 1.." +
-                                     std::to_string(kMaxRepeat) + ", got " + it->dump();
+                                     std::to_string(kBaseRepeat.max) + ", got " + it->dump();
         if (!it->is_array() || it->size() != 2) throw Error(expected);
         glm::vec2 out;
         for (int k = 0; k < 2; ++k) {
             const json& n = (*it)[k];
             if (!n.is_number()) throw Error(expected);
             const double x = n.get<double>();
-            if (!(x >= 1.0 && x <= kMaxRepeat && x == std::floor(x))) throw Error(expected);
+            if (!(x >= double(kBaseRepeat.min) && x <= double(kBaseRepeat.max) &&
+                  x == std::floor(x)))
+                throw Error(expected);
             out[k] = float(x);
         }
         effective_["repeat"] = {int(out.x), int(out.y)};
@@ -125,6 +117,13 @@ glm::dvec2 cosSin(double turns) {
 }
 
 }  // namespace
+
+BaseSurface BaseSurface::fromPackage(const PackageInfo& info) {
+    const json params = json::parse(info.base_params, nullptr, false);
+    if (!params.is_object())
+        throw Error("btf:base_params is \"" + info.base_params + "\", not a JSON object");
+    return make(info.base_shape, params, info.tiled);
+}
 
 BaseSurface BaseSurface::fromScene(const Scene& scene) {
     return make(scene.base, scene.base_params, scene.tiled);
@@ -175,7 +174,7 @@ BaseSurface BaseSurface::make(BaseShape shape, const json& params, bool tiled) {
     // A curved base wraps the field around itself (thesis 4.3.1): only a tiled field joins
     // at the seams, and only a tiled BTF has no empty border to show there.
     if (!tiled)
-        throw Error(std::string("tiled: a ") + shapeName(shape) +
+        throw Error(std::string("tiled: a ") + toString(shape) +
                     " base needs \"tiled\": true (the height field wraps around the surface)");
     return s;
 }

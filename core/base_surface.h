@@ -43,6 +43,8 @@
 
 namespace btf {
 
+struct PackageInfo;
+
 // The base surface's local frame at one (u, v).
 struct BaseFrame {
     glm::vec3 position{0.0f};   // world point of the base surface at (u, v)
@@ -67,6 +69,8 @@ public:
     // the key on an unknown parameter, a wrong type or range, or a curved shape in a scene
     // that is not tiled.
     static BaseSurface fromScene(const Scene& scene);
+    // The base a package header records (btf:base_shape, btf:base_params, btf:tiled).
+    static BaseSurface fromPackage(const PackageInfo& info);
     // The same from the parts; `tiled` is the scene's "tiled".
     static BaseSurface make(BaseShape shape, const nlohmann::json& params, bool tiled);
 

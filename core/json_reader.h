@@ -3,6 +3,8 @@
 #pragma once
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "core/names.h"
 
 #include <nlohmann/json.hpp>
 
@@ -94,20 +96,22 @@ public:
         return out_[key] = int64_t(x);
     }
 
+    int64_t integer(const std::string& key, int64_t fallback, const Limit& limit) {
+        return integer(key, fallback, limit.min, limit.max);
+    }
+
+    // A value named in core/names.h's table for E.
+    template <typename E>
+    E choice(const std::string& key, E fallback) {
+        const std::string s = text(key, toString(fallback));
+        if (const std::optional<E> value = parseName<E>(s)) return *value;
+        throw Error(name(key) + ": '" + s + "' is not one of " + nameList<E>());
+    }
+
     std::string text(const std::string& key, const std::string& fallback) {
         const json* v = find(key);
         if (v && !v->is_string()) throw Error(name(key) + ": expected a string, got " + v->dump());
         return out_[key] = v ? v->get<std::string>() : fallback;
-    }
-
-    // Index of the value in `choices`.
-    int choice(const std::string& key, const std::string& fallback,
-               const std::vector<std::string>& choices) {
-        const std::string s = text(key, fallback);
-        const auto it = std::find(choices.begin(), choices.end(), s);
-        if (it == choices.end())
-            throw Error(name(key) + ": '" + s + "' is not one of " + joinNames(choices));
-        return int(it - choices.begin());
     }
 
 private:

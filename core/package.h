@@ -70,17 +70,24 @@
 //                               level kept; at most what was asked for)
 //   btf:requested_components string  btf.components as asked ("16,4,4")
 //   btf:level_components string "Y,Cb,Cr;Y,Cb,Cr;..." components kept, level 0 first
-//   btf:border          string  none | black | average | impute-N
+//   btf:border          string  none | black | average | impute-N (N in core/limits.h)
 //   btf:mean            string  direct | fit
 //   btf:color           string  kPackageColorSpace
-//   btf:scene           string  the effective scene JSON (Scene::json)
+//   btf:scene           string  the effective scene JSON (Scene::json), for people: no reader
+//                               needs it (packages without btf:base_shape excepted, below)
 //   btf:seed            string  the scene seed, decimal (EXR has no 64-bit integer)
 //   btf:depth float, btf:tiled int (0/1), btf:shadows int (0/1), btf:light_intensity float,
 //   btf:diffuse_model string (none | lambert | oren-nayar), btf:specular_model string
 //   (none | blinn-phong | cook-torrance): what the relief renderer needs from the scene.
+//   btf:base_shape      string  plane | torus | sphere (the scene's base.shape)
+//   btf:base_params     string  the scene's effective base.params as a JSON object, every
+//                               default filled in (core/base_surface.h), "{}" for the plane
+// Names are those of core/names.h. A package written before btf:base_shape existed reads with
+// the base of its btf:scene ("plane" when that has none).
 #pragma once
 
 #include "core/image.h"
+#include "core/modes.h"
 
 #include <glm/glm.hpp>
 
@@ -139,16 +146,19 @@ struct PackageInfo {
     std::array<int, 3> components{0, 0, 0};            // slots n_c in the maps
     std::array<int, 3> requested_components{0, 0, 0};  // as asked
     std::vector<std::array<int, 3>> level_components;  // kept, per level
-    std::string border = "average";                    // none | black | average | impute-N
-    std::string mean = "direct";                       // direct | fit
+    BorderMode border = BorderMode::Average;
+    int impute_passes = 0;  // N of impute-N (0 for the other modes)
+    MeanMode mean = MeanMode::Direct;
     std::string scene_json = "{}";
     uint64_t seed = 0;
     float depth = 0.0f;
     bool tiled = false;
     bool shadows = true;
     float light_intensity = 1.0f;
-    std::string diffuse_model = "lambert";  // none | lambert | oren-nayar
-    std::string specular_model = "none";    // none | blinn-phong | cook-torrance
+    DiffuseModel diffuse_model = DiffuseModel::Lambert;
+    SpecularModel specular_model = SpecularModel::None;
+    BaseShape base_shape = BaseShape::Plane;
+    std::string base_params = "{}";  // JSON object, as btf:base_params
 
     int levels() const { return int(level_sizes.size()); }
 };
@@ -158,7 +168,7 @@ struct Package {
     Image eigen;  // see the table above
     Image weight;
     Image mean;
-    std::optional<MeanFit> mean_fit;  // present exactly when info.mean == "fit"
+    std::optional<MeanFit> mean_fit;  // present exactly when info.mean is Fit
     Image index;
     Image index_weight;
     Image projection;

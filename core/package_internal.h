@@ -13,10 +13,23 @@ namespace btf {
 
 inline constexpr int kViews = kDirectionCount;
 
-// Part names in file order; mean_fit only with btf:mean = fit.
-inline constexpr const char* kPartNames[] = {"eigen",   "weight",       "mean",       "mean_fit",
-                                             "index",   "index_weight", "projection", "relief",
-                                             "ambient", "diffuse",      "specular"};
+// Every part in file order with the member a Package keeps it in. mean_fit (no image member:
+// Package::mean_fit, stored as meanFitImage) is present only with btf:mean = fit.
+struct PartEntry {
+    const char* name;
+    Image Package::*image;
+};
+inline constexpr PartEntry kParts[] = {{"eigen", &Package::eigen},
+                                       {"weight", &Package::weight},
+                                       {"mean", &Package::mean},
+                                       {"mean_fit", nullptr},
+                                       {"index", &Package::index},
+                                       {"index_weight", &Package::index_weight},
+                                       {"projection", &Package::projection},
+                                       {"relief", &Package::relief},
+                                       {"ambient", &Package::ambient},
+                                       {"diffuse", &Package::diffuse},
+                                       {"specular", &Package::specular}};
 
 std::string joinInts(const int* values, size_t count, char sep = ',');
 

@@ -36,18 +36,13 @@ std::vector<int> parseInts(const std::string& text, const std::string& what) {
 
 std::vector<std::pair<std::string, const Image*>> partsOf(const Package& p,
                                                           const Image* fit_image) {
-    std::vector<std::pair<std::string, const Image*>> parts = {
-        {"eigen", &p.eigen}, {"weight", &p.weight}, {"mean", &p.mean}};
-    if (p.mean_fit) parts.push_back({"mean_fit", fit_image});
-    for (const auto& part : std::initializer_list<std::pair<const char*, const Image*>>{
-             {"index", &p.index},
-             {"index_weight", &p.index_weight},
-             {"projection", &p.projection},
-             {"relief", &p.relief},
-             {"ambient", &p.ambient},
-             {"diffuse", &p.diffuse},
-             {"specular", &p.specular}})
-        parts.push_back({part.first, part.second});
+    std::vector<std::pair<std::string, const Image*>> parts;
+    for (const PartEntry& part : kParts) {
+        if (part.image)
+            parts.push_back({part.name, &(p.*part.image)});
+        else if (p.mean_fit)
+            parts.push_back({part.name, fit_image});
+    }
     return parts;
 }
 

@@ -8,34 +8,6 @@
 #include <algorithm>
 
 namespace btf {
-namespace {
-
-const char* diffuseName(DiffuseModel model) {
-    switch (model) {
-        case DiffuseModel::None:
-            return "none";
-        case DiffuseModel::Lambert:
-            return "lambert";
-        case DiffuseModel::OrenNayar:
-            return "oren-nayar";
-    }
-    return "lambert";
-}
-
-const char* specularName(SpecularModel model) {
-    switch (model) {
-        case SpecularModel::None:
-            return "none";
-        case SpecularModel::BlinnPhong:
-            return "blinn-phong";
-        case SpecularModel::CookTorrance:
-            return "cook-torrance";
-    }
-    return "none";
-}
-
-}  // namespace
-
 Image packageReliefMap(const Scene& scene) {
     // buildReliefMap needs depth > 0 (its tracer divides by it). The slopes are depth times
     // the height's derivatives, so a flat volume is the depth-1 map with zero slopes, exactly.
@@ -91,8 +63,10 @@ Package surfacePackage(const Scene& scene, const Image* relief) {
     info.tiled = scene.tiled;
     info.shadows = scene.shadows;
     info.light_intensity = scene.light_intensity;
-    info.diffuse_model = diffuseName(scene.diffuse_model);
-    info.specular_model = specularName(scene.specular_model);
+    info.diffuse_model = scene.diffuse_model;
+    info.specular_model = scene.specular_model;
+    info.base_shape = scene.base;
+    info.base_params = scene.base_params.dump();
     p.relief = relief ? *relief : packageReliefMap(scene);
     p.ambient = packageTexture(scene.ambient.image, 3, "ambient");
     p.diffuse = packageTexture(scene.diffuse.image, 4, "diffuse");

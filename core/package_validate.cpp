@@ -1,22 +1,16 @@
 // Package validation: every attribute and part against the layout in core/package.h.
 #include "core/package_internal.h"
 
+#include "core/base_surface.h"
 #include "core/error.h"
+#include "core/limits.h"
+#include "core/names.h"
 #include "core/ycbcr.h"
 
 #include <cmath>
 
 namespace btf {
 namespace {
-
-bool validBorder(const std::string& border) {
-    if (border == "none" || border == "black" || border == "average") return true;
-    const std::string prefix = "impute-";
-    if (border.rfind(prefix, 0) != 0 || border.size() == prefix.size()) return false;
-    for (size_t i = prefix.size(); i < border.size(); ++i)
-        if (border[i] < '0' || border[i] > '9') return false;
-    return std::stoi(border.substr(prefix.size())) >= 1;
-}
 
 void checkPart(const Image& image, const std::string& where, const std::string& name, int width,
                int height, int channels) {
@@ -43,10 +37,7 @@ void checkTexturePart(const Image& image, const Image& relief, const std::string
         checkPart(image, where, name, relief.width, relief.height, channels);
 }
 
-}  // namespace
-
-void validatePackage(const Package& p, const std::string& where) {
-    const PackageInfo& info = p.info;
+void checkIdentity(const PackageInfo& info, const std::string& where) {
     if (info.format_version != kPackageFormatVersion)
         throw Error(where + ": btf:format_version is " + std::to_string(info.format_version) +
                     ", this build reads " + std::to_string(kPackageFormatVersion));
@@ -56,26 +47,30 @@ void validatePackage(const Package& p, const std::string& where) {
     if (info.color_space != kPackageColorSpace)
         throw Error(where + ": btf:color is \"" + info.color_space + "\", expected \"" +
                     kPackageColorSpace + "\"");
-    if (info.resolution < 1 || info.resolution > 8192)
+}
+
+void checkLevels(const PackageInfo& info, const std::string& where) {
+    if (!kResolution.admits(info.resolution) || !isPowerOfTwo(info.resolution))
         throw Error(where + ": btf:resolution " + std::to_string(info.resolution) +
-                    " is outside [1, 8192]");
-    if (info.level_sizes != pyramidLevelSizes(info.resolution))
+                    " is not a power of two in " + rangeText(kResolution));
+    const std::vector<int> expected = pyramidLevelSizes(info.resolution);
+    if (info.level_sizes != expected)
         throw Error(where + ": btf:level_sizes \"" +
                     joinInts(info.level_sizes.data(), info.level_sizes.size()) +
                     "\" disagrees with btf:resolution " + std::to_string(info.resolution) +
-                    " (expected \"" +
-                    joinInts(pyramidLevelSizes(info.resolution).data(),
-                             pyramidLevelSizes(info.resolution).size()) +
-                    "\")");
-    const int levels = info.levels();
+                    " (expected \"" + joinInts(expected.data(), expected.size()) + "\")");
+}
+
+void checkComponents(const PackageInfo& info, const std::string& where) {
     for (int c = 0; c < 3; ++c) {
-        if (info.components[c] < 0 || info.components[c] > kViews * kViews)
+        if (!kComponents.admits(info.components[c]))
             throw Error(where + ": btf:components has " + std::to_string(info.components[c]) +
-                        " for " + kChannelNames[c] + ", outside [0, 6561]");
+                        " for " + kChannelNames[c] + ", outside " + rangeText(kComponents));
         if (info.requested_components[c] < info.components[c])
             throw Error(where + ": btf:components exceeds btf:requested_components for " +
                         kChannelNames[c]);
     }
+    const int levels = info.levels();
     if (int(info.level_components.size()) != levels)
         throw Error(where + ": btf:level_components has " +
                     std::to_string(info.level_components.size()) + " levels, btf:levels is " +
@@ -94,36 +89,41 @@ void validatePackage(const Package& p, const std::string& where) {
         throw Error(where + ": btf:components \"" + joinInts(info.components.data(), 3) +
                     "\" is not the most btf:level_components keeps (\"" + joinInts(most.data(), 3) +
                     "\")");
-    if (!validBorder(info.border))
-        throw Error(where + ": btf:border is \"" + info.border +
-                    "\", expected none, black, average or impute-N");
-    if (info.mean != "direct" && info.mean != "fit")
-        throw Error(where + ": btf:mean is \"" + info.mean + "\", expected direct or fit");
-    if (info.diffuse_model != "none" && info.diffuse_model != "lambert" &&
-        info.diffuse_model != "oren-nayar")
-        throw Error(where + ": btf:diffuse_model is \"" + info.diffuse_model + "\"");
-    if (info.specular_model != "none" && info.specular_model != "blinn-phong" &&
-        info.specular_model != "cook-torrance")
-        throw Error(where + ": btf:specular_model is \"" + info.specular_model + "\"");
+}
+
+// The enums hold named values (the reader parsed them); what is left is their ranges and the
+// base, which core/base_surface.h validates as the scene reader does.
+void checkSettings(const PackageInfo& info, const std::string& where) {
+    const bool impute = info.border == BorderMode::Impute;
+    if (impute ? !kImputePasses.admits(info.impute_passes) : info.impute_passes != 0)
+        throw Error(where + ": btf:border is \"" + borderName(info.border, info.impute_passes) +
+                    "\", expected " + nameList<BorderMode>(", ") + "-N with N in " +
+                    rangeText(kImputePasses));
     if (!std::isfinite(info.depth) || info.depth < 0.0f)
         throw Error(where + ": btf:depth is not a finite non-negative number");
-    if (!std::isfinite(info.light_intensity))
-        throw Error(where + ": btf:light_intensity is not finite");
+    if (!std::isfinite(info.light_intensity) || info.light_intensity < 0.0f)
+        throw Error(where + ": btf:light_intensity is not a finite non-negative number");
+    try {
+        BaseSurface::fromPackage(info);
+    } catch (const Error& e) {
+        throw Error(where + ": btf:base_shape " + toString(info.base_shape) + ": " + e.what());
+    }
+}
 
-    const PackageLayout layout = packageLayout(info.level_sizes, info.components);
-    checkPart(p.eigen, where, "eigen", layout.eigen_size.x, layout.eigen_size.y, 4);
-    checkPart(p.weight, where, "weight", layout.weight_size.x, layout.weight_size.y, 4);
+void checkMeanParts(const Package& p, const std::string& where) {
     checkPart(p.mean, where, "mean", kViews, kViews, 3);
-    if (p.mean_fit.has_value() != (info.mean == "fit"))
+    if (p.mean_fit.has_value() != (p.info.mean == MeanMode::Fit))
         throw Error(where + (p.mean_fit ? ": part 'mean_fit' is present but btf:mean is direct"
                                         : ": btf:mean is fit but part 'mean_fit' is missing"));
-    if (p.mean_fit) {
-        checkPart(meanFitImage(*p.mean_fit), where, "mean_fit", 4, 1, 3);
-        const float s = p.mean_fit->shininess;
-        if (!(s >= kMinFitShininess && s <= kMaxFitShininess))
-            throw Error(where + ": part 'mean_fit' has shininess " + std::to_string(s) +
-                        ", outside [1, 10000]");
-    }
+    if (!p.mean_fit) return;
+    checkPart(meanFitImage(*p.mean_fit), where, "mean_fit", 4, 1, 3);
+    const float s = p.mean_fit->shininess;
+    if (!(s >= kMinFitShininess && s <= kMaxFitShininess))
+        throw Error(where + ": part 'mean_fit' has shininess " + std::to_string(s) +
+                    ", outside [1, 10000]");
+}
+
+void checkDirectionParts(const Package& p, const std::string& where) {
     checkPart(p.index, where, "index", kIndexMapWidth, kIndexMapHeight, 3);
     checkPart(p.index_weight, where, "index_weight", kIndexMapWidth, kIndexMapHeight, 3);
     for (size_t i = 0; i < p.index.data.size(); ++i) {
@@ -139,14 +139,34 @@ void validatePackage(const Package& p, const std::string& where) {
                         " holds weight " + std::to_string(w) + ", outside [0, 1]");
     }
     checkPart(p.projection, where, "projection", 2, kViews, 3);
-    if (p.relief.width < 1 || p.relief.height < 1 || p.relief.channels != 4)
+}
+
+// The relief map has the height map's size, which the scene reader bounds by kHeightSize.
+void checkSurfaceParts(const Package& p, const std::string& where) {
+    if (!kHeightSize.admits(p.relief.width) || !kHeightSize.admits(p.relief.height) ||
+        p.relief.channels != 4)
         throw Error(where + ": part 'relief' is " + std::to_string(p.relief.width) + "x" +
                     std::to_string(p.relief.height) + " with " + std::to_string(p.relief.channels) +
-                    " channels, expected 4 channels");
+                    " channels, expected 4 channels and sides in " + rangeText(kHeightSize));
     checkPart(p.relief, where, "relief", p.relief.width, p.relief.height, 4);
     checkTexturePart(p.ambient, p.relief, where, "ambient", 3);
     checkTexturePart(p.diffuse, p.relief, where, "diffuse", 4);
     checkTexturePart(p.specular, p.relief, where, "specular", 4);
+}
+
+}  // namespace
+
+void validatePackage(const Package& p, const std::string& where) {
+    checkIdentity(p.info, where);
+    checkLevels(p.info, where);
+    checkComponents(p.info, where);
+    checkSettings(p.info, where);
+    const PackageLayout layout = packageLayout(p.info.level_sizes, p.info.components);
+    checkPart(p.eigen, where, "eigen", layout.eigen_size.x, layout.eigen_size.y, 4);
+    checkPart(p.weight, where, "weight", layout.weight_size.x, layout.weight_size.y, 4);
+    checkMeanParts(p, where);
+    checkDirectionParts(p, where);
+    checkSurfaceParts(p, where);
 }
 
 }  // namespace btf

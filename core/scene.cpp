@@ -13,20 +13,21 @@
 //   specular.map             {"value": [0.04, 0.04, 0.04, A]}, A = 32 for blinn-phong, else 0.3
 //   light.intensity          1.0          (>= 0; E0)
 //   shadows                  true
-//   interreflection.bounces  0            (0..16)
-//   interreflection.samples  16           (1..65536)
+//   interreflection.bounces  0
+//   interreflection.samples  16
 //   tiled                    false
 //   base.shape               "plane"      (plane | torus | sphere)
 //   base.params              torus: {"major_radius": 1.0, "minor_radius": 0.4 (< major),
 //                                    "repeat": [8, 3]}; sphere: {"radius": 1.0,
 //                                    "repeat": [8, 4]}; plane: {} (core/base_surface.h;
 //                                    torus and sphere need "tiled": true)
-//   btf.resolution           64           (power of two, 8..4096)
-//   btf.spp                  4            (1..65536)
+//   btf.resolution           64           (power of two)
+//   btf.spp                  4
 //   btf.components           [16, 4, 4]   ([Y, Cb, Cr] integers >= 0, or "Y/Cb/Cr")
-//   btf.border               "average"    (none | black | average | impute-N, N in 1..100)
+//   btf.border               "average"    (none | black | average | impute-N)
 //   btf.mean                 "direct"     (direct | fit)
 //   btf.seed                 0            (integer >= 0)
+// Integer ranges (resolution, spp, components, impute-N, bounces, samples, sizes): core/limits.h.
 // Texture slots: {"file": PATH} (relative to the scene file; stored absolute in Scene::json),
 // {"value": [...]} (1 x 1: height 1 number is refused, ambient 1 or 3, maps 1, 3 or 4), or
 // {"generator": NAME, "size": N or [W, H], ...} (core/generators.h; size defaults to 512 for
@@ -41,11 +42,15 @@
 #include "core/base_surface.h"
 #include "core/error.h"
 #include "core/json_reader.h"
+#include "core/limits.h"
+#include "core/names.h"
 #include "core/scene_slots.h"
+#include "core/ycbcr.h"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <tuple>
 
 namespace btf {
 
@@ -54,15 +59,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void readBtf(Reader& top, BtfSettings& btf) {
-    Reader r(top.find("btf"), "btf", top.out("btf"),
-             {"resolution", "spp", "components", "border", "mean", "seed"});
-    btf.resolution = int(r.integer("resolution", 64, 8, 4096));
-    if ((btf.resolution & (btf.resolution - 1)) != 0)
-        throw Error("btf.resolution: " + std::to_string(btf.resolution) + " is not a power of two");
-    btf.spp = int(r.integer("spp", 4, 1, 65536));
-
-    // components: [Y, Cb, Cr] or the thesis's preset notation "Y/Cb/Cr".
+// components: [Y, Cb, Cr] or the thesis's preset notation "Y/Cb/Cr".
+void readComponents(Reader& r, BtfSettings& btf) {
     const json* c = r.find("components");
     json components = json::array({16, 4, 4});
     if (c && c->is_string()) {
@@ -87,39 +85,49 @@ void readBtf(Reader& top, BtfSettings& btf) {
             "\"16/4/4\", got " +
             (c ? c->dump() : components.dump()));
     }
-    for (size_t k = 0; k < 3; ++k) btf.components[k] = int(components[k].get<double>());
-    r.out("components") = json::array({btf.components[0], btf.components[1], btf.components[2]});
-
-    const std::string border = r.text("border", "average");
-    btf.impute_passes = 0;
-    if (border == "none") {
-        btf.border = BorderMode::None;
-    } else if (border == "black") {
-        btf.border = BorderMode::Black;
-    } else if (border == "average") {
-        btf.border = BorderMode::Average;
-    } else {
-        const std::string prefix = "impute-";
-        const std::string n = border.substr(std::min(border.size(), prefix.size()));
-        const bool digits =
-            border.compare(0, prefix.size(), prefix) == 0 && allDigits(n) && n.size() <= 3;
-        if (!digits || std::stoi(n) < 1 || std::stoi(n) > 100) {
-            throw Error("btf.border: '" + border +
-                        "' is not one of none, black, average, impute-N (N in 1..100)");
-        }
-        btf.border = BorderMode::Impute;
-        btf.impute_passes = std::stoi(n);
-        r.out("border") = "impute-" + std::to_string(btf.impute_passes);
+    for (size_t k = 0; k < 3; ++k) {
+        const double n = components[k].get<double>();
+        if (!kComponents.admits(int64_t(std::min(n, 1e18))))
+            throw Error("btf.components: " + components[k].dump() + " for " +
+                        std::string(kChannelNames[k]) + " is outside " + rangeText(kComponents));
+        btf.components[k] = int(n);
     }
-    btf.mean = MeanMode(r.choice("mean", "direct", {"direct", "fit"}));
+    r.out("components") = json::array({btf.components[0], btf.components[1], btf.components[2]});
+}
 
+void readBorder(Reader& r, BtfSettings& btf) {
+    const std::string border = r.text("border", toString(BorderMode::Average));
+    const auto parsed = parseBorder(border);
+    if (!parsed || (parsed->first == BorderMode::Impute && !kImputePasses.admits(parsed->second)))
+        throw Error(
+            "btf.border: '" + border + "' is not one of none, black, average, impute-N (N in " +
+            std::to_string(kImputePasses.min) + ".." + std::to_string(kImputePasses.max) + ")");
+    std::tie(btf.border, btf.impute_passes) = *parsed;
+    r.out("border") = borderName(btf.border, btf.impute_passes);
+}
+
+uint64_t readSeed(Reader& r) {
     const json* seed = r.find("seed");
     if (seed && !(seed->is_number_unsigned() || (isIntegral(*seed) && seed->get<double>() >= 0)))
         throw Error("btf.seed: expected an integer >= 0, got " + seed->dump());
-    btf.seed = !seed                        ? 0
-               : seed->is_number_unsigned() ? seed->get<uint64_t>()
-                                            : uint64_t(seed->get<double>());
-    r.out("seed") = btf.seed;
+    const uint64_t value = !seed                        ? 0
+                           : seed->is_number_unsigned() ? seed->get<uint64_t>()
+                                                        : uint64_t(seed->get<double>());
+    r.out("seed") = value;
+    return value;
+}
+
+void readBtf(Reader& top, BtfSettings& btf) {
+    Reader r(top.find("btf"), "btf", top.out("btf"),
+             {"resolution", "spp", "components", "border", "mean", "seed"});
+    btf.resolution = int(r.integer("resolution", 64, kResolution));
+    if (!isPowerOfTwo(btf.resolution))
+        throw Error("btf.resolution: " + std::to_string(btf.resolution) + " is not a power of two");
+    btf.spp = int(r.integer("spp", 4, kSpp));
+    readComponents(r, btf);
+    readBorder(r, btf);
+    btf.mean = r.choice("mean", MeanMode::Direct);
+    btf.seed = readSeed(r);
 }
 
 Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::string>& overrides,
@@ -148,12 +156,12 @@ Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::stri
     {
         Reader ir(top.find("interreflection"), "interreflection", top.out("interreflection"),
                   {"bounces", "samples"});
-        scene.bounces = int(ir.integer("bounces", 0, 0, 16));
-        scene.bounce_samples = int(ir.integer("samples", 16, 1, 65536));
+        scene.bounces = int(ir.integer("bounces", 0, kBounces));
+        scene.bounce_samples = int(ir.integer("samples", 16, kBounceSamples));
     }
     {
         Reader base(top.find("base"), "base", top.out("base"), {"shape", "params"});
-        scene.base = BaseShape(base.choice("shape", "plane", {"plane", "torus", "sphere"}));
+        scene.base = base.choice("shape", BaseShape::Plane);
         const json* params = base.find("params");
         if (params && !params->is_object())
             throw Error("base.params: expected an object, got " + params->dump());
@@ -167,11 +175,8 @@ Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::stri
 
     Reader diffuse(top.find("diffuse"), "diffuse", top.out("diffuse"), {"model", "map"});
     Reader specular(top.find("specular"), "specular", top.out("specular"), {"model", "map"});
-    // Enum order matches DiffuseModel / SpecularModel.
-    scene.diffuse_model =
-        DiffuseModel(diffuse.choice("model", "lambert", {"none", "lambert", "oren-nayar"}));
-    scene.specular_model =
-        SpecularModel(specular.choice("model", "none", {"none", "blinn-phong", "cook-torrance"}));
+    scene.diffuse_model = diffuse.choice("model", DiffuseModel::Lambert);
+    scene.specular_model = specular.choice("model", SpecularModel::None);
 
     SlotContext ctx;
     ctx.base_dir = base_dir;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/image.h"
+#include "core/modes.h"
 
 #include <nlohmann/json.hpp>
 
@@ -13,14 +14,6 @@
 #include <vector>
 
 namespace btf {
-
-enum class DiffuseModel { None = 0, Lambert = 1, OrenNayar = 2 };
-enum class SpecularModel { None = 0, BlinnPhong = 1, CookTorrance = 2 };
-enum class BorderMode { None, Black, Average, Impute };
-enum class MeanMode { Direct, Fit };
-
-// Which base surface the height field is laid on (issue 7; "plane" until then).
-enum class BaseShape { Plane, Torus, Sphere };
 
 // A texture on the height field's grid. Texel (i, j) of a W x H texture sits at
 // u = i / (W - 1), v = 1 - j / (H - 1) (the same grid as the height samples; a tiled scene

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/generators.h"
+#include "core/limits.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +16,6 @@ namespace {
 
 constexpr double kHalfPi = 1.5707963267948966;
 constexpr int kDefaultHeightSize = 512;
-constexpr int kMaxTextureSize = 8192;
 
 std::string sizeText(int w, int h) {
     return std::to_string(w) + "x" + std::to_string(h);
@@ -91,9 +91,10 @@ void checkTexels(const Image& image, Slot slot, const std::string& key, const st
 
 void readSize(const json& size, const std::string& key, int& w, int& h) {
     auto dim = [&](const json& v) {
-        if (!isIntegral(v) || v.get<double>() < 1 || v.get<double>() > kMaxTextureSize)
-            throw Error(key + ": expected a size N or [W, H] with integers in [1, " +
-                        std::to_string(kMaxTextureSize) + "], got " + size.dump());
+        if (!isIntegral(v) || v.get<double>() < kTextureSize.min ||
+            v.get<double>() > kTextureSize.max)
+            throw Error(key + ": expected a size N or [W, H] with integers in " +
+                        rangeText(kTextureSize) + ", got " + size.dump());
         return int(v.get<double>());
     };
     if (size.is_array() && size.size() == 2) {
@@ -104,10 +105,116 @@ void readSize(const json& size, const std::string& key, int& w, int& h) {
     }
 }
 
+// A slot's image and how messages name where it came from.
+struct SlotImage {
+    Image image;
+    std::string source;
+};
+
+SlotImage loadFileSlot(const json& slot, Slot kind, const std::string& key, const SlotContext& ctx,
+                       json& out) {
+    const int channels = slotChannels(kind);
+    Image image;
+    std::string source;
+    Reader r(&slot, key, out, {"file"});
+    const std::string name = r.text("file", "");
+    fs::path path = name;
+    if (path.is_relative()) path = ctx.base_dir / path;
+    path = fs::absolute(path).lexically_normal();
+    out["file"] = path.string();
+    try {
+        image = toChannels(readImage(path), channels);
+    } catch (const Error& e) {
+        throw Error(key + ".file: '" + name + "': " + e.what());
+    }
+    source = "texture '" + name + "'";
+    return {std::move(image), source};
+}
+
+SlotImage loadValueSlot(const json& slot, Slot kind, const std::string& key, json& out) {
+    const int channels = slotChannels(kind);
+    Image image;
+    std::string source;
+    Reader r(&slot, key, out, {"value"});
+    const json& value = slot.at("value");
+    const bool count_ok = kind == Slot::Height ? value.size() == 1
+                          : kind == Slot::Ambient
+                              ? (value.size() == 1 || value.size() == 3)
+                              : (value.size() == 1 || value.size() == 3 || value.size() == 4);
+    const std::string counts = kind == Slot::Height    ? "1 number"
+                               : kind == Slot::Ambient ? "1 or 3 numbers"
+                                                       : "1, 3 or 4 numbers";
+    bool numbers = value.is_array();
+    for (const auto& x : value) numbers = numbers && x.is_number();
+    if (!numbers || !count_ok)
+        throw Error(key + ".value: expected an array of " + counts + ", got " + value.dump());
+    Image constant(1, 1, int(value.size()));
+    for (size_t k = 0; k < value.size(); ++k) constant.data[k] = value[k].get<float>();
+    image = toChannels(constant, channels);
+    out["value"] = value;
+    source = "value " + value.dump();
+    return {std::move(image), source};
+}
+
+SlotImage loadGeneratorSlot(const json& slot, Slot kind, const std::string& key,
+                            const SlotContext& ctx, json& out) {
+    const int channels = slotChannels(kind);
+    Image image;
+    std::string source;
+    const json& name_json = slot.at("generator");
+    if (!name_json.is_string())
+        throw Error(key + ".generator: expected a generator name, got " + name_json.dump());
+    const std::string name = name_json.get<std::string>();
+    const GeneratorInfo* info = findGenerator(name);
+    if (!info) {
+        std::vector<std::string> names;
+        for (const auto& g : generatorList()) names.push_back(g.name);
+        throw Error(key + ".generator: unknown generator '" + name +
+                    "' (known: " + joinNames(names) + ")");
+    }
+    if (info->needs_height && !ctx.height)
+        throw Error(key + ".generator: '" + name + "' colours a height map; it cannot make one");
+    int w = ctx.height ? ctx.height->width : kDefaultHeightSize;
+    int h = ctx.height ? ctx.height->height : kDefaultHeightSize;
+    if (slot.contains("size")) readSize(slot.at("size"), key + ".size", w, h);
+    json params = slot;
+    params.erase("generator");
+    params.erase("size");
+    params = completeGeneratorParams(*info, params, key);
+    source = "generator '" + name + "'";
+    out = params;
+    out["generator"] = name;
+    out["size"] = w == h ? json(w) : json::array({w, h});
+    if (ctx.height && (w != ctx.height->width || h != ctx.height->height)) {
+        throw Error(key + ": " + source + " is " + sizeText(w, h) + " but the height map is " +
+                    sizeText(ctx.height->width, ctx.height->height));
+    }
+    image = toChannels(generateTexture(name, params, w, h, ctx.tiled, ctx.height), channels);
+    return {std::move(image), source};
+}
+
+// Sides within core/limits.h (files included: the package reader refuses larger relief maps);
+// other slots 1 x 1 or the height map's size.
+void checkSlotSize(const SlotImage& s, Slot kind, const std::string& key, const SlotContext& ctx) {
+    const Image& image = s.image;
+    if (kind == Slot::Height && (image.width < kHeightSize.min || image.height < kHeightSize.min)) {
+        throw Error(key + ": " + s.source + " is " + sizeText(image.width, image.height) +
+                    "; a height map needs at least 2x2 samples (a flat one: {\"generator\": "
+                    "\"plane\", \"level\": L})");
+    }
+    if (!kTextureSize.admits(image.width) || !kTextureSize.admits(image.height))
+        throw Error(key + ": " + s.source + " is " + sizeText(image.width, image.height) +
+                    "; sides must be in " + rangeText(kTextureSize));
+    if (kind != Slot::Height && !(image.width == 1 && image.height == 1) &&
+        (image.width != ctx.height->width || image.height != ctx.height->height)) {
+        throw Error(key + ": " + s.source + " is " + sizeText(image.width, image.height) +
+                    " but the height map is " + sizeText(ctx.height->width, ctx.height->height));
+    }
+}
+
 // Loads one texture slot and records its effective form in `out`.
 Image loadSlot(const json& slot, Slot kind, const std::string& key, const SlotContext& ctx,
                json& out) {
-    const int channels = slotChannels(kind);
     const int sources = int(slot.is_object() && slot.contains("file")) +
                         int(slot.is_object() && slot.contains("value")) +
                         int(slot.is_object() && slot.contains("generator"));
@@ -117,84 +224,12 @@ Image loadSlot(const json& slot, Slot kind, const std::string& key, const SlotCo
                     "{\"generator\": NAME, ...}, got " +
                     slot.dump());
     }
-    Image image;
-    std::string source;
-    if (slot.contains("file")) {
-        Reader r(&slot, key, out, {"file"});
-        const std::string name = r.text("file", "");
-        fs::path path = name;
-        if (path.is_relative()) path = ctx.base_dir / path;
-        path = fs::absolute(path).lexically_normal();
-        out["file"] = path.string();
-        try {
-            image = toChannels(readImage(path), channels);
-        } catch (const Error& e) {
-            throw Error(key + ".file: '" + name + "': " + e.what());
-        }
-        source = "texture '" + name + "'";
-    } else if (slot.contains("value")) {
-        Reader r(&slot, key, out, {"value"});
-        const json& value = slot.at("value");
-        const bool count_ok = kind == Slot::Height ? value.size() == 1
-                              : kind == Slot::Ambient
-                                  ? (value.size() == 1 || value.size() == 3)
-                                  : (value.size() == 1 || value.size() == 3 || value.size() == 4);
-        const std::string counts = kind == Slot::Height    ? "1 number"
-                                   : kind == Slot::Ambient ? "1 or 3 numbers"
-                                                           : "1, 3 or 4 numbers";
-        bool numbers = value.is_array();
-        for (const auto& x : value) numbers = numbers && x.is_number();
-        if (!numbers || !count_ok)
-            throw Error(key + ".value: expected an array of " + counts + ", got " + value.dump());
-        Image constant(1, 1, int(value.size()));
-        for (size_t k = 0; k < value.size(); ++k) constant.data[k] = value[k].get<float>();
-        image = toChannels(constant, channels);
-        out["value"] = value;
-        source = "value " + value.dump();
-    } else {
-        const json& name_json = slot.at("generator");
-        if (!name_json.is_string())
-            throw Error(key + ".generator: expected a generator name, got " + name_json.dump());
-        const std::string name = name_json.get<std::string>();
-        const GeneratorInfo* info = findGenerator(name);
-        if (!info) {
-            std::vector<std::string> names;
-            for (const auto& g : generatorList()) names.push_back(g.name);
-            throw Error(key + ".generator: unknown generator '" + name +
-                        "' (known: " + joinNames(names) + ")");
-        }
-        if (info->needs_height && !ctx.height)
-            throw Error(key + ".generator: '" + name +
-                        "' colours a height map; it cannot make one");
-        int w = ctx.height ? ctx.height->width : kDefaultHeightSize;
-        int h = ctx.height ? ctx.height->height : kDefaultHeightSize;
-        if (slot.contains("size")) readSize(slot.at("size"), key + ".size", w, h);
-        json params = slot;
-        params.erase("generator");
-        params.erase("size");
-        params = completeGeneratorParams(*info, params, key);
-        source = "generator '" + name + "'";
-        out = params;
-        out["generator"] = name;
-        out["size"] = w == h ? json(w) : json::array({w, h});
-        if (ctx.height && (w != ctx.height->width || h != ctx.height->height)) {
-            throw Error(key + ": " + source + " is " + sizeText(w, h) + " but the height map is " +
-                        sizeText(ctx.height->width, ctx.height->height));
-        }
-        image = toChannels(generateTexture(name, params, w, h, ctx.tiled, ctx.height), channels);
-    }
-    if (kind == Slot::Height && (image.width < 2 || image.height < 2)) {
-        throw Error(key + ": " + source + " is " + sizeText(image.width, image.height) +
-                    "; a height map needs at least 2x2 samples (a flat one: {\"generator\": "
-                    "\"plane\", \"level\": L})");
-    }
-    if (kind != Slot::Height && !(image.width == 1 && image.height == 1) &&
-        (image.width != ctx.height->width || image.height != ctx.height->height)) {
-        throw Error(key + ": " + source + " is " + sizeText(image.width, image.height) +
-                    " but the height map is " + sizeText(ctx.height->width, ctx.height->height));
-    }
-    checkTexels(image, kind, key, source, ctx);
-    return image;
+    SlotImage s = slot.contains("file")    ? loadFileSlot(slot, kind, key, ctx, out)
+                  : slot.contains("value") ? loadValueSlot(slot, kind, key, out)
+                                           : loadGeneratorSlot(slot, kind, key, ctx, out);
+    checkSlotSize(s, kind, key, ctx);
+    checkTexels(s.image, kind, key, s.source, ctx);
+    return std::move(s.image);
 }
 
 }  // namespace

@@ -70,25 +70,8 @@ std::vector<std::string> baseMapUnitDefines() {
 }
 
 std::optional<BaseSurface> packageBase(const PackageInfo& info) {
-    nlohmann::json scene;
-    try {
-        scene = nlohmann::json::parse(info.scene_json);
-    } catch (const nlohmann::json::exception&) {
-        throw Error("package: btf:scene is not valid JSON");
-    }
-    if (!scene.is_object() || !scene.contains("base")) return std::nullopt;
-    const nlohmann::json& base = scene["base"];
-    const std::string shape = base.value("shape", std::string("plane"));
-    BaseShape s;
-    if (shape == "plane") return std::nullopt;
-    if (shape == "torus") {
-        s = BaseShape::Torus;
-    } else if (shape == "sphere") {
-        s = BaseShape::Sphere;
-    } else {
-        throw Error("base.shape: unknown shape '" + shape + "' (plane, torus or sphere)");
-    }
-    return BaseSurface::make(s, base.value("params", nlohmann::json::object()), info.tiled);
+    if (info.base_shape == BaseShape::Plane) return std::nullopt;
+    return BaseSurface::fromPackage(info);
 }
 
 BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {

@@ -53,9 +53,9 @@ inline constexpr int kBaseMapTexelsPerTile = 32;
 // "TEX_BASE_NORMAL 11", ... for GlProgram's defines.
 std::vector<std::string> baseMapUnitDefines();
 
-// The curved base of a package's scene (PackageInfo::scene_json "base"), or nullopt for a
-// flat one (no "base", or shape "plane"). Throws Error naming the key for an unknown shape
-// or bad parameters.
+// The curved base a package records (btf:base_shape, btf:base_params), or nullopt for the
+// plane. readPackage has validated it; a PackageInfo built in code may still throw Error
+// naming the key for bad parameters.
 std::optional<BaseSurface> packageBase(const PackageInfo& info);
 
 // One attribute of an interleaved float vertex; attribute n is read at shader location n.

@@ -42,7 +42,7 @@ void BtfRenderer::draw(const Camera& camera, const RenderSettings& settings) {
         throw Error(
             "--interp fit needs a package with a fitted mean (btf:mean = fit), this one "
             "has btf:mean = " +
-            textures_.info().mean);
+            std::string(toString(textures_.info().mean)));
     std::vector<std::string> defines = {
         std::string("INTERP_") + (settings.interpolation == Interpolation::Nearest ? "NEAREST"
                                   : settings.interpolation == Interpolation::Mean  ? "MEAN"

@@ -114,7 +114,7 @@ void CurvedRenderer::draw(const Camera& camera, const RenderSettings& settings) 
             throw Error(
                 "--interp fit needs a package with a fitted mean (btf:mean = fit), this one has "
                 "btf:mean = " +
-                textures_.info().mean);
+                std::string(toString(textures_.info().mean)));
         defines.push_back(settings.mode == RenderMode::Mixed ? "CURVED_MIXED" : "CURVED_BTF");
         if (settings.mode == RenderMode::Btf && options_.flat_reference)
             defines.push_back("CURVED_FLAT_REFERENCE");

@@ -3,6 +3,8 @@
 #pragma once
 
 #include "core/error.h"
+#include "core/modes.h"
+#include "core/names.h"
 
 #include <glm/glm.hpp>
 
@@ -11,29 +13,6 @@
 #include <string>
 
 namespace btf {
-
-// Thesis chapter 4: relief mapping (3.1.2), the BTF (4.1) or the LoD mix of both (4.2).
-enum class RenderMode { Relief, Btf, Mixed };
-
-// Direction interpolation of the BTF (thesis 4.1.4, algorithm 4): nearest view and light;
-// the mean interpolated over the 3 x 3 nearest pairs, levels nearest ("mean-only"); mean and
-// levels over all 9 pairs ("full"); the fitted Blinn-Phong mean at the exact directions,
-// levels nearest ("fit", needs a package with btf:mean = fit).
-enum class Interpolation { Nearest, Mean, Full, Fit };
-
-// How the weight map is read between its texels. Nearest: each level's texel holding the
-// pixel, which is how the pyramid's levels add up (coarser levels nearest-upsampled,
-// core/package.h reconstructImage). Linear: bilinear within each level's tile (smoother
-// close-ups; no longer the package's own reconstruction).
-enum class WeightFilter { Nearest, Linear };
-
-// How the relief renderer reads Ta / Td / Ts. None: bilinear at the hit from the finest
-// texels, as the synthesizer does (core/scene.h Texture::sample). Mipmap: ordinary trilinear
-// mipmapping at the hit, the mip level chosen from the pixel's footprint on the horizontal
-// plane through the ray's entry into the volume (relief_common.glsl sampleColour). Either way
-// only the colours are filtered: shadows, occlusion and normals stay one ray per pixel,
-// which is what the BTF's prefiltering adds (thesis 5.1, issue 6 "Filtering correctness").
-enum class TextureFilter { None, Mipmap };
 
 struct RenderSettings {
     RenderMode mode = RenderMode::Mixed;
@@ -62,55 +41,39 @@ struct RenderSettings {
     std::array<int, 3> components{-1, -1, -1};
 };
 
+// The names of core/names.h, with the command-line errors for unknown ones.
 inline const char* modeName(RenderMode m) {
-    switch (m) {
-        case RenderMode::Relief:
-            return "relief";
-        case RenderMode::Btf:
-            return "btf";
-        case RenderMode::Mixed:
-            return "mixed";
-    }
-    return "mixed";
+    return toString(m);
 }
 
 inline const char* interpolationName(Interpolation i) {
-    switch (i) {
-        case Interpolation::Nearest:
-            return "nearest";
-        case Interpolation::Mean:
-            return "mean";
-        case Interpolation::Full:
-            return "full";
-        case Interpolation::Fit:
-            return "fit";
-    }
-    return "full";
-}
-
-inline RenderMode parseMode(const std::string& s) {
-    if (s == "relief") return RenderMode::Relief;
-    if (s == "btf") return RenderMode::Btf;
-    if (s == "mixed") return RenderMode::Mixed;
-    throw Error("--mode: unknown mode '" + s + "' (relief, btf or mixed)");
-}
-
-inline Interpolation parseInterpolation(const std::string& s) {
-    if (s == "nearest") return Interpolation::Nearest;
-    if (s == "mean") return Interpolation::Mean;
-    if (s == "full") return Interpolation::Full;
-    if (s == "fit") return Interpolation::Fit;
-    throw Error("--interp: unknown interpolation '" + s + "' (nearest, mean, full or fit)");
+    return toString(i);
 }
 
 inline const char* textureFilterName(TextureFilter f) {
-    return f == TextureFilter::Mipmap ? "mipmap" : "none";
+    return toString(f);
+}
+
+inline RenderMode parseMode(const std::string& s) {
+    if (const auto m = parseName<RenderMode>(s)) return *m;
+    throw Error("--mode: unknown mode '" + s + "' (" + nameList<RenderMode>(" or ") + ")");
+}
+
+inline Interpolation parseInterpolation(const std::string& s) {
+    if (const auto i = parseName<Interpolation>(s)) return *i;
+    throw Error("--interp: unknown interpolation '" + s + "' (" + nameList<Interpolation>(" or ") +
+                ")");
+}
+
+inline WeightFilter parseWeightFilter(const std::string& s) {
+    if (const auto f = parseName<WeightFilter>(s)) return *f;
+    throw Error("--filter: unknown filter '" + s + "' (" + nameList<WeightFilter>(" or ") + ")");
 }
 
 inline TextureFilter parseTextureFilter(const std::string& s) {
-    if (s == "none") return TextureFilter::None;
-    if (s == "mipmap") return TextureFilter::Mipmap;
-    throw Error("--texture-filter: unknown texture filter '" + s + "' (none or mipmap)");
+    if (const auto f = parseName<TextureFilter>(s)) return *f;
+    throw Error("--texture-filter: unknown texture filter '" + s + "' (" +
+                nameList<TextureFilter>(" or ") + ")");
 }
 
 }  // namespace btf

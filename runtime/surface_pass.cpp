@@ -6,24 +6,6 @@
 #include <cmath>
 
 namespace btf {
-namespace {
-
-int diffuseModelNumber(const std::string& name) {
-    if (name == "none") return 0;
-    if (name == "lambert") return 1;
-    if (name == "oren-nayar") return 2;
-    throw Error("package: unknown btf:diffuse_model '" + name + "'");
-}
-
-int specularModelNumber(const std::string& name) {
-    if (name == "none") return 0;
-    if (name == "blinn-phong") return 1;
-    if (name == "cook-torrance") return 2;
-    throw Error("package: unknown btf:specular_model '" + name + "'");
-}
-
-}  // namespace
-
 FrameUniforms frameUniforms(const PackageTextures& textures, const Camera& camera,
                             const RenderSettings& s) {
     const PackageInfo& info = textures.info();
@@ -63,8 +45,9 @@ FrameUniforms frameUniforms(const PackageTextures& textures, const Camera& camer
     if (s.show_lod) flags |= kFlagShowLod;
     if (s.weight_filter == WeightFilter::Linear) flags |= kFlagLinearWeights;
     if (s.texture_filter == TextureFilter::Mipmap) flags |= kFlagMipmap;
-    f.models = glm::ivec4(diffuseModelNumber(info.diffuse_model),
-                          specularModelNumber(info.specular_model), flags, info.resolution);
+    // The enums are numbered as the shaders number the models (core/modes.h).
+    f.models =
+        glm::ivec4(int(info.diffuse_model), int(info.specular_model), flags, info.resolution);
     f.steps = glm::ivec4(s.cone_steps, s.binary_steps, s.shadow_steps, 0);
     f.viewport = glm::ivec4(camera.width, camera.height, 0, 0);
     for (int c = 0; c < 3; ++c)

@@ -33,10 +33,10 @@ struct Arguments {
     std::string package;
     bool headless = false;
     std::string output;
-    std::string mode = "mixed";
-    std::string interp = "full";
-    std::string filter = "nearest";
-    std::string texture_filter = "none";
+    std::string mode = toString(RenderSettings{}.mode);
+    std::string interp = toString(RenderSettings{}.interpolation);
+    std::string filter = toString(RenderSettings{}.weight_filter);
+    std::string texture_filter = toString(RenderSettings{}.texture_filter);
     std::string view = "0,0";
     std::string light = "0,0";
     std::optional<float> distance;
@@ -141,13 +141,7 @@ int run(const Arguments& a) {
     RenderSettings settings;
     settings.mode = parseMode(a.mode);
     settings.interpolation = parseInterpolation(a.interp);
-    if (a.filter == "nearest") {
-        settings.weight_filter = WeightFilter::Nearest;
-    } else if (a.filter == "linear") {
-        settings.weight_filter = WeightFilter::Linear;
-    } else {
-        throw Error("--filter: unknown filter '" + a.filter + "' (nearest or linear)");
-    }
+    settings.weight_filter = parseWeightFilter(a.filter);
     settings.texture_filter = parseTextureFilter(a.texture_filter);
     const auto [light_theta, light_phi] = parseDirection(a.light, "--light", 90.0f);
     settings.light = sphericalDirection(light_theta, light_phi);

@@ -303,9 +303,9 @@ void drawViewerPanel(ViewerState& s, const ViewerStats& stats) {
         const PackageInfo& info = textures.info();
         ImGui::TextWrapped("%s", stats.package_name.c_str());
         ImGui::Text("R %d, %d levels, components %d/%d/%d, mean %s", info.resolution, info.levels(),
-                    info.components[0], info.components[1], info.components[2], info.mean.c_str());
+                    info.components[0], info.components[1], info.components[2], toString(info.mean));
         ImGui::Text("depth %.3f, %s, %s + %s", info.depth, info.tiled ? "tiled" : "block",
-                    info.diffuse_model.c_str(), info.specular_model.c_str());
+                    toString(info.diffuse_model), toString(info.specular_model));
         ImGui::Text("GPU memory %.2f MB", double(textures.totalBytes()) / 1e6);
         ImGui::TextWrapped("%s", stats.gl_renderer.c_str());
     }

@@ -1,7 +1,9 @@
 #include "synth/compress.h"
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/log.h"
+#include "core/names.h"
 #include "core/ycbcr.h"
 #include "synth/level_matrix.h"
 #include "synth/mean_fit.h"
@@ -12,6 +14,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -46,12 +49,9 @@ void validate(const RawBtf& raw, const BtfSettings& settings) {
             throw Error("raw BTF: mask of view " + std::to_string(i / pixels) + " pixel " +
                         std::to_string(i % pixels) + " is " + std::to_string(raw.mask[i]) +
                         ", outside [0, 1]");
-    for (int c = 0; c < 3; ++c)
-        if (settings.components[c] < 0 || settings.components[c] > kImageCount)
-            throw Error("btf.components: " + std::to_string(settings.components[c]) + " for " +
-                        kChannelNames[c] + " is outside [0, 6561]");
-    if (settings.border == BorderMode::Impute && settings.impute_passes < 1)
-        throw Error("btf.border: impute-N needs N >= 1 PCA passes");
+    // The settings passed the scene reader's limits (core/limits.h).
+    for (int c = 0; c < 3; ++c) assert(kComponents.admits(settings.components[c]));
+    assert(settings.border != BorderMode::Impute || kImputePasses.admits(settings.impute_passes));
 }
 
 // Centres the Gaussian level's matrix on its mean ABRDF and stores mu in mean[j * 3 + c].
@@ -365,17 +365,7 @@ std::array<int, 3> CompressedBtf::componentSlots() const {
 }
 
 std::string borderModeName(BorderMode border, int impute_passes) {
-    switch (border) {
-        case BorderMode::None:
-            return "none";
-        case BorderMode::Black:
-            return "black";
-        case BorderMode::Average:
-            return "average";
-        case BorderMode::Impute:
-            return "impute-" + std::to_string(impute_passes);
-    }
-    return "average";
+    return borderName(border, impute_passes);
 }
 
 CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {

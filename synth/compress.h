@@ -147,7 +147,7 @@ struct CompressStats {
 // Runs the stage. Settings used: components, border, impute_passes, mean (resolution comes
 // from the raw BTF). With stats, also measures the reconstruction errors (one more pass over
 // the raw BTF). Throws Error for an inconsistent raw BTF (sizes, a non-finite value, a mask
-// outside [0, 1]) or invalid settings (negative components, impute with < 1 pass).
+// outside [0, 1]). The settings must lie within core/limits.h (the scene reader checks them).
 CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings,
                           CompressStats* stats = nullptr);
 
@@ -156,7 +156,7 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings,
 void reconstructYCbCr(const CompressedBtf& btf, int view, int light, float* out,
                       int finest_level = 0, bool fitted_mean = false);
 
-// "none", "black", "average", "impute-N".
+// "none", "black", "average", "impute-N" (core/names.h borderName).
 std::string borderModeName(BorderMode border, int impute_passes);
 
 }  // namespace btf

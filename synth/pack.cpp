@@ -23,8 +23,9 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
     for (const auto& level : btf.levels)
         info.level_components.push_back(
             {level[0].components(), level[1].components(), level[2].components()});
-    info.border = borderModeName(btf.border, btf.impute_passes);
-    info.mean = btf.mean_mode == MeanMode::Fit ? "fit" : "direct";
+    info.border = btf.border;
+    info.impute_passes = btf.border == BorderMode::Impute ? btf.impute_passes : 0;
+    info.mean = btf.mean_mode;
 
     const PackageLayout layout = packageLayout(info.level_sizes, info.components);
     const int levels = btf.levelCount();

@@ -2,6 +2,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/limits.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -122,7 +123,9 @@ RawBtf readRawBtf(const std::filesystem::path& path, RawBtfInfo* info) {
         throw fail("format version " + std::to_string(version) + ", this build reads version " +
                    std::to_string(kRawBtfVersion));
     const int r = first.get_int_attribute("btf:resolution", 0);
-    if (r < 1 || r > 16384) throw fail("bad btf:resolution " + std::to_string(r));
+    if (!kResolution.admits(r) || !isPowerOfTwo(r))
+        throw fail("btf:resolution " + std::to_string(r) + " is not a power of two in " +
+                   rangeText(kResolution));
     if (info) {
         info->scene_json = first.get_string_attribute("btf:scene");
         info->seed =

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/names.h"
 #include "core/package.h"
 #include "core/package_surface.h"
 #include "synth/compress.h"
@@ -83,8 +84,8 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     stats["components"] = {{"requested", pkg.info.requested_components},
                            {"slots", pkg.info.components},
                            {"per_level", pkg.info.level_components}};
-    stats["border"] = pkg.info.border;
-    stats["mean"] = pkg.info.mean;
+    stats["border"] = borderName(pkg.info.border, pkg.info.impute_passes);
+    stats["mean"] = toString(pkg.info.mean);
     if (options.measure_errors) stats["compress"] = compress_stats.toJson();
     stats["seconds"] = {{"compress", seconds_compress},
                         {"relief_map", seconds_relief},

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/lighting.h"
+#include "core/limits.h"
 #include "core/log.h"
 #include "core/math.h"
 #include "core/projection.h"
@@ -17,6 +18,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -304,11 +306,9 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
       ambient(s.ambient, s.tiled, "ambient"),
       diffuse(s.diffuse, s.tiled, "diffuse"),
       specular(s.specular, s.tiled, "specular") {
-    if (resolution < 1 || resolution > 16384)
-        throw Error("btf.resolution must be in [1, 16384], got " + std::to_string(resolution));
-    if (spp < 1) throw Error("btf.spp must be >= 1, got " + std::to_string(spp));
-    if (bounces < 0 || bounce_samples < 1)
-        throw Error("interreflection.bounces must be >= 0 and samples >= 1");
+    // Within core/limits.h: the scene reader checks them.
+    assert(kResolution.admits(resolution) && kSpp.admits(spp));
+    assert(kBounces.admits(bounces) && kBounceSamples.admits(bounce_samples));
     if (!std::isfinite(s.light_intensity)) throw Error("light.intensity must be finite");
     if (!mesh.flat() && (s.height.width < 2 || s.height.height < 2))
         throw Error("height map of " + std::to_string(s.height.width) + " x " +

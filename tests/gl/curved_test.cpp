@@ -25,6 +25,9 @@ Package curvedPackage(const std::string& base, float depth, const Image* height 
     o.depth = depth;
     Package p = test::makeTestPackage(o);
     p.info.scene_json = R"({"tiled": true, "base": )" + base + "}";
+    const nlohmann::json b = nlohmann::json::parse(base);
+    p.info.base_shape = parseName<BaseShape>(b.at("shape").get<std::string>()).value();
+    p.info.base_params = b.at("params").dump();
     if (height) p.relief = buildReliefMap(*height, depth, true).texels;
     return p;
 }

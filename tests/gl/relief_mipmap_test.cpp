@@ -36,7 +36,7 @@ Package checkerPackage(bool tiled) {
     // The plane h = 0 (relief_common.glsl traceSurface's depth-0 case): every ray hits at
     // its own (u, v), whatever the relief map holds.
     p.info.depth = 0.0f;
-    p.info.specular_model = "none";
+    p.info.specular_model = SpecularModel::None;
     p.ambient = Image(1, 1, 3, 0.0f);
     p.diffuse = Image(kTexels, kTexels, 4, 0.0f);
     for (int y = 0; y < kTexels; ++y)

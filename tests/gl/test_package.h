@@ -40,11 +40,11 @@ inline Package makeTestPackage(const TestPackageOptions& o = {}) {
         for (int& n : kept) n = std::max(0, n - k);
         info.level_components.push_back(kept);
     }
-    info.mean = o.fit ? "fit" : "direct";
+    info.mean = o.fit ? MeanMode::Fit : MeanMode::Direct;
     info.depth = o.depth;
     info.tiled = o.tiled;
-    info.diffuse_model = "lambert";
-    info.specular_model = "blinn-phong";
+    info.diffuse_model = DiffuseModel::Lambert;
+    info.specular_model = SpecularModel::BlinnPhong;
     const PackageLayout layout = packageLayout(info.level_sizes, info.components);
 
     p.eigen = Image(layout.eigen_size.x, layout.eigen_size.y, 4);

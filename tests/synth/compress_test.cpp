@@ -216,8 +216,7 @@ TEST_F(Compress, ReconstructionMatchesTheStatsPass) {
 
 TEST_F(Compress, BadInputIsRefused) {
     RawBtf raw = syntheticLowRankBtf(8, 1, 1);
-    EXPECT_THROW(compressBtf(raw, settings({-1, 4, 4})), Error);
-    EXPECT_THROW(compressBtf(raw, settings({4, 4, 4}, BorderMode::Impute, 0)), Error);
+    // Out-of-range settings are the scene reader's to refuse (tests/core/limits_test.cpp).
     RawBtf nan = raw;
     nan.image(5, 7)[10] = std::nanf("");
     try {

@@ -165,7 +165,10 @@ TEST(Package, RoundTripIsBitExact) {
         EXPECT_EQ(a.tiled, b.tiled);
         EXPECT_EQ(a.diffuse_model, b.diffuse_model);
         EXPECT_EQ(a.specular_model, b.specular_model);
-        EXPECT_EQ(b.diffuse_model, "oren-nayar");
+        EXPECT_EQ(b.diffuse_model, DiffuseModel::OrenNayar);
+        EXPECT_EQ(a.impute_passes, b.impute_passes);
+        EXPECT_EQ(a.base_shape, b.base_shape);
+        EXPECT_EQ(a.base_params, b.base_params);
         // Nothing but the package is left in the folder (the write was atomic).
         EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
     }
@@ -352,7 +355,7 @@ TEST(Package, Stage2FromRawWritesAReadablePackage) {
     writeRawBtf(dir / "raw.exr", raw);
     const nlohmann::json stats = runStage2FromRaw(dir / "raw.exr", scene, dir / "out.btf.exr");
     const Package p = readPackage(dir / "out.btf.exr");
-    EXPECT_EQ(p.info.mean, "fit");
+    EXPECT_EQ(p.info.mean, MeanMode::Fit);
     EXPECT_TRUE(p.mean_fit.has_value());
     EXPECT_TRUE(stats.contains("compress"));
     EXPECT_TRUE(stats["compress"].contains("rgb_mse"));

@@ -23,11 +23,11 @@ RawBtf randomRaw(int r, uint64_t seed) {
 
 TEST(RawIo, RoundTripIsBitExact) {
     const auto dir = test::tempDir("raw_io_round_trip");
-    const RawBtf raw = randomRaw(4, 1);
+    const RawBtf raw = randomRaw(8, 1);  // kResolution.min: the reader refuses less
     writeRawBtf(dir / "raw.exr", raw, {"{\"name\": \"x\"}", 42});
     RawBtfInfo info;
     const RawBtf back = readRawBtf(dir / "raw.exr", &info);
-    ASSERT_EQ(back.resolution, 4);
+    ASSERT_EQ(back.resolution, 8);
     EXPECT_EQ(std::memcmp(back.rgb.data(), raw.rgb.data(), raw.rgb.size() * sizeof(float)), 0);
     EXPECT_EQ(std::memcmp(back.mask.data(), raw.mask.data(), raw.mask.size() * sizeof(float)), 0);
     EXPECT_EQ(info.scene_json, "{\"name\": \"x\"}");
@@ -41,7 +41,7 @@ TEST(RawIo, RoundTripIsBitExact) {
 
 TEST(RawIo, LayoutIsTheDocumentedMosaic) {
     const auto dir = test::tempDir("raw_io_layout");
-    const int r = 3;
+    const int r = 8;
     const RawBtf raw = randomRaw(r, 2);
     writeRawBtf(dir / "raw.exr", raw);
     auto in = OIIO::ImageInput::open((dir / "raw.exr").string());
@@ -87,7 +87,7 @@ TEST(RawIo, RefusesFilesThatDisagree) {
         EXPECT_NE(std::string(e.what()).find("not a raw BTF"), std::string::npos) << e.what();
     }
     // A raw BTF with a negative radiance: refused with the part named.
-    RawBtf bad = randomRaw(2, 3);
+    RawBtf bad = randomRaw(8, 3);
     bad.image(5, 7)[0] = -1.0f;
     writeRawBtf(dir / "negative.exr", bad);
     try {

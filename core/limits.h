@@ -1,0 +1,55 @@
+// The ranges every quantity that enters from outside must lie in, one row each. They are
+// checked where data enters (the scene reader and its --set overrides, the package reader,
+// the raw BTF reader), with one error line naming `key`; code inside asserts them.
+#pragma once
+
+#include <cstdint>
+#include <iterator>
+#include <string>
+
+namespace btf {
+
+struct Limit {
+    const char* key;  // the scene key, as error messages name it
+    int64_t min;
+    int64_t max;
+    constexpr bool admits(int64_t value) const { return value >= min && value <= max; }
+};
+
+// btf.resolution R (also a power of two): 8 is the smallest R whose pyramid has a Laplacian
+// level above the 4 x 4 Gaussian one; at 4096 the raw BTF (R^2 x 81^2 RGB floats) is already
+// 1.3 TB, so more is a typo.
+inline constexpr Limit kResolution{"btf.resolution", 8, 4096};
+// Stratified samples per pixel: 65536 = 256 x 256 strata, a cap on run time.
+inline constexpr Limit kSpp{"btf.spp", 1, 65536};
+// PCA components per channel: at most the 81 x 81 values one ABRDF has.
+inline constexpr Limit kComponents{"btf.components", 0, 81 * 81};
+// The N of btf.border "impute-N": each pass is one more PCA of every level, re-estimating the
+// empty pixels (thesis 3.4); 100 is a cap on run time.
+inline constexpr Limit kImputePasses{"btf.border", 1, 100};
+// Interreflection: after 16 bounces at albedo 0.5, 0.5^16 = 1.5e-5 of the light is left.
+inline constexpr Limit kBounces{"interreflection.bounces", 0, 16};
+inline constexpr Limit kBounceSamples{"interreflection.samples", 1, 65536};
+// Side of a generated texture or height map: 8192 keeps one RGBA float texture at 1 GiB.
+// The height map needs 2 samples per side (one cell) to have a slope at all.
+inline constexpr Limit kTextureSize{"size", 1, 8192};
+inline constexpr Limit kHeightSize{"height.size", 2, 8192};
+// Tiles of a curved base per direction (base.params.repeat): more is a typo, not a surface.
+inline constexpr Limit kBaseRepeat{"base.params.repeat", 1, 4096};
+
+// Every row, for the test that walks the table.
+inline constexpr Limit kLimits[] = {kResolution,   kSpp,        kComponents,
+                                    kImputePasses, kBounces,    kBounceSamples,
+                                    kTextureSize,  kHeightSize, kBaseRepeat};
+
+constexpr bool isPowerOfTwo(int64_t x) {
+    return x > 0 && (x & (x - 1)) == 0;
+}
+static_assert(isPowerOfTwo(kResolution.min) && isPowerOfTwo(kResolution.max));
+
+// "[min, max]", for error messages.
+inline std::string rangeText(const Limit& limit) {
+    return "[" + std::to_string(limit.min) + ", " + std::to_string(limit.max) + "]";
+}
+
+}  // namespace btf
