@@ -137,23 +137,6 @@ std::string offeredVersion(EGLDisplay display, EGLConfig config) {
     return version;
 }
 
-const char* debugTypeName(GLenum type) {
-    switch (type) {
-        case GL_DEBUG_TYPE_ERROR:
-            return "error";
-        case GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR:
-            return "deprecated";
-        case GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR:
-            return "undefined behaviour";
-        case GL_DEBUG_TYPE_PORTABILITY:
-            return "portability";
-        case GL_DEBUG_TYPE_PERFORMANCE:
-            return "performance";
-        default:
-            return "message";
-    }
-}
-
 }  // namespace
 
 GlContext::GlContext(bool debug) {
@@ -189,11 +172,7 @@ GlContext::GlContext(bool debug) {
         throw;
     }
 
-    // GL_KHR_debug is core since 4.3. Synchronous in debug contexts so a message names the
-    // call that caused it (in a debugger's stack).
-    glEnable(GL_DEBUG_OUTPUT);
-    if (debug) glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
-    glDebugMessageCallback(&GlContext::debugCallback, this);
+    debug_log_.emplace(debug);
     logVerbose("GL: " + renderer() + ", " + version() + " (EGL " + platform_ + ")");
 }
 
@@ -206,12 +185,14 @@ void GlContext::release() {
     if (!display) return;
     if (context_) {
         if (eglGetCurrentContext() == context_) {
-            glDebugMessageCallback(nullptr, nullptr);
+            if (debug_log_) debug_log_->detach();
             eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         }
+        // a callback left registered dies with the context it was registered on
         eglDestroyContext(display, context_);
         context_ = nullptr;
     }
+    debug_log_.reset();
     auto& users = displayUsers();
     if (--users[display] <= 0) {
         users.erase(display);
@@ -236,43 +217,6 @@ std::string GlContext::renderer() const {
 std::string GlContext::version() const {
     const GLubyte* text = glGetString(GL_VERSION);
     return text ? "OpenGL " + std::string(reinterpret_cast<const char*>(text)) : "unknown version";
-}
-
-void GlContext::debugCallback(GLenum source, GLenum type, GLuint id, GLenum severity,
-                              GLsizei length, const GLchar* message, const void* user) {
-    auto* self = static_cast<GlContext*>(const_cast<void*>(user));
-    std::string text(message, length >= 0 ? size_t(length) : std::strlen(message));
-    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-    // Compiler messages repeat the info log, which GlProgram already turns into an Error
-    // that names the file and line.
-    if (source == GL_DEBUG_SOURCE_SHADER_COMPILER) {
-        logVerbose("GL shader compiler: " + text);
-    } else if (type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH) {
-        self->errors_.push_back(text);
-    } else if (severity != GL_DEBUG_SEVERITY_NOTIFICATION) {
-        logVerbose(std::string("GL ") + debugTypeName(type) + " " + std::to_string(id) + ": " +
-                   text);
-    }
-}
-
-std::vector<std::string> GlContext::takeErrors() {
-    // glGetError keeps one flag per error kind: a few calls drain them all
-    for (int i = 0; i < 8; ++i) {
-        const GLenum code = glGetError();
-        if (code == GL_NO_ERROR) break;
-        errors_.push_back("glGetError " + hex(code));
-    }
-    std::vector<std::string> errors;
-    errors.swap(errors_);
-    return errors;
-}
-
-void GlContext::checkErrors(const std::string& what) {
-    const std::vector<std::string> errors = takeErrors();
-    if (errors.empty()) return;
-    std::string message = "GL error after " + what + ": " + errors.front();
-    if (errors.size() > 1) message += " (+" + std::to_string(errors.size() - 1) + " more)";
-    throw Error(message);
 }
 
 FloatFramebuffer::FloatFramebuffer(int width, int height) : width_(width), height_(height) {

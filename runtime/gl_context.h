@@ -1,5 +1,5 @@
-// Headless OpenGL 4.5 core contexts through EGL (no display server, no window), GL debug
-// messages, and a float framebuffer for rendering to memory.
+// Headless OpenGL 4.5 core contexts through EGL (no display server, no window), their GL debug
+// log (runtime/gl_debug.h), and a float framebuffer for rendering to memory.
 //
 // Display: EGL_PLATFORM_SURFACELESS_MESA first (Mesa: llvmpipe in CI, or a GPU's Mesa
 // driver), then EGL_PLATFORM_DEVICE_EXT (e.g. NVIDIA's headless EGL), then
@@ -7,8 +7,11 @@
 // default forces one of them (for a machine where a vendor's driver sits behind another).
 #pragma once
 
+#include "runtime/gl_debug.h"
+
 #include <glad/gl.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,12 +34,10 @@ public:
     std::string version() const;   // GL_VERSION
     const std::string& platform() const { return platform_; }  // which EGL display was used
 
-    // Driver messages of severity HIGH or type ERROR since the last call (GL_KHR_debug),
-    // plus any glGetError codes. Lower-severity and shader-compiler messages go to logVerbose
-    // (GlProgram reports compile errors itself).
-    std::vector<std::string> takeErrors();
-    // Throws Error "GL error after WHAT: first message" if takeErrors() is not empty.
-    void checkErrors(const std::string& what);
+    // The context's GlDebugLog: errors since the last call (runtime/gl_debug.h rules).
+    std::vector<std::string> takeErrors() { return debug_log_->take(); }
+    // Throws Error "GL error after WHAT: first message (+N more)" if there were errors.
+    void checkErrors(const std::string& what) { debug_log_->check(what); }
 
 private:
     void release();
@@ -44,10 +45,7 @@ private:
     void* display_ = nullptr;  // EGLDisplay
     void* context_ = nullptr;  // EGLContext
     std::string platform_;
-    std::vector<std::string> errors_;
-
-    static void debugCallback(GLenum source, GLenum type, GLuint id, GLenum severity,
-                              GLsizei length, const GLchar* message, const void* user);
+    std::optional<GlDebugLog> debug_log_;
 };
 
 // A framebuffer with one RGBA32F colour attachment and a 32-bit float depth attachment.

@@ -4,10 +4,8 @@
 #include "core/log.h"
 #include "core/relief_map.h"
 #include "runtime/base_maps.h"
-#include "runtime/btf_renderer.h"
-#include "runtime/curved_renderer.h"
 #include "runtime/gl_context.h"
-#include "runtime/relief_renderer.h"
+#include "runtime/surface_renderers.h"
 #include "runtime/textures.h"
 
 #include <algorithm>
@@ -76,59 +74,38 @@ HeadlessRenderer::HeadlessRenderer(const Package& package, bool debug_context) {
     textures_ = std::make_unique<PackageTextures>(package);
     glFinish();
     upload_seconds_ = timer.seconds();
-    base_ = packageBase(package.info);
-    if (base_) {
-        curved_ = std::make_unique<CurvedRenderer>(*textures_, *base_);
-    } else {
-        relief_ = std::make_unique<ReliefRenderer>(*textures_);
-        if (textures_->hasBtf()) btf_ = std::make_unique<BtfRenderer>(*textures_);
-    }
+    renderers_ = std::make_unique<SurfaceRenderers>(*textures_, packageBase(package.info));
     context_->checkErrors("uploading the package");
-}
-
-Camera HeadlessRenderer::camera(const ViewSpec& view, int repeat) const {
-    return cameraFor(textures_->info(), base_, view, repeat);
-}
-
-OrbitView HeadlessRenderer::orbit(const ViewSpec& view, int repeat) const {
-    return orbitFor(textures_->info(), base_, view, repeat);
 }
 
 HeadlessRenderer::~HeadlessRenderer() {
     // GL objects go before the context, deleted in it.
     context_->makeCurrent();
-    framebuffer_.reset();
-    curved_.reset();
-    btf_.reset();
-    relief_.reset();
+    renderers_.reset();
     textures_.reset();
 }
 
-void HeadlessRenderer::draw(const Camera& camera, const RenderSettings& settings) {
+Camera HeadlessRenderer::camera(const ViewSpec& view, int repeat) const {
+    return cameraFor(textures_->info(), renderers_->base(), view, repeat);
+}
+
+OrbitView HeadlessRenderer::orbit(const ViewSpec& view, int repeat) const {
+    return orbitFor(textures_->info(), renderers_->base(), view, repeat);
+}
+
+CurvedRenderer* HeadlessRenderer::curved() {
+    return renderers_->curved();
+}
+
+const FloatFramebuffer& HeadlessRenderer::draw(const Camera& camera,
+                                               const RenderSettings& settings) {
     // Another renderer's context may have been made current on this thread since.
     context_->makeCurrent();
-    if (!framebuffer_ || framebuffer_->width() != camera.width ||
-        framebuffer_->height() != camera.height)
-        framebuffer_ = std::make_unique<FloatFramebuffer>(camera.width, camera.height);
-    framebuffer_->bind();
-    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-    glClearDepth(1.0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    if (curved_) {
-        curved_->draw(camera, settings);
-    } else if (settings.mode == RenderMode::Relief) {
-        relief_->draw(camera, settings);
-    } else {
-        if (!btf_)
-            throw Error(std::string("--mode ") + modeName(settings.mode) +
-                        ": the package has no BTF parts");
-        btf_->draw(camera, settings);
-    }
+    return renderers_->draw(camera, settings);
 }
 
 Image HeadlessRenderer::render(const Camera& camera, const RenderSettings& settings) {
-    draw(camera, settings);
-    const std::vector<float> rgba = framebuffer_->readRgba();
+    const std::vector<float> rgba = draw(camera, settings).readRgba();
     context_->checkErrors("rendering");
     Image image(camera.width, camera.height, 4);
     image.data = rgba;
@@ -163,7 +140,7 @@ FrameTiming HeadlessRenderer::time(const Camera& camera, const RenderSettings& s
         image->width = camera.width;
         image->height = camera.height;
         image->channels = 4;
-        image->data = framebuffer_->readRgba();
+        image->data = renderers_->framebuffer()->readRgba();
     }
     return t;
 }

@@ -1,7 +1,7 @@
 // Headless rendering of a package (btf-view --headless, btf-check, tests, benchmarks): an EGL
-// context, the package's textures, the relief / BTF / mixed renderers and a float
-// framebuffer, as one object; images come back as RGBA floats (row 0 = top, A = coverage:
-// 1 where the surface was hit, 0 elsewhere, RGB 0 there).
+// context, the package's textures and its renderers (runtime/surface_renderers.h), as one
+// object; images come back as RGBA floats (row 0 = top, A = coverage: 1 where the surface
+// was hit, 0 elsewhere, RGB 0 there).
 //
 // A curved package (its scene's "base" is a torus or a sphere, runtime/base_maps.h
 // packageBase) is drawn by the curved renderer in every mode, in world space: cameras from
@@ -23,8 +23,7 @@ namespace btf {
 
 class GlContext;
 class PackageTextures;
-class ReliefRenderer;
-class BtfRenderer;
+class SurfaceRenderers;
 class CurvedRenderer;
 class FloatFramebuffer;
 
@@ -82,20 +81,16 @@ public:
 
     const PackageTextures& textures() const { return *textures_; }
     // The curved renderer of a curved package (its options can be changed), else nullptr.
-    CurvedRenderer* curved() { return curved_.get(); }
+    CurvedRenderer* curved();
     GlContext& context() { return *context_; }
     double uploadSeconds() const { return upload_seconds_; }
 
 private:
-    void draw(const Camera& camera, const RenderSettings& settings);
+    const FloatFramebuffer& draw(const Camera& camera, const RenderSettings& settings);
 
-    std::optional<BaseSurface> base_;  // packageBase of the package: nullopt when flat
     std::unique_ptr<GlContext> context_;
     std::unique_ptr<PackageTextures> textures_;
-    std::unique_ptr<ReliefRenderer> relief_;
-    std::unique_ptr<BtfRenderer> btf_;
-    std::unique_ptr<CurvedRenderer> curved_;
-    std::unique_ptr<FloatFramebuffer> framebuffer_;
+    std::unique_ptr<SurfaceRenderers> renderers_;
     double upload_seconds_ = 0;
 };
 

@@ -1,9 +1,9 @@
 // Relief renderer (thesis 3.1.2 and 4.2; Policarpo & Oliveira 2008): per-pixel relaxed cone
 // stepping + binary search through the package's relief map, a shadow ray toward the light and
 // shading with shaders/lighting.glsl, on the same triangulated surface and normals the
-// synthesizer ray traces (notes/surface.md). Pixels whose ray misses the surface are left
-// untouched (discarded), so silhouettes and the coverage of a rectified image follow the
-// surface. Shaders: relief.vert + relief.frag (relief_common.glsl).
+// synthesizer ray traces (README "How it works", Surface). Pixels whose ray misses the
+// surface are left untouched (discarded), so silhouettes and the coverage of a rectified
+// image follow the surface. Shaders: relief.vert + relief.frag (relief_common.glsl).
 #pragma once
 
 #include "runtime/camera.h"

@@ -1,6 +1,6 @@
-// btf-view: renders a package (DESIGN.md "Command lines"). With --headless it draws one image
-// through EGL (no display) and writes it, optionally timing N frames; without it, the
-// interactive GLFW viewer (runtime/viewer.h).
+// btf-view: renders a package (README "Commands"). With --headless it draws one image through
+// EGL (no display) and writes it, optionally timing N frames; without it, the interactive
+// GLFW viewer (runtime/viewer/viewer.h).
 #include "core/atomic_file.h"
 #include "core/degrees.h"
 #include "core/error.h"
@@ -10,7 +10,7 @@
 #include "runtime/gl_context.h"
 #include "runtime/headless.h"
 #include "runtime/textures.h"
-#include "runtime/viewer.h"
+#include "runtime/viewer/viewer.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -122,9 +122,8 @@ double coverage(const Image& image) {
     return image.texelCount() ? sum / double(image.texelCount()) : 0.0;
 }
 
-int run(const Arguments& a) {
-    if (a.verbose) setLogLevel(LogLevel::Verbose);
-    if (a.quiet) setLogLevel(LogLevel::Quiet);
+// Flags that belong to one of the two modes, and the output folders.
+void validate(const Arguments& a) {
     if (!a.headless) {
         if (!a.output.empty())
             throw Error("-o needs --headless (the window writes --screenshot PATH)");
@@ -137,7 +136,9 @@ int run(const Arguments& a) {
     }
     if (!a.stats.empty()) requireWritableFolder(a.stats, "--stats");
     if (a.frames < 0) throw Error("--frames must be >= 0");
+}
 
+RenderSettings renderSettings(const Arguments& a) {
     RenderSettings settings;
     settings.mode = parseMode(a.mode);
     settings.interpolation = parseInterpolation(a.interp);
@@ -154,44 +155,94 @@ int run(const Arguments& a) {
     settings.shadow_steps = a.shadow_steps;
     settings.repeat = a.repeat;
     if (!a.components.empty()) settings.components = parseComponents(a.components);
+    return settings;
+}
 
-    if (!a.headless) {
-        ViewerOptions o;
-        o.settings = settings;
-        std::tie(o.view.theta, o.view.phi) = parseDirection(a.view, "--view", 89.0f);
-        o.view.distance = a.distance;
-        o.view.rectified = a.rectified;
-        if (!a.size.empty()) std::tie(o.view.width, o.view.height) = parseSize(a.size);
-        o.screenshot = a.screenshot;
-        o.frames = a.frames;
-        o.show_panel = !a.no_panel;
-        o.vsync = !a.no_vsync;
-        o.debug_context = a.debug;
-        return runViewer(a.package, o);
-    }
+int runWindow(const Arguments& a, const RenderSettings& settings) {
+    ViewerOptions o;
+    o.settings = settings;
+    std::tie(o.view.theta, o.view.phi) = parseDirection(a.view, "--view", 89.0f);
+    o.view.distance = a.distance;
+    o.view.rectified = a.rectified;
+    if (!a.size.empty()) std::tie(o.view.width, o.view.height) = parseSize(a.size);
+    o.screenshot = a.screenshot;
+    o.frames = a.frames;
+    o.show_panel = !a.no_panel;
+    o.vsync = !a.no_vsync;
+    o.debug_context = a.debug;
+    return runViewer(a.package, o);
+}
 
-    Timer total;
-    const Package package = readPackage(a.package);
-    const double read_seconds = total.seconds();
-
+// The headless camera: --view, --distance, --rectified and --size (default: the
+// synthesizer's R x R when rectified).
+Camera headlessCamera(const Arguments& a, const PackageInfo& info) {
     ViewSpec view;
-    const auto [view_theta, view_phi] = parseDirection(a.view, "--view", 89.0f);
-    view.theta = view_theta;
-    view.phi = view_phi;
+    std::tie(view.theta, view.phi) = parseDirection(a.view, "--view", 89.0f);
     view.distance = a.distance;
     view.rectified = a.rectified;
     if (!a.size.empty()) {
         std::tie(view.width, view.height) = parseSize(a.size);
     } else if (a.rectified) {
-        view.width = view.height = package.info.resolution;  // the synthesizer's image size
+        view.width = view.height = info.resolution;  // the synthesizer's image size
     }
-    if (package.info.tiled ? a.repeat < 1 : a.repeat != 1)
+    if (info.tiled ? a.repeat < 1 : a.repeat != 1)
         throw Error("--repeat: a non-tiled surface is one block (1); tiled ones take N >= 1");
-    const Camera camera = makeCamera(package.info, view, a.repeat);
+    return makeCamera(info, view, a.repeat);
+}
+
+// Wall times of the headless run's steps, seconds.
+struct HeadlessSeconds {
+    double read_package = 0, setup = 0, render = 0;
+};
+
+// What --stats writes.
+json statsJson(const Arguments& a, const RenderSettings& settings, const Camera& camera,
+               HeadlessRenderer& renderer, const Image& image,
+               const std::optional<FrameTiming>& timing, const HeadlessSeconds& seconds,
+               double total_seconds) {
+    json stats = {
+        {"package", a.package},
+        {"output", a.output},
+        {"renderer", renderer.context().renderer()},
+        {"gl_version", renderer.context().version()},
+        {"egl_platform", renderer.context().platform()},
+        {"mode", modeName(settings.mode)},
+        {"interp", interpolationName(settings.interpolation)},
+        {"components", {settings.components[0], settings.components[1], settings.components[2]}},
+        {"filter", a.filter},
+        {"texture_filter", a.texture_filter},
+        {"view", a.view},
+        {"light", a.light},
+        {"rectified", a.rectified},
+        {"width", camera.width},
+        {"height", camera.height},
+        {"coverage", coverage(image)},
+        {"seconds",
+         {{"read_package", seconds.read_package},
+          {"context_upload_compile", seconds.setup},
+          {"upload", renderer.uploadSeconds()},
+          {"render", seconds.render},
+          {"total", total_seconds}}},
+        {"gpu_memory", textureJson(renderer.textures().textures())}};
+    if (a.lod) stats["lod"] = *a.lod;
+    if (a.distance) stats["distance"] = *a.distance;
+    if (timing)
+        stats["timing"] = {{"frames", timing->frames},       {"mean_ms", timing->mean_ms},
+                           {"median_ms", timing->median_ms}, {"min_ms", timing->min_ms},
+                           {"max_ms", timing->max_ms},       {"fps", timing->fps()}};
+    return stats;
+}
+
+int runHeadless(const Arguments& a, const RenderSettings& settings) {
+    Timer total;
+    HeadlessSeconds seconds;
+    const Package package = readPackage(a.package);
+    seconds.read_package = total.seconds();
+    const Camera camera = headlessCamera(a, package.info);
 
     Timer setup;
     HeadlessRenderer renderer(package, a.debug);
-    const double setup_seconds = setup.seconds();
+    seconds.setup = setup.seconds();
     logVerbose("btf-view: " + renderer.context().renderer() + ", " + renderer.context().version());
     logVerbose(textureTable(renderer.textures().textures()));
 
@@ -203,47 +254,26 @@ int run(const Arguments& a) {
     } else {
         image = renderer.render(camera, settings);
     }
-    const double render_seconds = render_timer.seconds();
+    seconds.render = render_timer.seconds();
     writeImage(a.output, image);
     if (timing)
         logInfo("btf-view: " + std::to_string(timing->frames) + " frames, mean " +
                 std::to_string(timing->mean_ms) + " ms (" + std::to_string(timing->fps()) +
                 " fps) at " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
-
     if (!a.stats.empty()) {
-        json stats = {{"package", a.package},
-                      {"output", a.output},
-                      {"renderer", renderer.context().renderer()},
-                      {"gl_version", renderer.context().version()},
-                      {"egl_platform", renderer.context().platform()},
-                      {"mode", modeName(settings.mode)},
-                      {"interp", interpolationName(settings.interpolation)},
-                      {"components",
-                       {settings.components[0], settings.components[1], settings.components[2]}},
-                      {"filter", a.filter},
-                      {"texture_filter", a.texture_filter},
-                      {"view", a.view},
-                      {"light", a.light},
-                      {"rectified", a.rectified},
-                      {"width", camera.width},
-                      {"height", camera.height},
-                      {"coverage", coverage(image)},
-                      {"seconds",
-                       {{"read_package", read_seconds},
-                        {"context_upload_compile", setup_seconds},
-                        {"upload", renderer.uploadSeconds()},
-                        {"render", render_seconds},
-                        {"total", total.seconds()}}},
-                      {"gpu_memory", textureJson(renderer.textures().textures())}};
-        if (a.lod) stats["lod"] = *a.lod;
-        if (a.distance) stats["distance"] = *a.distance;
-        if (timing)
-            stats["timing"] = {{"frames", timing->frames},       {"mean_ms", timing->mean_ms},
-                               {"median_ms", timing->median_ms}, {"min_ms", timing->min_ms},
-                               {"max_ms", timing->max_ms},       {"fps", timing->fps()}};
+        const json stats =
+            statsJson(a, settings, camera, renderer, image, timing, seconds, total.seconds());
         writeTextAtomic(a.stats, stats.dump(2) + "\n");
     }
     return 0;
+}
+
+int run(const Arguments& a) {
+    if (a.verbose) setLogLevel(LogLevel::Verbose);
+    if (a.quiet) setLogLevel(LogLevel::Quiet);
+    validate(a);
+    const RenderSettings settings = renderSettings(a);
+    return a.headless ? runHeadless(a, settings) : runWindow(a, settings);
 }
 
 }  // namespace

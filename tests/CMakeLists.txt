@@ -25,6 +25,12 @@ btf_add_tests(core unit btf::core)
 btf_add_tests(synth unit btf::synth)
 if(TARGET btf_runtime)
   btf_add_tests(gl gl btf::runtime)
+  # viewer_test.cpp and view_cli_test.cpp run the btf-view binary (window and headless)
+  foreach(test test_gl_viewer_test test_gl_view_cli_test)
+    if(TARGET ${test} AND TARGET btf-view)
+      add_dependencies(${test} btf-view)
+    endif()
+  endforeach()
   btf_add_tests(e2e e2e btf::synth btf::runtime)
 endif()
 
@@ -33,6 +39,16 @@ endif()
 add_test(NAME Build.SynthLinksNoGl
          COMMAND sh -c "readelf -d \"$<TARGET_FILE:btf-synth>\" | grep NEEDED | grep -iE 'libGL|libEGL|glfw|libOpenGL' && exit 1 || exit 0")
 set_tests_properties(Build.SynthLinksNoGl PROPERTIES LABELS unit)
+
+# btf-check is headless: it links the runtime library, never the viewer's GLFW or ImGui. GLFW
+# is a shared library (readelf NEEDED); Debian's ImGui is static, so its symbols are looked
+# for in the binary, after making sure the binary has symbols to look through.
+if(TARGET btf-check)
+  add_test(NAME Build.CheckLinksNoWindow
+           COMMAND sh -c "! readelf -d \"$1\" | grep NEEDED | grep -i glfw && nm -C \"$1\" | grep -q 'btf::runCheck' && ! nm -C \"$1\" | grep -E ' (ImGui::|ImGui_Impl|glfw)' | head -5 | grep ."
+                   sh $<TARGET_FILE:btf-check>)
+  set_tests_properties(Build.CheckLinksNoWindow PROPERTIES LABELS unit)
+endif()
 
 # The evaluation report's quick mode (scripts/report/report.py --small): every section runs
 # its sweep at tiny sizes and the page is checked (every picture it shows is a PNG, no table

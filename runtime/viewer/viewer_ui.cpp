@@ -1,4 +1,4 @@
-#include "runtime/viewer_ui.h"
+#include "runtime/viewer/viewer_ui.h"
 
 #include "core/math.h"
 #include "runtime/surface_pass.h"
@@ -303,7 +303,8 @@ void drawViewerPanel(ViewerState& s, const ViewerStats& stats) {
         const PackageInfo& info = textures.info();
         ImGui::TextWrapped("%s", stats.package_name.c_str());
         ImGui::Text("R %d, %d levels, components %d/%d/%d, mean %s", info.resolution, info.levels(),
-                    info.components[0], info.components[1], info.components[2], toString(info.mean));
+                    info.components[0], info.components[1], info.components[2],
+                    toString(info.mean));
         ImGui::Text("depth %.3f, %s, %s + %s", info.depth, info.tiled ? "tiled" : "block",
                     toString(info.diffuse_model), toString(info.specular_model));
         ImGui::Text("GPU memory %.2f MB", double(textures.totalBytes()) / 1e6);

@@ -1,9 +1,9 @@
-// The interactive viewer of btf-view (DESIGN.md "Command lines", issue 5 "Contexts"): a GLFW
-// window with an OpenGL 4.5 core context, an orbit camera on the mouse, light direction
-// control, and an ImGui panel for mode, interpolation, level of detail and component preset,
-// with fps and frame times. It draws with the same renderers as the headless path
-// (runtime/relief_renderer.h, runtime/btf_renderer.h) into a float framebuffer, which a small
-// display pass (shaders/viewer_display.frag) shows with exposure and sRGB encoding.
+// The interactive viewer of btf-view (README "Commands", btf-view): a GLFW window with an
+// OpenGL 4.5 core context, an orbit camera on the mouse, light direction control, and an ImGui
+// panel for mode, interpolation, level of detail and component preset, with fps and frame
+// times. It draws with the same renderers as the headless path (runtime/surface_renderers.h)
+// into a float framebuffer, which a small display pass (shaders/viewer_display.frag) shows
+// with exposure and sRGB encoding.
 //
 // Controls:
 //   left drag            orbit the camera (phi horizontally, theta vertically)

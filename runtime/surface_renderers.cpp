@@ -1,0 +1,53 @@
+#include "runtime/surface_renderers.h"
+
+#include "core/error.h"
+#include "runtime/btf_renderer.h"
+#include "runtime/curved_renderer.h"
+#include "runtime/gl_context.h"
+#include "runtime/relief_renderer.h"
+#include "runtime/textures.h"
+
+#include <string>
+
+namespace btf {
+
+SurfaceRenderers::SurfaceRenderers(const PackageTextures& textures,
+                                   const std::optional<BaseSurface>& base)
+    : base_(base) {
+    if (base_) {
+        curved_ = std::make_unique<CurvedRenderer>(textures, *base_);
+    } else {
+        relief_ = std::make_unique<ReliefRenderer>(textures);
+        if (textures.hasBtf()) btf_ = std::make_unique<BtfRenderer>(textures);
+    }
+}
+
+SurfaceRenderers::~SurfaceRenderers() = default;
+
+float SurfaceRenderers::lodDistanceUnit() const {
+    return base_ ? base_->heightScale() : 1.0f;
+}
+
+const FloatFramebuffer& SurfaceRenderers::draw(const Camera& camera,
+                                               const RenderSettings& settings) {
+    if (!framebuffer_ || framebuffer_->width() != camera.width ||
+        framebuffer_->height() != camera.height)
+        framebuffer_ = std::make_unique<FloatFramebuffer>(camera.width, camera.height);
+    framebuffer_->bind();
+    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (curved_) {
+        curved_->draw(camera, settings);
+    } else if (settings.mode == RenderMode::Relief) {
+        relief_->draw(camera, settings);
+    } else {
+        if (!btf_)
+            throw Error(std::string("--mode ") + modeName(settings.mode) +
+                        ": the package has no BTF parts");
+        btf_->draw(camera, settings);
+    }
+    return *framebuffer_;
+}
+
+}  // namespace btf
