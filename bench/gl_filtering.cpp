@@ -1,7 +1,7 @@
-// Filtering correctness (issue 6; thesis 5.1, figs. 5.1 and 5.2): the scene rendered small
+// Filtering correctness (thesis 5.1, figs. 5.1 and 5.2): the scene rendered small
 // (lod 1..4, N = R / 2^lod pixels across, rectified framing) by the Embree tracer with many
 // samples per pixel (the truth), the BTF renderer, and the relief renderer with and without
-// mipmapped textures; each one's RGB MSE against the truth (check/filtering.h says exactly
+// mipmapped textures; each one's RGB MSE against the truth (bench/eval/filtering.h says exactly
 // what is compared and why that is fair), and where the BTF's error comes from (the
 // uncompressed pyramid level; the package's CPU reconstruction). Prints a Markdown table
 // per lod and the target (BTF error <= 1/3 of mipmapped relief's at lod >= 2), writes
@@ -16,7 +16,7 @@
 // the same --set). Exit 0 on success (whether or not the target is met: the JSON says), 1
 // with one line on stderr on failure.
 #include "bench/bench_util.h"
-#include "check/filtering.h"
+#include "bench/eval/filtering.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/package.h"
@@ -48,12 +48,16 @@ int parseInt(const std::string& text, const std::string& flag) {
     return bench::parseCount(text, flag, 1, 1 << 20);
 }
 
-int run(int argc, char** argv) {
+struct Arguments {
     std::string scene_file, package_file, output, lods = "1,2,3,4", pairs, interp = "full";
     std::vector<std::string> overrides;
     FilteringOptions options;
     int threads = 0;
     bool quiet = false;
+};
+
+Arguments parseArguments(int argc, char** argv) {
+    Arguments a;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&]() -> std::string {
@@ -61,78 +65,63 @@ int run(int argc, char** argv) {
             return argv[++i];
         };
         if (arg == "-o")
-            output = value();
+            a.output = value();
         else if (arg == "--package")
-            package_file = value();
+            a.package_file = value();
         else if (arg == "--set")
-            overrides.push_back(value());
+            a.overrides.push_back(value());
         else if (arg == "--lods")
-            lods = value();
+            a.lods = value();
         else if (arg == "--pairs")
-            pairs = value();
+            a.pairs = value();
         else if (arg == "--truth-scale")
-            options.truth_scale = parseInt(value(), "--truth-scale");
+            a.options.truth_scale = parseInt(value(), "--truth-scale");
         else if (arg == "--truth-spp")
-            options.truth_spp = parseInt(value(), "--truth-spp");
+            a.options.truth_spp = parseInt(value(), "--truth-spp");
         else if (arg == "--interp")
-            interp = value();
+            a.interp = value();
         else if (arg == "--panel")
-            options.panel_size = parseInt(value(), "--panel");
+            a.options.panel_size = parseInt(value(), "--panel");
         else if (arg == "--threads")
-            threads = parseInt(value(), "--threads");
+            a.threads = parseInt(value(), "--threads");
         else if (arg == "-q")
-            quiet = true;
-        else if (!arg.empty() && arg[0] != '-' && scene_file.empty())
-            scene_file = arg;
+            a.quiet = true;
+        else if (!arg.empty() && arg[0] != '-' && a.scene_file.empty())
+            a.scene_file = arg;
         else
             throw Error("unknown argument '" + arg +
                         "' (usage: bench-gl_filtering SCENE.json -o DIR [--package P] [--set "
                         "K=V] [--lods L,..] [--pairs P;..] [--truth-scale S] [--truth-spp N] "
                         "[--interp I] [--panel PX] [--threads N] [-q])");
     }
-    if (scene_file.empty()) throw Error("no scene file given");
-    if (output.empty()) throw Error("-o DIR is required");
-    if (quiet) setLogLevel(LogLevel::Quiet);
-    std::unique_ptr<tbb::global_control> limit;
-    if (threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(threads));
+    if (a.scene_file.empty()) throw Error("no scene file given");
+    if (a.output.empty()) throw Error("-o DIR is required");
+    return a;
+}
 
-    const Scene scene = loadScene(scene_file, overrides);
-    options.lods = parseLods(lods);
-    if (!pairs.empty()) options.pairs = parsePairs(pairs);
-    options.interpolation = parseInterpolation(interp);
-    options.output_dir = output;
-    options.progress = !quiet;
-    options.scene_file = scene_file;
-    options.overrides = overrides;
+// btf-synth's pipeline in-process (trace, filter, compress) into DIR/NAME.btf.exr.
+std::string synthesize(const Scene& scene, const std::string& output, bool quiet) {
+    std::filesystem::create_directories(output);
+    const std::string package_file =
+        (std::filesystem::path(output) / (scene.name + ".btf.exr")).string();
+    TraceOptions trace_options;
+    trace_options.progress = !quiet;
+    const RawBtf raw = traceBtf(scene, trace_options);
+    Stage2Options stage2;
+    stage2.measure_errors = false;
+    runStage2(raw, scene, package_file, stage2);
+    return package_file;
+}
 
-    Timer synth_timer;
-    double synth_seconds = 0;
-    if (package_file.empty()) {
-        std::filesystem::create_directories(output);
-        package_file = (std::filesystem::path(output) / (scene.name + ".btf.exr")).string();
-        TraceOptions trace_options;
-        trace_options.progress = !quiet;
-        const RawBtf raw = traceBtf(scene, trace_options);
-        Stage2Options stage2;
-        stage2.measure_errors = false;
-        runStage2(raw, scene, package_file, stage2);
-        synth_seconds = synth_timer.seconds();
-    }
-    options.package_file = package_file;
-    const Package package = readPackage(package_file);
-
-    Timer timer;
-    FilteringResult result = runFiltering(scene, package, options);
-    const double seconds = timer.seconds();
-
+void printTable(const Scene& scene, const Package& package, const Arguments& a,
+                const FilteringResult& result, double synth_seconds, double seconds) {
+    const FilteringOptions& options = a.options;
     std::printf(
         "Filtering, %s: R = %d, truth %dx%d px x %d spp, %zu pairs, BTF "
         "interp %s\n\n",
         scene.name.c_str(), package.info.resolution, package.info.resolution * options.truth_scale,
         package.info.resolution * options.truth_scale, options.truth_spp, result.pairs.size(),
-        interp.c_str());
+        a.interp.c_str());
     std::printf(
         "| lod | N | (b) BTF | (c) relief mipmap | (d) relief none | (b)/(c) | uncompressed "
         "pyramid | package, set pairs | (b), set pairs |\n");
@@ -148,6 +137,38 @@ int run(int argc, char** argv) {
         "comparison %.1f s.\n",
         kTargetBtfToMipmapRatio, kTargetMinLod, result.target_met ? "met" : "NOT met",
         synth_seconds, seconds);
+}
+
+int run(int argc, char** argv) {
+    Arguments a = parseArguments(argc, argv);
+    if (a.quiet) setLogLevel(LogLevel::Quiet);
+    std::unique_ptr<tbb::global_control> limit;
+    if (a.threads > 0)
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(a.threads));
+
+    const Scene scene = loadScene(a.scene_file, a.overrides);
+    FilteringOptions& options = a.options;
+    options.lods = parseLods(a.lods);
+    if (!a.pairs.empty()) options.pairs = parsePairs(a.pairs);
+    options.interpolation = parseInterpolation(a.interp);
+    options.output_dir = a.output;
+    options.progress = !a.quiet;
+    options.scene_file = a.scene_file;
+    options.overrides = a.overrides;
+
+    Timer synth_timer;
+    double synth_seconds = 0;
+    if (a.package_file.empty()) {
+        a.package_file = synthesize(scene, a.output, a.quiet);
+        synth_seconds = synth_timer.seconds();
+    }
+    options.package_file = a.package_file;
+    const Package package = readPackage(a.package_file);
+
+    Timer timer;
+    const FilteringResult result = runFiltering(scene, package, options);
+    printTable(scene, package, a, result, synth_seconds, timer.seconds());
     return 0;
 }
 

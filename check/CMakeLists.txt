@@ -1,4 +1,5 @@
-# btf-check and reports that need both the synthesizer and the runtime.
+# btf-check: GL relief mapping against the Embree tracer (needs both the synthesizer and the
+# headless runtime, never the window).
 #   btf_check (btf::check): check/*.cpp but check_main.cpp, runCheck() for tests
 #   btf-check: the command line (check_main.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/check_main.cpp AND TARGET btf_runtime)
@@ -11,11 +12,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/check_main.cpp AND TARGET btf_runtime)
   add_executable(btf-check check_main.cpp)
   target_link_libraries(btf-check PRIVATE btf::check CLI11::CLI11 btf::warnings)
 
-  # tests/e2e/check_test.cpp and curved_check_test.cpp call runCheck() and run the binary,
-  # filtering_test.cpp calls runFiltering(); tests/ is added after this folder, so link them
-  # once the whole project is configured.
+  # tests/e2e/check_test.cpp and curved_check_test.cpp call runCheck() and run the binary;
+  # tests/ is added after this folder, so link them once the whole project is configured.
   function(btf_link_check_test)
-    foreach(test test_e2e_check_test test_e2e_curved_check_test test_e2e_filtering_test)
+    foreach(test test_e2e_check_test test_e2e_curved_check_test)
       if(TARGET ${test})
         target_link_libraries(${test} PRIVATE btf::check)
         add_dependencies(${test} btf-check)

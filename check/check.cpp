@@ -90,20 +90,20 @@ json summaryJson(const CheckSummary& s) {
 
 json pairJson(const PairResult& r) {
     const PairMetrics& m = r.metrics;
-    return {{"view", {{"theta", r.pair.view_theta}, {"phi", r.pair.view_phi}}},
-            {"light", {{"theta", r.pair.light_theta}, {"phi", r.pair.light_phi}}},
-            {"grazing", r.grazing},
-            {"mse", m.mse},
-            {"psnr_db", m.psnr()},
-            {"max_error", m.max_error},
-            {"coverage_agreement", m.coverageAgreement()},
-            {"pixels", m.pixels},
-            {"both_covered", m.both_covered},
-            {"gl_covered", m.gl_covered},
-            {"embree_covered", m.embree_covered},
-            {"gl_seconds", r.gl_seconds},
-            {"embree_seconds", r.embree_seconds},
-            {"image", r.image.empty() ? json(nullptr) : json(r.image)}};
+    json j = r.pair.toJson();
+    j.update(json{{"grazing", r.grazing},
+                  {"mse", m.mse},
+                  {"psnr_db", m.psnr()},
+                  {"max_error", m.max_error},
+                  {"coverage_agreement", m.coverageAgreement()},
+                  {"pixels", m.pixels},
+                  {"both_covered", m.both_covered},
+                  {"gl_covered", m.gl_covered},
+                  {"embree_covered", m.embree_covered},
+                  {"gl_seconds", r.gl_seconds},
+                  {"embree_seconds", r.embree_seconds},
+                  {"image", r.image.empty() ? json(nullptr) : json(r.image)}});
+    return j;
 }
 
 }  // namespace
@@ -116,6 +116,31 @@ std::string ViewLightPair::text() const {
 bool ViewLightPair::inHemisphere() const {
     return view_theta >= 0.0f && view_theta < 90.0f && light_theta >= 0.0f &&
            light_theta <= 90.0f && std::isfinite(view_phi) && std::isfinite(light_phi);
+}
+
+ViewLightPair ViewLightPair::wrapped() const {
+    return {view_theta, wrapDegrees360(view_phi), light_theta, wrapDegrees360(light_phi)};
+}
+
+Direction ViewLightPair::view() const {
+    return {radians(view_theta), radians(view_phi)};
+}
+
+Direction ViewLightPair::light() const {
+    return {radians(light_theta), radians(light_phi)};
+}
+
+std::string ViewLightPair::imageName(const char* prefix, size_t index) const {
+    char name[160];
+    std::snprintf(name, sizeof(name), "%s_%02zu_v%s_%s_l%s_%s.png", prefix, index,
+                  formatDegrees(view_theta).c_str(), formatDegrees(view_phi).c_str(),
+                  formatDegrees(light_theta).c_str(), formatDegrees(light_phi).c_str());
+    return name;
+}
+
+json ViewLightPair::toJson() const {
+    return {{"view", {{"theta", view_theta}, {"phi", view_phi}}},
+            {"light", {{"theta", light_theta}, {"phi", light_phi}}}};
 }
 
 std::vector<ViewLightPair> parsePairs(const std::string& text) {
@@ -184,174 +209,187 @@ void createOutputFolder(const fs::path& dir) {
                     (ec ? " (" + ec.message() + ")" : ""));
 }
 
-CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pairs,
-                     const CheckOptions& options) {
+namespace {
+
+// The validated options: base, image side and samples per pixel side.
+struct CheckPlan {
+    bool curved = false;
+    int size = 0;  // image side in pixels
+    int k = 1;     // spp = k x k
+};
+
+CheckPlan validate(const Scene& scene, const std::vector<ViewLightPair>& pairs,
+                   const CheckOptions& options) {
     if (pairs.empty()) throw Error("no view/light pairs to check");
-    const bool curved = scene_in.base != BaseShape::Plane;
-    const int size = options.size > 0 ? options.size
-                     : curved         ? kCurvedCheckSize
-                                      : scene_in.btf.resolution;
-    if (size < 1 || size > 4096)
-        throw Error("--size must be in [1, 4096], got " + std::to_string(size));
+    CheckPlan plan;
+    plan.curved = scene.base != BaseShape::Plane;
+    plan.size = options.size > 0 ? options.size
+                : plan.curved    ? kCurvedCheckSize
+                                 : scene.btf.resolution;
+    if (plan.size < 1 || plan.size > 4096)
+        throw Error("--size must be in [1, 4096], got " + std::to_string(plan.size));
     if (options.spp < 1 || options.spp > 256)
         throw Error("--spp must be in [1, 256], got " + std::to_string(options.spp));
     for (const ViewLightPair& p : pairs)
         if (!p.inHemisphere()) throw Error("pair " + p.text() + " outside the hemisphere");
-    const int k = sampleGridSide(options.spp);
-    if (k == 0)
+    plan.k = sampleGridSide(options.spp);
+    if (plan.k == 0)
         throw Error("--spp must be a square number (k x k samples per pixel), got " +
                     std::to_string(options.spp));
-    if (size * k > 8192)
-        throw Error("--size x sqrt(--spp) must be at most 8192, got " + std::to_string(size * k));
+    if (plan.size * plan.k > 8192)
+        throw Error("--size x sqrt(--spp) must be at most 8192, got " +
+                    std::to_string(plan.size * plan.k));
+    return plan;
+}
 
-    // Direct light only on both sides (the GL renderer has no interreflection). Both render
-    // (k size)^2 images with one ray per pixel centre, so they sample the same points: the
-    // tracer's own spp > 1 jitters its samples (Monte Carlo noise, not disagreement).
-    Scene scene = scene_in;
-    scene.bounces = 0;
-    scene.btf.resolution = size * k;
-    scene.btf.spp = 1;
-
-    Timer setup;
-    HeadlessRenderer gl(surfacePackage(scene));
-    // The flat tracer renders rectified BTF images; a curved base has its own ground truth.
-    std::optional<Tracer> tracer;
-    std::optional<CurvedTracer> curved_tracer;
-    if (curved)
-        curved_tracer.emplace(scene);
-    else
-        tracer.emplace(scene);
-    logVerbose("btf-check: set up GL and Embree in " + std::to_string(setup.seconds()) + " s");
-    CurvedTraceOptions curved_options;
-    curved_options.shadow_reach = options.shadow_reach;
-
-    const bool write = !options.output_dir.empty();
-    if (write) createOutputFolder(options.output_dir);
-
-    json camera_json = {{"kind", "rectified (thesis eq. 3.9)"}};
-    if (curved) {
-        // The framing does not depend on the view direction: one orbit describes every pair.
-        const OrbitView orbit = gl.orbit(ViewSpec{});
-        camera_json = {{"kind", "orbit (perspective) around the centre, world z up"},
-                       {"distance", orbit.distance},
-                       {"fovy_degrees", degrees(orbit.fovy)},
-                       {"target", {orbit.target.x, orbit.target.y, orbit.target.z}}};
+// The GL relief renderer and the Embree tracer of one check, set up once: the flat tracer
+// renders rectified BTF images, a curved base has its own ground truth.
+class CheckRenderers {
+public:
+    // `scene`: the check's own (checkScene). Throws Error without EGL / GL 4.5.
+    CheckRenderers(const Scene& scene, const CheckPlan& plan, const CheckOptions& options)
+        : plan_(plan), gl_(surfacePackage(scene)) {
+        if (plan.curved)
+            curved_tracer_.emplace(scene);
+        else
+            tracer_.emplace(scene);
+        curved_options_.shadow_reach = options.shadow_reach;
     }
-    CheckResult result;
-    result.size = size;
-    result.spp = options.spp;
-    std::optional<Progress> progress;
-    if (options.progress) progress.emplace("check", pairs.size());
-    for (size_t i = 0; i < pairs.size(); ++i) {
-        const ViewLightPair& p = pairs[i];
-        PairResult r;
-        r.pair = p;
-        r.pair.view_phi = wrapDegrees360(p.view_phi);
-        r.pair.light_phi = wrapDegrees360(p.light_phi);
-        r.grazing = !curved && p.view_theta >= kGrazingViewTheta;
-        const Direction view{radians(p.view_theta), radians(r.pair.view_phi)};
-        const Direction light{radians(p.light_theta), radians(r.pair.light_phi)};
 
+    // Flat: the synthesizer's rectified framing; curved: the orbit camera around the object
+    // (light and view world directions, z up). Both at k x size pixels.
+    Camera camera(const Direction& view) const {
         ViewSpec spec;
         spec.theta = view.theta;
         spec.phi = view.phi;
-        // Flat: the synthesizer's rectified framing; curved: the orbit camera around the
-        // object (light and view world directions, z up).
-        spec.rectified = !curved;
-        spec.width = spec.height = size * k;
-        RenderSettings settings = options.gl;
+        spec.rectified = !plan_.curved;
+        spec.width = spec.height = plan_.size * plan_.k;
+        return gl_.camera(spec);
+    }
+
+    Image gl(const Camera& camera, const Direction& light, RenderSettings settings) {
         settings.mode = RenderMode::Relief;
         settings.light = light.vector();
         settings.shadows = true;  // and only if the scene has them (render_settings.h)
-        Timer timer;
-        const Camera camera = gl.camera(spec);
-        const Image gl_image = resolveSamples(gl.render(camera, settings), k, k);
-        r.gl_seconds = timer.seconds();
-
-        timer.reset();
-        Image embree_fine;
-        if (curved) {
-            CurvedCamera cc;
-            cc.eye = camera.eye;
-            cc.inv_view_proj = camera.inv_view_proj;
-            cc.width = camera.width;
-            cc.height = camera.height;
-            embree_fine = curved_tracer->render(cc, light.vector(), curved_options);
-        } else {
-            embree_fine = tracer->renderImage(view, light);
-        }
-        const Image embree_image = resolveSamples(embree_fine, k, k);
-        r.embree_seconds = timer.seconds();
-
-        r.metrics = compareRenders(gl_image, embree_image);
-        logVerbose("btf-check: " + p.text() + ": PSNR " + std::to_string(r.metrics.psnr()) +
-                   " dB, coverage agreement " + std::to_string(r.metrics.coverageAgreement()));
-        if (write) {
-            char name[160];
-            std::snprintf(
-                name, sizeof(name), "pair_%02zu_v%s_%s_l%s_%s.png", i,
-                formatDegrees(r.pair.view_theta).c_str(), formatDegrees(r.pair.view_phi).c_str(),
-                formatDegrees(r.pair.light_theta).c_str(), formatDegrees(r.pair.light_phi).c_str());
-            r.image = name;
-            // panels of at least 192 pixels, so small checks stay legible
-            const int scale = std::max(1, 192 / size);
-            writeImage(
-                options.output_dir / r.image,
-                sideBySide(gl_image, embree_image, differenceImage(gl_image, embree_image), scale));
-        }
-        result.pairs.push_back(r);
-        if (progress) progress->advance();
+        return resolveSamples(gl_.render(camera, settings), plan_.k, plan_.k);
     }
-    if (progress) progress->finish();
 
-    result.away_from_grazing = summarize(result.pairs, true);
-    result.all = summarize(result.pairs, false);
+    Image embree(const Camera& camera, const Direction& view, const Direction& light) const {
+        if (!plan_.curved)
+            return resolveSamples(tracer_->renderImage(view, light), plan_.k, plan_.k);
+        CurvedCamera cc;
+        cc.eye = camera.eye;
+        cc.inv_view_proj = camera.inv_view_proj;
+        cc.width = camera.width;
+        cc.height = camera.height;
+        return resolveSamples(curved_tracer_->render(cc, light.vector(), curved_options_), plan_.k,
+                              plan_.k);
+    }
 
-    json& j = result.json;
+    const HeadlessRenderer& glRenderer() const { return gl_; }
+    const CurvedTracer* curvedTracer() const { return curved_tracer_ ? &*curved_tracer_ : nullptr; }
+
+private:
+    CheckPlan plan_;
+    HeadlessRenderer gl_;
+    std::optional<Tracer> tracer_;
+    std::optional<CurvedTracer> curved_tracer_;
+    CurvedTraceOptions curved_options_;
+};
+
+// Both images of pair number `index`, their metrics and (with an output folder) the picture.
+PairResult checkPair(CheckRenderers& renderers, const ViewLightPair& pair, size_t index,
+                     const CheckPlan& plan, const CheckOptions& options) {
+    PairResult r;
+    r.pair = pair.wrapped();
+    r.grazing = !plan.curved && pair.view_theta >= kGrazingViewTheta;
+    const Direction view = r.pair.view(), light = r.pair.light();
+    Timer timer;
+    const Camera camera = renderers.camera(view);
+    const Image gl_image = renderers.gl(camera, light, options.gl);
+    r.gl_seconds = timer.seconds();
+    timer.reset();
+    const Image embree_image = renderers.embree(camera, view, light);
+    r.embree_seconds = timer.seconds();
+
+    r.metrics = compareRenders(gl_image, embree_image);
+    logVerbose("btf-check: " + pair.text() + ": PSNR " + std::to_string(r.metrics.psnr()) +
+               " dB, coverage agreement " + std::to_string(r.metrics.coverageAgreement()));
+    if (!options.output_dir.empty()) {
+        r.image = r.pair.imageName("pair", index);
+        // panels of at least 192 pixels, so small checks stay legible
+        const int scale = std::max(1, 192 / plan.size);
+        writeImage(
+            options.output_dir / r.image,
+            sideBySide(gl_image, embree_image, differenceImage(gl_image, embree_image), scale));
+    }
+    return r;
+}
+
+json cameraJson(const CheckRenderers& renderers, const CheckPlan& plan) {
+    if (!plan.curved) return {{"kind", "rectified (thesis eq. 3.9)"}};
+    // The framing does not depend on the view direction: one orbit describes every pair.
+    const OrbitView orbit = renderers.glRenderer().orbit(ViewSpec{});
+    return {{"kind", "orbit (perspective) around the centre, world z up"},
+            {"distance", orbit.distance},
+            {"fovy_degrees", degrees(orbit.fovy)},
+            {"target", {orbit.target.x, orbit.target.y, orbit.target.z}}};
+}
+
+json baseJson(const Scene& scene, const CurvedTracer& tracer, ShadowReach reach) {
+    const BaseSurface& base = tracer.base();
+    return {{"shape", toString(scene.base)},
+            {"params", scene.base_params},
+            {"height_scale", base.heightScale()},
+            {"bounding_radius", base.boundingRadius(scene.depth)},
+            {"embree_triangles", tracer.triangleCount()},
+            {"shadow_reach", reach == ShadowReach::Object
+                                 ? "object (the whole closed surface shadows)"
+                                 : "volume (shadow rays end where they leave the "
+                                   "relief volume, as the GL renderer's)"},
+            {"directions",
+             "view = orbit camera direction around the centre, light = "
+             "toward the light; world space, z up"},
+            {"grazing", "not used: every view holds its silhouette"}};
+}
+
+json metricsJson() {
+    return {{"rgb", "over pixels both renderers cover; MSE = mean over those pixels and RGB"},
+            {"psnr_peak", 1.0},
+            {"psnr_cap_db", 200.0},
+            {"coverage_threshold", kCoverageThreshold},
+            {"grazing_view_theta", kGrazingViewTheta},
+            {"angles", "degrees"},
+            {"difference_image",
+             {{"panels", "GL | Embree | difference (radiance panels sRGB, empty pixels dark grey)"},
+              {"scale",
+               "log10 |error| (max over RGB) from black at " + formatDegrees(kDiffScaleLow) +
+                   " through blue, cyan, green, yellow to red at " + formatDegrees(kDiffScaleHigh)},
+              {"gl_only", "magenta"},
+              {"embree_only", "white"},
+              {"neither", "dark grey"}}}};
+}
+
+// What check.json holds. `scene`: the check's own (checkScene).
+json checkJson(const CheckResult& result, const Scene& scene, const CheckRenderers& renderers,
+               const CheckPlan& plan, const CheckOptions& options) {
+    json j;
     j["command"] = "btf-check";
     j["scene"] = sceneJson(scene, options.scene_file, options.overrides);
     j["scene"]["diffuse_model"] = toString(scene.diffuse_model);
     j["scene"]["specular_model"] = toString(scene.specular_model);
     j["scene"]["effective"] = scene.json;
-    j["settings"] = {{"size", size},
+    j["settings"] = {{"size", plan.size},
                      {"spp", options.spp},
                      {"samples", "k x k pixel-centre samples per pixel, both sides, k = sqrt(spp)"},
                      {"bounces", 0},
                      {"cone_steps", options.gl.cone_steps},
                      {"binary_steps", options.gl.binary_steps},
                      {"shadow_steps", options.gl.shadow_steps},
-                     {"camera", camera_json}};
-    if (curved) {
-        const BaseSurface& base = curved_tracer->base();
-        j["base"] = {{"shape", toString(scene.base)},
-                     {"params", scene.base_params},
-                     {"height_scale", base.heightScale()},
-                     {"bounding_radius", base.boundingRadius(scene.depth)},
-                     {"embree_triangles", curved_tracer->triangleCount()},
-                     {"shadow_reach", options.shadow_reach == ShadowReach::Object
-                                          ? "object (the whole closed surface shadows)"
-                                          : "volume (shadow rays end where they leave the "
-                                            "relief volume, as the GL renderer's)"},
-                     {"directions",
-                      "view = orbit camera direction around the centre, light = "
-                      "toward the light; world space, z up"},
-                     {"grazing", "not used: every view holds its silhouette"}};
-    }
-    j["metrics"] = {
-        {"rgb", "over pixels both renderers cover; MSE = mean over those pixels and RGB"},
-        {"psnr_peak", 1.0},
-        {"psnr_cap_db", 200.0},
-        {"coverage_threshold", kCoverageThreshold},
-        {"grazing_view_theta", kGrazingViewTheta},
-        {"angles", "degrees"},
-        {"difference_image",
-         {{"panels", "GL | Embree | difference (radiance panels sRGB, empty pixels dark grey)"},
-          {"scale", "log10 |error| (max over RGB) from black at " + formatDegrees(kDiffScaleLow) +
-                        " through blue, cyan, green, yellow to red at " +
-                        formatDegrees(kDiffScaleHigh)},
-          {"gl_only", "magenta"},
-          {"embree_only", "white"},
-          {"neither", "dark grey"}}}};
+                     {"camera", cameraJson(renderers, plan)}};
+    if (const CurvedTracer* tracer = renderers.curvedTracer())
+        j["base"] = baseJson(scene, *tracer, options.shadow_reach);
+    j["metrics"] = metricsJson();
     j["pairs"] = json::array();
     for (const PairResult& r : result.pairs) j["pairs"].push_back(pairJson(r));
     j["overall"] = {{"away_from_grazing", summaryJson(result.away_from_grazing)},
@@ -360,7 +398,43 @@ CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pa
                     {"min_coverage_agreement", kTargetCoverageAgreement},
                     {"over", "pairs away from grazing views"},
                     {"met", result.away_from_grazing.meets_target}};
-    if (write) writeTextAtomic(options.output_dir / "check.json", j.dump(2) + "\n");
+    return j;
+}
+
+}  // namespace
+
+CheckResult runCheck(const Scene& scene_in, const std::vector<ViewLightPair>& pairs,
+                     const CheckOptions& options) {
+    const CheckPlan plan = validate(scene_in, pairs, options);
+    // Direct light only on both sides (the GL renderer has no interreflection). Both render
+    // (k size)^2 images with one ray per pixel centre, so they sample the same points: the
+    // tracer's own spp > 1 jitters its samples (Monte Carlo noise, not disagreement).
+    Scene scene = scene_in;
+    scene.bounces = 0;
+    scene.btf.resolution = plan.size * plan.k;
+    scene.btf.spp = 1;
+
+    Timer setup;
+    CheckRenderers renderers(scene, plan, options);
+    logVerbose("btf-check: set up GL and Embree in " + std::to_string(setup.seconds()) + " s");
+    const bool write = !options.output_dir.empty();
+    if (write) createOutputFolder(options.output_dir);
+
+    CheckResult result;
+    result.size = plan.size;
+    result.spp = options.spp;
+    std::optional<Progress> progress;
+    if (options.progress) progress.emplace("check", pairs.size());
+    for (size_t i = 0; i < pairs.size(); ++i) {
+        result.pairs.push_back(checkPair(renderers, pairs[i], i, plan, options));
+        if (progress) progress->advance();
+    }
+    if (progress) progress->finish();
+
+    result.away_from_grazing = summarize(result.pairs, true);
+    result.all = summarize(result.pairs, false);
+    result.json = checkJson(result, scene, renderers, plan, options);
+    if (write) writeTextAtomic(options.output_dir / "check.json", result.json.dump(2) + "\n");
     return result;
 }
 

@@ -1,7 +1,7 @@
 // btf-check as a library: the same view/light pairs rendered by the GL relief renderer
 // (runtime/, relaxed cone stepping, thesis 3.1.2) and by the Embree tracer (synth/trace.h,
 // the synthesizer's BTF images), both in the synthesizer's rectified framing (thesis eq.
-// 3.9), compared pixel for pixel (issue 5, "btf-check").
+// 3.9), compared pixel for pixel.
 //
 // Both sides render direct light only: interreflection is forced off (the GL renderer has
 // none), shadows follow the scene (btf-check's command line turns them on unless --set says
@@ -12,7 +12,7 @@
 // (synth/trace.h). The tracer's own btf.spp > 1 jitters samples inside strata, which would
 // compare different points (Monte Carlo noise, not disagreement), so it is not used.
 //
-// Curved bases (scene "base" torus or sphere, issue 7): a pair's view (theta, phi) is the
+// Curved bases (scene "base" torus or sphere): a pair's view (theta, phi) is the
 // direction of an orbit camera around the object's centre (world z up; the framing of
 // btf-view, runtime/headless.h makeCamera: the displaced surface's bounding sphere spans 80%
 // of the image height), its light a world-space direction. The GL side is the curved relief
@@ -24,6 +24,7 @@
 // image holds its silhouette, so both summaries cover all pairs.
 #pragma once
 
+#include "core/directions.h"
 #include "core/image.h"
 #include "core/scene.h"
 #include "runtime/render_settings.h"
@@ -47,8 +48,14 @@ inline constexpr float kGrazingViewTheta = 80.0f;
 // finite value (wrapped into [0, 360)).
 struct ViewLightPair {
     float view_theta = 0, view_phi = 0, light_theta = 0, light_phi = 0;
-    std::string text() const;   // "VT,VP:LT,LP"
-    bool inHemisphere() const;  // the ranges above (phi finite)
+    std::string text() const;       // "VT,VP:LT,LP"
+    bool inHemisphere() const;      // the ranges above (phi finite)
+    ViewLightPair wrapped() const;  // both phi wrapped into [0, 360)
+    Direction view() const;         // radians
+    Direction light() const;
+    // "PREFIX_NN_vVT_VP_lLT_LP.png", the file name of pair number `index`'s picture.
+    std::string imageName(const char* prefix, size_t index) const;
+    nlohmann::json toJson() const;  // {"view": {theta, phi}, "light": {theta, phi}}
 };
 
 // "VT,VP:LT,LP;VT,VP:LT,LP;..." (degrees; a trailing ';' is allowed). Throws Error naming the

@@ -21,9 +21,9 @@ inline constexpr float kDiffScaleHigh = 1e-1f;
 // gl and embree: same size, 4 channels (Error otherwise).
 PairMetrics compareRenders(const Image& gl, const Image& embree);
 
-// A render of (w * fx) x (h * fy) pixels (one sample each) back to w x h, the tracer's way: coverage = the
-// fraction of the fx * fy samples covered (A > 0.5), RGB = the mean over the covered ones
-// (0 where none is).
+// A render of (w * fx) x (h * fy) pixels (one sample each) back to w x h, the tracer's way:
+// coverage = the fraction of the fx * fy samples covered (A > 0.5), RGB = the mean over the
+// covered ones (0 where none is).
 Image resolveSamples(const Image& fine, int fx, int fy);
 
 // Per pixel: where both cover, the largest |GL - Embree| over RGB on the scale above; where

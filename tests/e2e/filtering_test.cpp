@@ -1,8 +1,8 @@
-// check/filtering.h: the truth's coverage box filter, the error figures, and runFiltering end
+// bench/eval/filtering.h: the truth's coverage box filter, the error figures, and runFiltering end
 // to end on flat planes, where the right answer is known: a uniform plane is the same for
 // every method, and a one-texel checker seen from afar is its average, which mipmapping and
 // the BTF reach and the unfiltered relief renderer does not.
-#include "check/filtering.h"
+#include "bench/eval/filtering.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/scene.h"

@@ -1,4 +1,4 @@
-// Filtering correctness (issue 6, "the point of the method"; thesis 5.1, figs. 5.1 and 5.2):
+// Filtering correctness ("the point of the method"; thesis 5.1, figs. 5.1 and 5.2):
 // a surface rendered small, at lod 1..4 (N = R / 2^lod pixels across), by
 //   (a) the Embree tracer with many samples per pixel, box-filtered to N: the ground truth;
 //   (b) the BTF renderer at that lod (the prefiltered pyramid, thesis 4.1);

@@ -1,4 +1,4 @@
-#include "check/filtering.h"
+#include "bench/eval/filtering.h"
 
 #include "core/atomic_file.h"
 #include "core/degrees.h"
@@ -200,15 +200,17 @@ FilterError filterError(const Image& method, const Image& truth) {
     return e;
 }
 
-FilteringResult runFiltering(const Scene& scene_in, const Package& package,
-                             const FilteringOptions& options) {
+namespace {
+
+// The options checked against the scene and the package; the pairs to render.
+std::vector<ViewLightPair> validate(const Scene& scene, const Package& package,
+                                    const FilteringOptions& options) {
     const PackageInfo& info = package.info;
     const int r = info.resolution;
-    if (r != scene_in.btf.resolution)
+    if (r != scene.btf.resolution)
         throw Error("filtering: the package's btf:resolution " + std::to_string(r) +
-                    " is not the scene's btf.resolution " +
-                    std::to_string(scene_in.btf.resolution));
-    if (std::abs(info.depth - scene_in.depth) > 1e-6f || info.tiled != scene_in.tiled)
+                    " is not the scene's btf.resolution " + std::to_string(scene.btf.resolution));
+    if (std::abs(info.depth - scene.depth) > 1e-6f || info.tiled != scene.tiled)
         throw Error("filtering: the package's depth or tiling is not the scene's");
     if (package.mean.empty())
         throw Error("filtering: the package has no BTF parts (a surface-only package)");
@@ -223,162 +225,224 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
         throw Error("filtering: truth spp must be in [1, 1024]");
     if (options.panel_size < 1 || options.panel_size > 1024)
         throw Error("filtering: panel size must be in [1, 1024]");
-    const std::vector<ViewLightPair> pairs =
-        options.pairs.empty() ? filteringPairs() : options.pairs;
+    std::vector<ViewLightPair> pairs = options.pairs.empty() ? filteringPairs() : options.pairs;
     for (const ViewLightPair& p : pairs)
         if (!p.inHemisphere())
             throw Error("filtering: pair " + p.text() + " outside the hemisphere");
+    return pairs;
+}
 
-    // (a): the same scene at truth_scale x R pixels, truth_spp stratified samples each.
-    Scene truth_scene = scene_in;
-    const int truth_size = r * options.truth_scale;
-    truth_scene.btf.resolution = truth_size;
-    truth_scene.btf.spp = options.truth_spp;
-    Timer setup;
-    HeadlessRenderer gl(package);
-    const Tracer tracer(truth_scene);
-    // The synthesizer's own images (R, btf.spp): the uncompressed pyramid of FilteringCell.
-    const Tracer synth_tracer(scene_in);
-    logVerbose("filtering: set up GL and Embree in " + std::to_string(setup.seconds()) + " s");
+// (b), (c) or (d)'s settings for one image at `lod`.
+RenderSettings methodSettings(FilterMethod method, const FilteringOptions& options,
+                              const Direction& light, int lod) {
+    RenderSettings s = options.gl;
+    s.light = light.vector();
+    s.shadows = true;  // and only if the scene has them (render_settings.h)
+    s.show_lod = false;
+    s.lod_bias = 0.0f;
+    switch (method) {
+        case FilterMethod::Btf:
+            s.mode = RenderMode::Btf;
+            s.interpolation = options.interpolation;
+            // the rectified camera's own lod is log2(R / N) = lod; forced so that no rounding
+            // of the footprint can move it
+            s.lod = float(lod);
+            break;
+        case FilterMethod::ReliefMipmap:
+            s.mode = RenderMode::Relief;
+            s.texture_filter = TextureFilter::Mipmap;
+            break;
+        case FilterMethod::ReliefNone:
+            s.mode = RenderMode::Relief;
+            s.texture_filter = TextureFilter::None;
+            break;
+    }
+    return s;
+}
 
-    const bool write = !options.output_dir.empty();
-    if (write) createOutputFolder(options.output_dir);
+// The renderers of one comparison, set up once: GL for (b) to (d), the tracer of (a) at
+// truth_scale x R pixels and truth_spp samples, and the synthesizer's own tracer (R, btf.spp)
+// for the uncompressed pyramid of FilteringCell.
+struct FilteringRenderers {
+    FilteringRenderers(const Scene& scene, const Package& package, const FilteringOptions& options)
+        : truth_size(scene.btf.resolution * options.truth_scale),
+          gl(package),
+          truth(truthScene(scene, truth_size, options.truth_spp)),
+          synth(scene) {}
 
-    FilteringResult result;
-    std::optional<Progress> progress;
-    if (options.progress) progress.emplace("filtering", pairs.size());
-    for (size_t i = 0; i < pairs.size(); ++i) {
-        FilteringPairResult pr;
-        pr.pair = pairs[i];
-        pr.pair.view_phi = wrapDegrees360(pr.pair.view_phi);
-        pr.pair.light_phi = wrapDegrees360(pr.pair.light_phi);
-        const Direction view{radians(pr.pair.view_theta), radians(pr.pair.view_phi)};
-        const Direction light{radians(pr.pair.light_theta), radians(pr.pair.light_phi)};
+    static Scene truthScene(const Scene& scene, int size, int spp) {
+        Scene truth = scene;
+        truth.btf.resolution = size;
+        truth.btf.spp = spp;
+        return truth;
+    }
 
+    int truth_size;
+    HeadlessRenderer gl;
+    const Tracer truth;
+    const Tracer synth;
+};
+
+// One pair's traced images and where its directions sit in the set.
+struct PairImages {
+    Direction view, light;
+    Image truth_full, synth_full;  // (a) at truth_scale x R; the synthesizer's R-image
+    int view_index = -1, light_index = -1;
+};
+
+// One lod of a pair: the truth and the three methods' images into `row`, their errors and
+// where (b)'s error comes from.
+FilteringCell renderCell(FilteringRenderers& renderers, const Package& package,
+                         const FilteringOptions& options, const PairImages& pair, int lod,
+                         std::array<Image, kFilterMethodCount + 1>& row) {
+    const int r = package.info.resolution;
+    FilteringCell cell;
+    cell.lod = lod;
+    cell.size = r >> lod;
+    row[0] = boxFilterByCoverage(pair.truth_full, renderers.truth_size / cell.size);
+    ViewSpec spec;
+    spec.theta = pair.view.theta;
+    spec.phi = pair.view.phi;
+    spec.rectified = true;
+    spec.width = spec.height = cell.size;
+    const Camera camera = renderers.gl.camera(spec);
+    for (int m = 0; m < kFilterMethodCount; ++m) {
+        const RenderSettings s = methodSettings(kMethods[m], options, pair.light, lod);
         Timer timer;
-        const Image truth_full = tracer.renderImage(view, light);
-        pr.truth_seconds = timer.seconds();
-        const Image synth_full = synth_tracer.renderImage(view, light);
-        const int view_index = setIndex(view), light_index = setIndex(light);
-
-        std::vector<std::array<Image, kFilterMethodCount + 1>> strip;
-        for (int lod : options.lods) {
-            FilteringCell cell;
-            cell.lod = lod;
-            cell.size = r >> lod;
-            std::array<Image, kFilterMethodCount + 1> row;
-            row[0] = boxFilterByCoverage(truth_full, truth_size / cell.size);
-
-            ViewSpec spec;
-            spec.theta = view.theta;
-            spec.phi = view.phi;
-            spec.rectified = true;
-            spec.width = spec.height = cell.size;
-            const Camera camera = makeCamera(info, spec);
-            for (int m = 0; m < kFilterMethodCount; ++m) {
-                RenderSettings s = options.gl;
-                s.light = light.vector();
-                s.shadows = true;  // and only if the scene has them (render_settings.h)
-                s.show_lod = false;
-                s.lod_bias = 0.0f;
-                switch (kMethods[m]) {
-                    case FilterMethod::Btf:
-                        s.mode = RenderMode::Btf;
-                        s.interpolation = options.interpolation;
-                        // the rectified camera's own lod is log2(R / N) = lod; forced so
-                        // that no rounding of the footprint can move it
-                        s.lod = float(lod);
-                        break;
-                    case FilterMethod::ReliefMipmap:
-                        s.mode = RenderMode::Relief;
-                        s.texture_filter = TextureFilter::Mipmap;
-                        break;
-                    case FilterMethod::ReliefNone:
-                        s.mode = RenderMode::Relief;
-                        s.texture_filter = TextureFilter::None;
-                        break;
-                }
-                timer.reset();
-                row[size_t(m) + 1] = gl.render(camera, s);
-                cell.seconds[size_t(m)] = timer.seconds();
-                cell.error[size_t(m)] = filterError(row[size_t(m) + 1], row[0]);
-            }
-            cell.pyramid_mse =
-                filterError(opaque(boxFilterByCoverage(synth_full, r / cell.size)), row[0]).mse;
-            if (view_index >= 0 && light_index >= 0) {
-                const Image level =
-                    levelImage(reconstructImage(package, view_index, light_index, lod), lod);
-                cell.package_mse = filterError(opaque(level), row[0]).mse;
-            }
-            pr.cells.push_back(cell);
-            strip.push_back(std::move(row));
-        }
-        if (write) {
-            char name[160];
-            std::snprintf(name, sizeof(name), "filtering_%02zu_v%s_%s_l%s_%s.png", i,
-                          formatDegrees(pr.pair.view_theta).c_str(),
-                          formatDegrees(pr.pair.view_phi).c_str(),
-                          formatDegrees(pr.pair.light_theta).c_str(),
-                          formatDegrees(pr.pair.light_phi).c_str());
-            pr.image = name;
-            writeImage(options.output_dir / pr.image, pairStrip(strip, options.panel_size));
-        }
-        result.pairs.push_back(std::move(pr));
-        if (progress) progress->advance();
+        row[size_t(m) + 1] = renderers.gl.render(camera, s);
+        cell.seconds[size_t(m)] = timer.seconds();
+        cell.error[size_t(m)] = filterError(row[size_t(m) + 1], row[0]);
     }
-    if (progress) progress->finish();
+    cell.pyramid_mse =
+        filterError(opaque(boxFilterByCoverage(pair.synth_full, r / cell.size)), row[0]).mse;
+    if (pair.view_index >= 0 && pair.light_index >= 0) {
+        const Image level =
+            levelImage(reconstructImage(package, pair.view_index, pair.light_index, lod), lod);
+        cell.package_mse = filterError(opaque(level), row[0]).mse;
+    }
+    return cell;
+}
 
-    // Means over the pairs, per lod.
+// Every lod of pair number `index`; with an output folder, its PNG strip.
+FilteringPairResult renderPair(FilteringRenderers& renderers, const Package& package,
+                               const FilteringOptions& options, const ViewLightPair& pair,
+                               size_t index) {
+    FilteringPairResult pr;
+    pr.pair = pair.wrapped();
+    PairImages images;
+    images.view = pr.pair.view();
+    images.light = pr.pair.light();
+    Timer timer;
+    images.truth_full = renderers.truth.renderImage(images.view, images.light);
+    pr.truth_seconds = timer.seconds();
+    images.synth_full = renderers.synth.renderImage(images.view, images.light);
+    images.view_index = setIndex(images.view);
+    images.light_index = setIndex(images.light);
+
+    std::vector<std::array<Image, kFilterMethodCount + 1>> strip(options.lods.size());
+    for (size_t l = 0; l < options.lods.size(); ++l)
+        pr.cells.push_back(
+            renderCell(renderers, package, options, images, options.lods[l], strip[l]));
+    if (!options.output_dir.empty()) {
+        pr.image = pr.pair.imageName("filtering", index);
+        writeImage(options.output_dir / pr.image, pairStrip(strip, options.panel_size));
+    }
+    return pr;
+}
+
+// Means over the pairs of lod number `l` of options.lods.
+FilteringSummary summarizeLod(const std::vector<FilteringPairResult>& pairs, size_t l, int lod,
+                              int resolution) {
+    FilteringSummary s;
+    s.lod = lod;
+    s.size = resolution >> lod;
+    const double n = double(pairs.size());
+    for (const FilteringPairResult& pr : pairs) {
+        const FilteringCell& c = pr.cells[l];
+        for (int m = 0; m < kFilterMethodCount; ++m) {
+            s.mean_mse[size_t(m)] += c.error[size_t(m)].mse / n;
+            s.mean_mse_premultiplied[size_t(m)] += c.error[size_t(m)].mse_premultiplied / n;
+        }
+        s.mean_pyramid_mse += c.pyramid_mse / n;
+        if (c.package_mse < 0) continue;
+        ++s.pairs_in_set;
+        s.mean_package_mse += c.package_mse;
+        s.mean_btf_mse_in_set += c.error[size_t(FilterMethod::Btf)].mse;
+    }
+    if (s.pairs_in_set > 0) {
+        s.mean_package_mse /= double(s.pairs_in_set);
+        s.mean_btf_mse_in_set /= double(s.pairs_in_set);
+    }
+    const double mip = s.mean_mse[size_t(FilterMethod::ReliefMipmap)];
+    // a perfect relief image leaves no room below it: ratio 0 only if the BTF is perfect too,
+    // else huge (the target fails either way unless both are exact)
+    const double btf = s.mean_mse[size_t(FilterMethod::Btf)];
+    s.btf_to_mipmap = mip > 0 ? btf / mip : (btf > 0 ? 1e30 : 0.0);
+    return s;
+}
+
+// Every lod >= kTargetMinLod meets the ratio, and there is one.
+bool targetMet(const std::vector<FilteringSummary>& lods) {
     bool any_target_lod = false, all_met = true;
-    for (size_t l = 0; l < options.lods.size(); ++l) {
-        FilteringSummary s;
-        s.lod = options.lods[l];
-        s.size = r >> s.lod;
-        for (const FilteringPairResult& pr : result.pairs)
-            for (int m = 0; m < kFilterMethodCount; ++m) {
-                s.mean_mse[size_t(m)] += pr.cells[l].error[size_t(m)].mse / double(pairs.size());
-                s.mean_mse_premultiplied[size_t(m)] +=
-                    pr.cells[l].error[size_t(m)].mse_premultiplied / double(pairs.size());
-            }
-        for (const FilteringPairResult& pr : result.pairs) {
-            const FilteringCell& c = pr.cells[l];
-            s.mean_pyramid_mse += c.pyramid_mse / double(pairs.size());
-            if (c.package_mse < 0) continue;
-            ++s.pairs_in_set;
-            s.mean_package_mse += c.package_mse;
-            s.mean_btf_mse_in_set += c.error[size_t(FilterMethod::Btf)].mse;
-        }
-        if (s.pairs_in_set > 0) {
-            s.mean_package_mse /= double(s.pairs_in_set);
-            s.mean_btf_mse_in_set /= double(s.pairs_in_set);
-        }
-        const double mip = s.mean_mse[size_t(FilterMethod::ReliefMipmap)];
-        // a perfect relief image leaves no room below it: ratio 0 only if the BTF is perfect
-        // too, else huge (the target fails either way unless both are exact)
-        const double btf = s.mean_mse[size_t(FilterMethod::Btf)];
-        s.btf_to_mipmap = mip > 0 ? btf / mip : (btf > 0 ? 1e30 : 0.0);
-        if (s.lod >= kTargetMinLod) {
-            any_target_lod = true;
-            all_met = all_met && s.btf_to_mipmap <= kTargetBtfToMipmapRatio;
-        }
-        result.lods.push_back(s);
+    for (const FilteringSummary& s : lods) {
+        if (s.lod < kTargetMinLod) continue;
+        any_target_lod = true;
+        all_met = all_met && s.btf_to_mipmap <= kTargetBtfToMipmapRatio;
     }
-    result.target_met = any_target_lod && all_met;
+    return any_target_lod && all_met;
+}
 
-    json& j = result.json;
+json pairJson(const FilteringPairResult& pr) {
+    json p = pr.pair.toJson();
+    p["truth_seconds"] = pr.truth_seconds;
+    p["image"] = pr.image.empty() ? json(nullptr) : json(pr.image);
+    p["lods"] = json::array();
+    for (const FilteringCell& c : pr.cells) {
+        json cell = {{"lod", c.lod},
+                     {"size", c.size},
+                     {"pyramid_mse", c.pyramid_mse},
+                     {"package_mse", c.package_mse < 0 ? json(nullptr) : json(c.package_mse)}};
+        for (int m = 0; m < kFilterMethodCount; ++m) {
+            json e = errorJson(c.error[size_t(m)]);
+            e["seconds"] = c.seconds[size_t(m)];
+            cell[filterMethodName(kMethods[m])] = e;
+        }
+        p["lods"].push_back(cell);
+    }
+    return p;
+}
+
+json summaryJson(const FilteringSummary& s) {
+    json e = {{"lod", s.lod},
+              {"size", s.size},
+              {"btf_to_mipmap", s.btf_to_mipmap},
+              {"pyramid_mean_mse", s.mean_pyramid_mse},
+              {"pairs_in_set", s.pairs_in_set},
+              {"package_mean_mse_in_set", s.mean_package_mse},
+              {"btf_mean_mse_in_set", s.mean_btf_mse_in_set}};
+    for (int m = 0; m < kFilterMethodCount; ++m)
+        e[filterMethodName(kMethods[m])] = {
+            {"mean_mse", s.mean_mse[size_t(m)]},
+            {"mean_mse_premultiplied", s.mean_mse_premultiplied[size_t(m)]}};
+    return e;
+}
+
+// The comparison's inputs: scene, package and settings.
+json setupJson(const Scene& scene, const PackageInfo& info, const FilteringOptions& options) {
+    json j;
     j["command"] = "bench-gl_filtering";
-    j["scene"] = sceneJson(scene_in, options.scene_file, options.overrides);
-    j["scene"]["bounces"] = scene_in.bounces;
+    j["scene"] = sceneJson(scene, options.scene_file, options.overrides);
+    j["scene"]["bounces"] = scene.bounces;
     j["package"] = {{"file", options.package_file},
-                    {"resolution", r},
+                    {"resolution", info.resolution},
                     {"levels", info.levels()},
                     {"components", {info.components[0], info.components[1], info.components[2]}},
-                    {"spp", scene_in.btf.spp},
+                    {"spp", scene.btf.spp},
                     {"border", borderName(info.border, info.impute_passes)},
                     {"mean", toString(info.mean)}};
     j["settings"] = {{"lods", options.lods},
                      {"truth",
-                      {{"size", truth_size},
+                      {{"size", info.resolution * options.truth_scale},
                        {"spp", options.truth_spp},
                        {"filter", "coverage-weighted box (the pyramid's), down to N"}}},
                      {"btf_interpolation", interpolationName(options.interpolation)},
@@ -386,56 +450,58 @@ FilteringResult runFiltering(const Scene& scene_in, const Package& package,
                      {"binary_steps", options.gl.binary_steps},
                      {"shadow_steps", options.gl.shadow_steps},
                      {"framing", "rectified (thesis eq. 3.9), N = R / 2^lod pixels across"}};
+    return j;
+}
+
+// What filtering.json holds.
+json filteringJson(const FilteringResult& result, const Scene& scene, const PackageInfo& info,
+                   const FilteringOptions& options) {
+    json j = setupJson(scene, info, options);
     j["metrics"] = {{"mse", "RGB MSE over pixels the truth covers completely (coverage >= " +
                                 formatDegrees(kInteriorCoverage) +
                                 "); a method's empty pixel counts as radiance 0"},
                     {"mse_premultiplied",
-                     "RGB MSE of radiance x coverage over pixels either "
-                     "side covers (method 0/1, truth "
-                     "fraction)"},
+                     "RGB MSE of radiance x coverage over pixels either side covers (method "
+                     "0/1, truth fraction)"},
                     {"mean", "over the pairs, per lod and method"}};
     j["methods"] = json::array();
     for (FilterMethod m : kMethods) j["methods"].push_back(filterMethodName(m));
     j["pairs"] = json::array();
-    for (const FilteringPairResult& pr : result.pairs) {
-        json p = {{"view", {{"theta", pr.pair.view_theta}, {"phi", pr.pair.view_phi}}},
-                  {"light", {{"theta", pr.pair.light_theta}, {"phi", pr.pair.light_phi}}},
-                  {"truth_seconds", pr.truth_seconds},
-                  {"image", pr.image.empty() ? json(nullptr) : json(pr.image)},
-                  {"lods", json::array()}};
-        for (const FilteringCell& c : pr.cells) {
-            json cell = {{"lod", c.lod},
-                         {"size", c.size},
-                         {"pyramid_mse", c.pyramid_mse},
-                         {"package_mse", c.package_mse < 0 ? json(nullptr) : json(c.package_mse)}};
-            for (int m = 0; m < kFilterMethodCount; ++m) {
-                json e = errorJson(c.error[size_t(m)]);
-                e["seconds"] = c.seconds[size_t(m)];
-                cell[filterMethodName(kMethods[m])] = e;
-            }
-            p["lods"].push_back(cell);
-        }
-        j["pairs"].push_back(p);
-    }
+    for (const FilteringPairResult& pr : result.pairs) j["pairs"].push_back(pairJson(pr));
     j["summary"] = json::array();
-    for (const FilteringSummary& s : result.lods) {
-        json e = {{"lod", s.lod},
-                  {"size", s.size},
-                  {"btf_to_mipmap", s.btf_to_mipmap},
-                  {"pyramid_mean_mse", s.mean_pyramid_mse},
-                  {"pairs_in_set", s.pairs_in_set},
-                  {"package_mean_mse_in_set", s.mean_package_mse},
-                  {"btf_mean_mse_in_set", s.mean_btf_mse_in_set}};
-        for (int m = 0; m < kFilterMethodCount; ++m)
-            e[filterMethodName(kMethods[m])] = {
-                {"mean_mse", s.mean_mse[size_t(m)]},
-                {"mean_mse_premultiplied", s.mean_mse_premultiplied[size_t(m)]}};
-        j["summary"].push_back(e);
-    }
+    for (const FilteringSummary& s : result.lods) j["summary"].push_back(summaryJson(s));
     j["target"] = {{"min_lod", kTargetMinLod},
                    {"btf_to_mipmap_at_most", kTargetBtfToMipmapRatio},
                    {"met", result.target_met}};
-    if (write) writeTextAtomic(options.output_dir / "filtering.json", j.dump(2) + "\n");
+    return j;
+}
+
+}  // namespace
+
+FilteringResult runFiltering(const Scene& scene, const Package& package,
+                             const FilteringOptions& options) {
+    const std::vector<ViewLightPair> pairs = validate(scene, package, options);
+    Timer setup;
+    FilteringRenderers renderers(scene, package, options);
+    logVerbose("filtering: set up GL and Embree in " + std::to_string(setup.seconds()) + " s");
+    const bool write = !options.output_dir.empty();
+    if (write) createOutputFolder(options.output_dir);
+
+    FilteringResult result;
+    std::optional<Progress> progress;
+    if (options.progress) progress.emplace("filtering", pairs.size());
+    for (size_t i = 0; i < pairs.size(); ++i) {
+        result.pairs.push_back(renderPair(renderers, package, options, pairs[i], i));
+        if (progress) progress->advance();
+    }
+    if (progress) progress->finish();
+
+    for (size_t l = 0; l < options.lods.size(); ++l)
+        result.lods.push_back(
+            summarizeLod(result.pairs, l, options.lods[l], package.info.resolution));
+    result.target_met = targetMet(result.lods);
+    result.json = filteringJson(result, scene, package.info, options);
+    if (write) writeTextAtomic(options.output_dir / "filtering.json", result.json.dump(2) + "\n");
     return result;
 }
 
