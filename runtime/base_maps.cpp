@@ -74,6 +74,50 @@ std::optional<BaseSurface> packageBase(const PackageInfo& info) {
     return BaseSurface::fromPackage(info);
 }
 
+namespace {
+
+std::vector<MapVertex> mapVertices(const BaseSurface& base, const BaseMesh& mesh) {
+    std::vector<MapVertex> vertices(mesh.uvs.size());
+    for (size_t n = 0; n < vertices.size(); ++n) {
+        const glm::vec2 uv = mesh.uvs[n];
+        const BaseFrame f = base.frame(uv);
+        vertices[n] = {uv, f.normal, f.tangent, f.scale, base.curvature(uv)};
+    }
+    return vertices;
+}
+
+// The three RGBA32F maps, bilinear, wrapping in u and as `wrap_v` says in v.
+void createMapTextures(GLuint (&textures)[3], int width, int height, GLint wrap_v) {
+    glCreateTextures(GL_TEXTURE_2D, 3, textures);
+    for (GLuint t : textures) {
+        glTextureStorage2D(t, 1, GL_RGBA32F, width, height);
+        glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        glTextureParameteri(t, GL_TEXTURE_WRAP_T, wrap_v);
+    }
+}
+
+// The texture-space pass into `fbo`'s three maps; the caller's viewport is kept.
+void drawMaps(GLuint fbo, GLuint ubo, const GlMesh& mesh, int width, int height) {
+    const GlProgram program = GlProgram::graphics("curved_maps.vert", "curved_maps.frag");
+    GLint old_viewport[4];
+    glGetIntegerv(GL_VIEWPORT, old_viewport);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    glViewport(0, 0, width, height);
+    const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    for (int n = 0; n < 3; ++n) glClearNamedFramebufferfv(fbo, GL_COLOR, n, zero);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glBindBufferBase(GL_UNIFORM_BUFFER, 0, ubo);
+    program.use();
+    mesh.draw();
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glViewport(old_viewport[0], old_viewport[1], old_viewport[2], old_viewport[3]);
+}
+
+}  // namespace
+
 BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {
     if (!base.curved()) throw Error("base maps: the base is flat");
     if (texels_per_tile < 2 || texels_per_tile > 1024)
@@ -85,14 +129,7 @@ BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {
     // Two mesh quads per texel and axis: the rasterized frame follows the surface closely
     // enough that the texels' bilinear interpolation dominates the error.
     const BaseMesh mesh = base.tessellate(std::max(width_ / 2, 1), std::max(height_ / 2, 1));
-    std::vector<MapVertex> vertices(mesh.uvs.size());
-    for (size_t n = 0; n < vertices.size(); ++n) {
-        const glm::vec2 uv = mesh.uvs[n];
-        const BaseFrame f = base.frame(uv);
-        vertices[n] = {uv, f.normal, f.tangent, f.scale, base.curvature(uv)};
-    }
-
-    const GlMesh gl_mesh(vertices, mesh.indices,
+    const GlMesh gl_mesh(mapVertices(base, mesh), mesh.indices,
                          {{2, GLuint(offsetof(MapVertex, uv))},
                           {3, GLuint(offsetof(MapVertex, normal))},
                           {3, GLuint(offsetof(MapVertex, tangent))},
@@ -103,16 +140,9 @@ BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {
     glCreateBuffers(1, &ubo);
     glNamedBufferStorage(ubo, sizeof(range), &range, 0);
 
-    glCreateTextures(GL_TEXTURE_2D, 3, textures_);
     // u always wraps; v wraps on the torus, and stops at the sphere's poles.
-    const GLint wrap_v = base.shape() == BaseShape::Torus ? GL_REPEAT : GL_CLAMP_TO_EDGE;
-    for (GLuint t : textures_) {
-        glTextureStorage2D(t, 1, GL_RGBA32F, width_, height_);
-        glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_REPEAT);
-        glTextureParameteri(t, GL_TEXTURE_WRAP_T, wrap_v);
-    }
+    createMapTextures(textures_, width_, height_,
+                      base.shape() == BaseShape::Torus ? GL_REPEAT : GL_CLAMP_TO_EDGE);
     glCreateFramebuffers(1, &fbo);
     const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
                                    GL_COLOR_ATTACHMENT2};
@@ -120,22 +150,7 @@ BaseMaps::BaseMaps(const BaseSurface& base, int texels_per_tile) {
     glNamedFramebufferDrawBuffers(fbo, 3, attachments);
     const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_DRAW_FRAMEBUFFER);
 
-    if (status == GL_FRAMEBUFFER_COMPLETE) {
-        const GlProgram program = GlProgram::graphics("curved_maps.vert", "curved_maps.frag");
-        GLint old_viewport[4];
-        glGetIntegerv(GL_VIEWPORT, old_viewport);
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
-        glViewport(0, 0, width_, height_);
-        const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-        for (int n = 0; n < 3; ++n) glClearNamedFramebufferfv(fbo, GL_COLOR, n, zero);
-        glDisable(GL_DEPTH_TEST);
-        glDisable(GL_CULL_FACE);
-        glBindBufferBase(GL_UNIFORM_BUFFER, 0, ubo);
-        program.use();
-        gl_mesh.draw();
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-        glViewport(old_viewport[0], old_viewport[1], old_viewport[2], old_viewport[3]);
-    }
+    if (status == GL_FRAMEBUFFER_COMPLETE) drawMaps(fbo, ubo, gl_mesh, width_, height_);
     glDeleteFramebuffers(1, &fbo);
     glDeleteBuffers(1, &ubo);
     const GLenum error = glGetError();
