@@ -38,7 +38,7 @@
 
 namespace btf {
 
-// The targets over the pairs away from grazing views.
+// The agreement targets (README, btf-check) over the pairs away from grazing views.
 inline constexpr double kTargetMedianPsnr = 40.0;          // dB, peak 1
 inline constexpr double kTargetCoverageAgreement = 0.995;  // per pair (min over pairs)
 // Views at or beyond this zenith angle (degrees) are "grazing": the 85-degree ring.

@@ -56,9 +56,9 @@ enum class BtfFrame { Entry, Hit };
 enum class BtfPoint { Entry, Hit };
 
 struct CurvedOptions {
-    // The lookup at the hit (frame and point): measured by bench/gl_curved.cpp on the torus
-    // (scripts/report/curved.py), it brings the exact BTF about 40% (MSE) closer to the curved
-    // relief than the thesis's lookup at the entry, for one more binary search per pixel.
+    // The lookup at the hit (frame and point) brings the BTF closer to the curved relief than
+    // the thesis's lookup at the entry, for one more binary search per pixel (the evaluation
+    // report's curved section measures both).
     BtfFrame btf_frame = BtfFrame::Hit;
     BtfPoint btf_point = BtfPoint::Hit;
     // Scaling factors at the ray's height, s (1 + k_n k h), instead of the base's (the second
@@ -85,9 +85,9 @@ static_assert(sizeof(CurvedUniforms) == 3 * 16, "std140 layout of the Curved blo
 
 inline constexpr GLuint kCurvedBlockBinding = 2;
 
-// Shell tessellation: quads per tile and axis. 16 on the default torus: the shell's outward
-// margin (1.5 x the chord error) comes to 2.2e-3 world units, 3% of the volume's thickness,
-// which the rays cross before they reach h = depth (bench-gl_curved prints both).
+// Shell tessellation: quads per tile and axis. 16 keeps the shell's outward margin (1.5 x the
+// chord error) a small fraction of the volume's thickness on the bundled curved scenes, so
+// rays cross little empty space before they reach h = depth (bench-gl_curved prints both).
 inline constexpr int kShellSegmentsPerTile = 16;
 
 class CurvedRenderer {

@@ -29,8 +29,7 @@ struct RenderSettings {
     // primary rays, cone steps for shadow rays. A ray still above the surface after
     // cone_steps counts as a miss (primary) or as lit (shadow).
     // 1024: a ray that has not met the surface after 256 steps is almost always crawling along
-    // it (measured by btf-check: 256 left coverage gaps on objects/text, 1024 none, at no
-    // measurable frame-time cost since only those rays take the extra steps).
+    // it; only those rays take the extra steps (README, btf-check: coverage at 256 and 1024).
     int cone_steps = 1024;
     int binary_steps = 16;
     int shadow_steps = 1024;

@@ -105,7 +105,7 @@ void PackageTextures::upload(const std::string& name, int unit, const Image& ima
     glTextureSubImage2D(t.id, 0, 0, 0, image.width, image.height, kFormat[image.channels - 1],
                         GL_FLOAT, image.data.data());
     if (mipmapped) {
-        // Level 0 stays the package's texels (texelFetch reads it as before); the coarser
+        // Level 0 stays the package's texels (texelFetch reads level 0 only); the coarser
         // levels are the driver's 2 x 2 box filter, read only by textureGrad under
         // TextureFilter::Mipmap. Tiled textures wrap, so their pyramids filter across the
         // seam like the surface does.

@@ -52,7 +52,7 @@
 
 namespace btf {
 
-// The target: at every lod >= kTargetMinLod, (b)'s error is at most this fraction of
+// The filtering target: at every lod >= kTargetMinLod, (b)'s error is at most this fraction of
 // (c)'s (mean interior MSE over the pairs).
 inline constexpr int kTargetMinLod = 2;
 inline constexpr double kTargetBtfToMipmapRatio = 1.0 / 3.0;

@@ -2,7 +2,7 @@
 scene rendered small, N = R / 2^lod pixels across in the synthesizer's rectified framing, by
 (a) Embree with many samples per pixel, box-filtered by coverage (the truth), (b) the BTF
 renderer at that lod, (c) the relief renderer with mipmapped Ta/Td/Ts and (d) without; each
-one's RGB MSE against (a). check/filtering.h says what exactly is compared and why it is
+one's RGB MSE against (a). bench/eval/filtering.h says what exactly is compared and why it is
 fair; bench/gl_filtering.cpp runs it.
 
 run() calls bench-gl_filtering once per scene (it synthesizes the scene's package in
