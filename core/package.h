@@ -86,6 +86,7 @@
 // the base of its btf:scene ("plane" when that has none).
 #pragma once
 
+#include "core/directions.h"
 #include "core/image.h"
 #include "core/modes.h"
 
@@ -195,7 +196,7 @@ struct PackageLayout {
     }
     // Eigen-map texel of (level, group, view, light).
     glm::ivec2 eigenTexel(int level, int group, int view, int light) const {
-        return {81 * level + light, 81 * group + view};
+        return {kDirectionCount * level + light, kDirectionCount * group + view};
     }
     // Top-left texel of weight tile (level, group).
     glm::ivec2 weightTileOrigin(int level, int group) const;

@@ -80,7 +80,7 @@ PackageLayout packageLayout(const std::vector<int>& level_sizes,
     layout.groups = first;
     const int levels = int(level_sizes.size());
     if (layout.groups == 0 || levels == 0) return layout;  // 1 x 1 placeholders
-    layout.eigen_size = {81 * levels, 81 * layout.groups};
+    layout.eigen_size = {kDirectionCount * levels, kDirectionCount * layout.groups};
     int rest = 0;
     for (int k = 1; k < levels; ++k) rest += level_sizes[k];
     layout.weight_size = {layout.groups * std::max(level_sizes[0], rest),

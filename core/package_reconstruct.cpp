@@ -2,10 +2,10 @@
 #include "core/package_internal.h"
 
 #include "core/error.h"
+#include "core/shared_glsl.h"
 #include "core/ycbcr.h"
 
 #include <algorithm>
-#include <cmath>
 
 namespace btf {
 
@@ -32,14 +32,7 @@ Image meanFitImage(const MeanFit& fit) {
 }
 
 glm::vec3 evalMeanFit(const MeanFit& fit, const glm::vec3& light, const glm::vec3& view) {
-    const float n_dot_l = std::clamp(light.z, 0.0f, 1.0f);
-    const glm::vec3 sum = light + view;
-    const float len = glm::length(sum);
-    // l = -v has no half vector; n is the limit of h for v and l both near the normal and a
-    // finite choice otherwise (the 81 directions never meet this case).
-    const glm::vec3 h = len > 1e-6f ? sum / len : glm::vec3(0, 0, 1);
-    const float n_dot_h = std::clamp(h.z, 0.0f, 1.0f);
-    return fit.ka + fit.kd * n_dot_l + fit.ks * std::pow(n_dot_h, fit.shininess);
+    return glsl::meanFit(fit.ka, fit.kd, fit.ks, fit.shininess, light, view);  // the shaders' own
 }
 
 Image reconstructImage(const Package& package, int view, int light, int finest_level,
