@@ -81,8 +81,9 @@ public:
 
     // Frame at (u, v). Torus: periodic in u and v with the periods of repeat(); sphere:
     // periodic in u, v clamped to [0, repeat.y] (the poles); plane: affine in (u, v), the
-    // unit tile extended flat. A non-finite coordinate is taken as 0. Finite everywhere. At the sphere's poles dP/du vanishes: there the frame is the limit
-    // of the frames along the meridian u (tangent = the direction of +u just off the pole,
+    // unit tile extended flat. A non-finite coordinate is taken as 0. Finite everywhere. At
+    // the sphere's poles dP/du vanishes: there the frame is the limit of the frames along the
+    // meridian u (tangent = the direction of +u just off the pole,
     // bitangent = normal x tangent) and scale.x = 0.
     BaseFrame frame(glm::vec2 uv) const;
 

@@ -110,7 +110,8 @@ GeneratorParam sigmaParam(const char* name, double value, const char* what) {
             0,    kHalfPi,   std::string("Oren-Nayar sigma (radians, alpha channel) of ") + what};
 }
 
-std::vector<GeneratorInfo> makeList() {
+// The analytic height fields (tests) and noise.
+std::vector<GeneratorInfo> analyticGenerators() {
     return {
         {"plane",
          "flat height field at `level` (analytic tests)",
@@ -135,6 +136,12 @@ std::vector<GeneratorInfo> makeList() {
           {"octaves", P::Integer, 5, 1, 12, "noise layers"},
           {"persistence", P::Number, 0.5, 0, 1, "amplitude ratio between layers"}},
          gen::runNoise},
+    };
+}
+
+// Cobblestones and islands, each with the colour maps that read its height map.
+std::vector<GeneratorInfo> stoneAndIslandGenerators() {
+    return {
         {"stones",
          "cobblestones: rounded stones in a jittered grid, gaps at height 0",
          1,
@@ -195,6 +202,12 @@ std::vector<GeneratorInfo> makeList() {
           {"land_ks", P::Number, 0.0, 0, 1000, "specular colour of the land"},
           {"land_a", P::Number, 1.0, 0, 1e4, "A of the land (s or m)"}},
          gen::runIslandsSpecular},
+    };
+}
+
+// Wood, placed objects and raised text.
+std::vector<GeneratorInfo> objectGenerators() {
+    return {
         {"wood",
          "RGBA light wood with slightly darker growth rings along u",
          4,
@@ -239,6 +252,14 @@ std::vector<GeneratorInfo> makeList() {
           sigmaParam("sigma", 0.0, "the surface")},
          gen::runTextAlbedo},
     };
+}
+
+// In the order messages list them.
+std::vector<GeneratorInfo> makeList() {
+    std::vector<GeneratorInfo> list;
+    for (auto group : {analyticGenerators, stoneAndIslandGenerators, objectGenerators})
+        for (GeneratorInfo& g : group()) list.push_back(std::move(g));
+    return list;
 }
 
 std::string formatNumber(double x) {

@@ -107,36 +107,28 @@ namespace {
 
 // Attribute readers: missing or mistyped -> one line naming the attribute.
 const OIIO::ParamValue* findAttribute(const OIIO::ImageSpec& spec, const std::string& name,
-                                      const std::string& where) {
+                                      const std::string& where, OIIO::TypeDesc type,
+                                      const char* type_name) {
     const OIIO::ParamValue* p = spec.find_attribute(name);
     if (!p) throw Error(where + ": missing attribute " + name);
+    if (p->type() != type)
+        throw Error(where + ": attribute " + name + " has type " + p->type().c_str() +
+                    ", expected " + type_name);
     return p;
 }
 
 int intAttribute(const OIIO::ImageSpec& spec, const std::string& name, const std::string& where) {
-    const OIIO::ParamValue* p = findAttribute(spec, name, where);
-    if (p->type() != OIIO::TypeDesc::INT)
-        throw Error(where + ": attribute " + name + " has type " + p->type().c_str() +
-                    ", expected int");
-    return p->get_int();
+    return findAttribute(spec, name, where, OIIO::TypeDesc::INT, "int")->get_int();
 }
 
 float floatAttribute(const OIIO::ImageSpec& spec, const std::string& name,
                      const std::string& where) {
-    const OIIO::ParamValue* p = findAttribute(spec, name, where);
-    if (p->type() != OIIO::TypeDesc::FLOAT)
-        throw Error(where + ": attribute " + name + " has type " + p->type().c_str() +
-                    ", expected float");
-    return p->get_float();
+    return findAttribute(spec, name, where, OIIO::TypeDesc::FLOAT, "float")->get_float();
 }
 
 std::string stringAttribute(const OIIO::ImageSpec& spec, const std::string& name,
                             const std::string& where) {
-    const OIIO::ParamValue* p = findAttribute(spec, name, where);
-    if (p->type() != OIIO::TypeDesc::STRING)
-        throw Error(where + ": attribute " + name + " has type " + p->type().c_str() +
-                    ", expected string");
-    return p->get_string();
+    return findAttribute(spec, name, where, OIIO::TypeDesc::STRING, "string")->get_string();
 }
 
 bool boolAttribute(const OIIO::ImageSpec& spec, const std::string& name, const std::string& where) {

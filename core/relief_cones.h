@@ -1,7 +1,7 @@
 // Internals of the relief map shared by its construction (core/relief_map.cpp) and the relaxed
 // cone ratio algorithms (core/relief_cones.cpp): the height samples as a grid in texel units,
-// the surface.md triangulation on it, and the cone ratio entry points. Not for other modules:
-// they use core/relief_map.h.
+// the surface triangulation (README, "Surface") on it, and the cone ratio entry points. Not
+// for other modules: they use core/relief_map.h.
 #pragma once
 
 #include "core/relief_map.h"
@@ -66,7 +66,7 @@ inline Cell locate(const Grid& g, float x, float y) {
     return c;
 }
 
-// The surface.md triangulation, written as there.
+// The surface triangulation of the README's "Surface" section, written as there.
 inline float triangulated(float h00, float h10, float h01, float h11, float fu, float fv) {
     if (fu >= fv) return h00 + fu * (h10 - h00) + fv * (h11 - h10);
     return h00 + fv * (h01 - h00) + fu * (h11 - h01);

@@ -1,6 +1,6 @@
 // Relief map: the height samples with their relaxed cone ratios and slopes, and the one
-// reconstruction of the surface (surface.md) the synthesizer shades and the relief shader
-// steps through. Cone ratios: core/relief_cones.cpp; ray stepping: core/relief_trace.cpp.
+// reconstruction of the surface (README, "Surface") the synthesizer shades and the relief
+// shader steps through. Cone ratios: core/relief_cones.cpp; ray stepping: core/relief_trace.cpp.
 #include "core/relief_map.h"
 
 #include "core/error.h"
@@ -130,7 +130,7 @@ ReliefMap buildReliefMap(const Image& height, float depth, bool tiled, ConeAlgor
     const float du = map.spacingU(), dv = map.spacingV();
 
     // Slopes of the volume height per unit u and v: central differences, one-sided at the
-    // border of a non-tiled map, wrapped when tiled (surface.md).
+    // border of a non-tiled map, wrapped when tiled (README, "Surface").
     const auto slope = [&](int i, int k, bool along_u) {
         const int n = along_u ? w : h;
         const int c = along_u ? i : k;

@@ -5,7 +5,7 @@
 // Relaxed cone stepping: Policarpo & Oliveira 2008, "Relaxed Cone Stepping for Relief
 // Mapping", GPU Gems 3 ch. 18 (original cone ratios = thesis algorithm 1); corrected cone
 // ratios after Ecke 2012, thesis section 3.1.2, algorithm 2 and fig. 3.3 / 3.4.
-// Surface and shading normal: /work/notes/surface.md (triangulation with the diagonal from
+// Surface and shading normal: README, "Surface" (triangulation with the diagonal from
 // cell corner (0,0) to (1,1), vertex normals from central differences, barycentric blend).
 //
 // Units used throughout:
@@ -71,7 +71,7 @@ struct SurfaceCell {
 // u = i / (width - 1), v = 1 - j / (height - 1). Tiled: u = i / width, v = 1 - j / height, with
 // period 1 (sample `width` is sample 0 again).
 //
-// Triangulation (surface.md): cell (i, k), k the row counted from v = 0 (non-tiled
+// Triangulation (README, "Surface"): cell (i, k), k the row counted from v = 0 (non-tiled
 // k = height - 1 - j; tiled k = (height - j) mod height, since row 0 sits at v = 1 = 0), spans
 // [u_i, u_i+1] x [v_k, v_k+1] with local fu, fv in [0, 1]; the diagonal runs from corner (0,0)
 // to (1,1): fu >= fv -> triangle (0,0),(1,0),(1,1), fu < fv -> triangle (0,0),(0,1),(1,1).

@@ -130,49 +130,40 @@ void readBtf(Reader& top, BtfSettings& btf) {
     btf.seed = readSeed(r);
 }
 
-Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::string>& overrides,
-                 const std::string& default_name) {
-    for (const auto& o : overrides) applyOverride(doc, o);
-    if (!doc.is_object()) throw Error("the scene must be a JSON object, got " + doc.dump());
-    Scene scene;
-    json& eff = scene.json;
-    Reader top(&doc, "", eff,
-               {"version", "name", "height", "depth", "ambient", "diffuse", "specular", "light",
-                "shadows", "interreflection", "tiled", "base", "btf"});
+void readVersion(const Reader& top, json& eff) {
     const json* version = top.find("version");
     if (!version) throw Error("version: missing (this reader knows version 1)");
     if (!isIntegral(*version) || version->get<double>() != 1)
         throw Error("version: " + version->dump() + " is not supported (only version 1)");
     eff["version"] = 1;
+}
 
-    scene.name = top.text("name", default_name);
-    scene.depth = float(top.number("depth", 0.1, 0.0, 1e300));
-    scene.shadows = top.boolean("shadows", true);
-    scene.tiled = top.boolean("tiled", false);
+void readLight(Reader& top, Scene& scene) {
     {
         Reader light(top.find("light"), "light", top.out("light"), {"intensity"});
         scene.light_intensity = float(light.number("intensity", 1.0, 0.0, 1e300));
     }
-    {
-        Reader ir(top.find("interreflection"), "interreflection", top.out("interreflection"),
-                  {"bounces", "samples"});
-        scene.bounces = int(ir.integer("bounces", 0, kBounces));
-        scene.bounce_samples = int(ir.integer("samples", 16, kBounceSamples));
-    }
-    {
-        Reader base(top.find("base"), "base", top.out("base"), {"shape", "params"});
-        scene.base = base.choice("shape", BaseShape::Plane);
-        const json* params = base.find("params");
-        if (params && !params->is_object())
-            throw Error("base.params: expected an object, got " + params->dump());
-        // Validated here (core/base_surface.h: names the bad key; curved bases need a tiled
-        // scene) and stored with the shape's defaults filled in.
-        scene.base_params =
-            BaseSurface::make(scene.base, params ? *params : json::object(), scene.tiled).params();
-        base.out("params") = scene.base_params;
-    }
-    readBtf(top, scene.btf);
+    Reader ir(top.find("interreflection"), "interreflection", top.out("interreflection"),
+              {"bounces", "samples"});
+    scene.bounces = int(ir.integer("bounces", 0, kBounces));
+    scene.bounce_samples = int(ir.integer("samples", 16, kBounceSamples));
+}
 
+void readBase(Reader& top, Scene& scene) {
+    Reader base(top.find("base"), "base", top.out("base"), {"shape", "params"});
+    scene.base = base.choice("shape", BaseShape::Plane);
+    const json* params = base.find("params");
+    if (params && !params->is_object())
+        throw Error("base.params: expected an object, got " + params->dump());
+    // Validated here (core/base_surface.h: names the bad key; curved bases need a tiled
+    // scene) and stored with the shape's defaults filled in.
+    scene.base_params =
+        BaseSurface::make(scene.base, params ? *params : json::object(), scene.tiled).params();
+    base.out("params") = scene.base_params;
+}
+
+// The lighting models, then the height map and the textures on its grid.
+void readSurface(Reader& top, Scene& scene, const fs::path& base_dir) {
     Reader diffuse(top.find("diffuse"), "diffuse", top.out("diffuse"), {"model", "map"});
     Reader specular(top.find("specular"), "specular", top.out("specular"), {"model", "map"});
     scene.diffuse_model = diffuse.choice("model", DiffuseModel::Lambert);
@@ -192,6 +183,25 @@ Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::stri
     const double default_a = scene.specular_model == SpecularModel::BlinnPhong ? 32.0 : 0.3;
     scene.specular.image = readSlot(specular, "map", json{{"value", {0.04, 0.04, 0.04, default_a}}},
                                     Slot::Specular, ctx);
+}
+
+Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::string>& overrides,
+                 const std::string& default_name) {
+    for (const auto& o : overrides) applyOverride(doc, o);
+    if (!doc.is_object()) throw Error("the scene must be a JSON object, got " + doc.dump());
+    Scene scene;
+    Reader top(&doc, "", scene.json,
+               {"version", "name", "height", "depth", "ambient", "diffuse", "specular", "light",
+                "shadows", "interreflection", "tiled", "base", "btf"});
+    readVersion(top, scene.json);
+    scene.name = top.text("name", default_name);
+    scene.depth = float(top.number("depth", 0.1, 0.0, 1e300));
+    scene.shadows = top.boolean("shadows", true);
+    scene.tiled = top.boolean("tiled", false);
+    readLight(top, scene);
+    readBase(top, scene);
+    readBtf(top, scene.btf);
+    readSurface(top, scene, base_dir);
     return scene;
 }
 

@@ -89,49 +89,44 @@ void writeStats(const std::string& path, const json& stats) {
     file.commit();
 }
 
-// The package stage (stage 2: filter, compress, pack; issue 4), writing `output` atomically.
-// Reconstruction errors are measured only when --stats asks for them (about 0.3 s).
-void runPackageStage(const Scene& scene, const RawBtf& raw, const std::string& output,
-                     bool measure_errors, json& stats) {
-    stats["package"] = runStage2(raw, scene, output, Stage2Options{measure_errors});
-}
+// What the arguments ask for, checked before any work.
+struct Plan {
+    bool image_mode = false;  // --image: one rectified image
+    bool from_raw = false;    // --from-raw: stage 2 only
+    bool package = false;     // -o NAME.btf.exr
+    std::optional<std::pair<Direction, Direction>> pair;
+};
 
-void run(const Arguments& a, json& stats) {
-    Timer total;
-    if (a.quiet && a.verbose) throw Error("-q and -v exclude each other");
-    if (a.threads < 0) throw Error("--threads must be >= 1");
-    std::unique_ptr<tbb::global_control> thread_limit;
-    if (a.threads > 0)
-        thread_limit = std::make_unique<tbb::global_control>(
-            tbb::global_control::max_allowed_parallelism, size_t(a.threads));
-    setLogLevel(a.quiet ? LogLevel::Quiet : a.verbose ? LogLevel::Verbose : LogLevel::Normal);
-
-    // What to do, checked before any work.
-    const bool image_mode = !a.image.empty();
-    const bool from_raw = !a.from_raw.empty();
-    if (image_mode && (from_raw || !a.raw_out.empty()))
+Plan planRun(const Arguments& a) {
+    Plan plan;
+    plan.image_mode = !a.image.empty();
+    plan.from_raw = !a.from_raw.empty();
+    if (plan.image_mode && (plan.from_raw || !a.raw_out.empty()))
         throw Error(
             "--image renders one image: it cannot be combined with --raw-out or --from-raw");
-    if (image_mode && a.output.empty()) throw Error("--image needs -o IMG.exr");
-    if (from_raw && !a.raw_out.empty()) throw Error("--from-raw and --raw-out exclude each other");
-    if (from_raw && a.output.empty()) throw Error("--from-raw needs -o NAME.btf.exr");
-    if (!image_mode && a.output.empty() && a.raw_out.empty())
+    if (plan.image_mode && a.output.empty()) throw Error("--image needs -o IMG.exr");
+    if (plan.from_raw && !a.raw_out.empty())
+        throw Error("--from-raw and --raw-out exclude each other");
+    if (plan.from_raw && a.output.empty()) throw Error("--from-raw needs -o NAME.btf.exr");
+    if (!plan.image_mode && a.output.empty() && a.raw_out.empty())
         throw Error(
             "nothing to do: give -o NAME.btf.exr, --raw-out RAW.exr or --image VT,VP:LT,LP -o "
             "IMG.exr");
     if (!a.output.empty() && a.output == a.raw_out)
         throw Error("-o and --raw-out name the same file");
-    const bool package = !image_mode && !a.output.empty();
-    std::optional<std::pair<Direction, Direction>> pair;
-    if (image_mode) pair = parseImagePair(a.image);
+    plan.package = !plan.image_mode && !a.output.empty();
+    if (plan.image_mode) plan.pair = parseImagePair(a.image);
     if (!a.output.empty()) requireWritableFolder(a.output, "-o");
     if (!a.raw_out.empty()) requireWritableFolder(a.raw_out, "--raw-out");
     if (!a.stats.empty()) requireWritableFolder(a.stats, "--stats");
+    return plan;
+}
 
+Scene loadRunScene(const Arguments& a, json& stats) {
     Timer stage;
     std::vector<std::string> overrides = a.sets;
     if (a.seed) overrides.push_back("btf.seed=" + std::to_string(*a.seed));
-    const Scene scene = loadScene(a.scene, overrides);
+    Scene scene = loadScene(a.scene, overrides);
     stats["scene"] = a.scene;
     stats["name"] = scene.name;
     // The arena's width, capped by --threads (global_control does not change the arena).
@@ -148,73 +143,106 @@ void run(const Arguments& a, json& stats) {
     stats["seconds"]["load"] = stage.seconds();
     logVerbose("btf-synth: loaded " + a.scene + " (" + std::to_string(scene.height.width) + " x " +
                std::to_string(scene.height.height) + " height samples)");
+    return scene;
+}
 
+RawBtf readRunRaw(const Arguments& a, const Scene& scene, json& stats) {
+    stats["mode"] = "from-raw";
+    Timer stage;
+    RawBtfInfo info;
+    RawBtf raw = readRawBtf(a.from_raw, &info);
+    stats["seconds"]["read_raw"] = stage.seconds();
+    // The package header records the scene's btf.resolution: a raw BTF of another
+    // resolution would contradict it.
+    if (raw.resolution != scene.btf.resolution)
+        throw Error("--from-raw " + a.from_raw + " has resolution " +
+                    std::to_string(raw.resolution) + " but the scene asks for " +
+                    std::to_string(scene.btf.resolution) +
+                    " (use --set btf.resolution=" + std::to_string(raw.resolution) + ")");
+    return raw;
+}
+
+void recordTrace(const TraceStats& trace_stats, json& stats) {
+    const json t = trace_stats.toJson();
+    stats["rays"] = t["rays"];
+    stats["light_evaluations"] = t["light_evaluations"];
+    stats["reflectance_evaluations"] = t["reflectance_evaluations"];
+    stats["primary_hits"] = t["primary_hits"];
+    stats["seconds"]["setup"] = trace_stats.setup_seconds;
+    stats["seconds"]["trace"] = trace_stats.trace_seconds;
+    const uint64_t rays =
+        trace_stats.primary_rays + trace_stats.shadow_rays + trace_stats.bounce_rays;
+    logInfo("btf-synth: traced " + std::to_string(rays) + " rays in " +
+            std::to_string(trace_stats.trace_seconds) + " s (" +
+            std::to_string(trace_stats.primary_rays) + " primary, " +
+            std::to_string(trace_stats.shadow_rays) + " shadow, " +
+            std::to_string(trace_stats.bounce_rays) + " bounce)");
+}
+
+// Traces the raw BTF, or with --image the one image (written here; the raw BTF stays empty).
+RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& stats) {
     RawBtf raw;
-    if (from_raw) {
-        stats["mode"] = "from-raw";
-        stage.reset();
-        RawBtfInfo info;
-        raw = readRawBtf(a.from_raw, &info);
-        stats["seconds"]["read_raw"] = stage.seconds();
-        // The package header records the scene's btf.resolution: a raw BTF of another
-        // resolution would contradict it.
-        if (raw.resolution != scene.btf.resolution)
-            throw Error("--from-raw " + a.from_raw + " has resolution " +
-                        std::to_string(raw.resolution) + " but the scene asks for " +
-                        std::to_string(scene.btf.resolution) +
-                        " (use --set btf.resolution=" + std::to_string(raw.resolution) + ")");
+    TraceStats trace_stats;
+    const Tracer tracer(scene, &trace_stats);
+    if (plan.image_mode) {
+        stats["mode"] = "image";
+        const Image image = tracer.renderImage(plan.pair->first, plan.pair->second, &trace_stats);
+        Timer stage;
+        writeImage(a.output, image);
+        stats["seconds"]["write_image"] = stage.seconds();
+        stats["outputs"].push_back(a.output);
     } else {
-        TraceStats trace_stats;
-        const Tracer tracer(scene, &trace_stats);
-        if (image_mode) {
-            stats["mode"] = "image";
-            const Image image = tracer.renderImage(pair->first, pair->second, &trace_stats);
-            stage.reset();
-            writeImage(a.output, image);
-            stats["seconds"]["write_image"] = stage.seconds();
-            stats["outputs"].push_back(a.output);
-        } else {
-            stats["mode"] = package ? "btf" : "raw";
-            raw = tracer.traceBtf({logLevel() != LogLevel::Quiet, {}, nullptr}, &trace_stats);
-        }
-        const json t = trace_stats.toJson();
-        stats["rays"] = t["rays"];
-        stats["light_evaluations"] = t["light_evaluations"];
-        stats["reflectance_evaluations"] = t["reflectance_evaluations"];
-        stats["primary_hits"] = t["primary_hits"];
-        stats["seconds"]["setup"] = trace_stats.setup_seconds;
-        stats["seconds"]["trace"] = trace_stats.trace_seconds;
-        const uint64_t rays =
-            trace_stats.primary_rays + trace_stats.shadow_rays + trace_stats.bounce_rays;
-        logInfo("btf-synth: traced " + std::to_string(rays) + " rays in " +
-                std::to_string(trace_stats.trace_seconds) + " s (" +
-                std::to_string(trace_stats.primary_rays) + " primary, " +
-                std::to_string(trace_stats.shadow_rays) + " shadow, " +
-                std::to_string(trace_stats.bounce_rays) + " bounce)");
+        stats["mode"] = plan.package ? "btf" : "raw";
+        raw = tracer.traceBtf({logLevel() != LogLevel::Quiet, {}, nullptr}, &trace_stats);
     }
-    // The tracer is gone: hand its freed heap back to the system before stage 2, whose peak it
-    // would otherwise raise (glibc keeps freed small blocks in its arenas; bench-stage2 does
-    // the same).
-    malloc_trim(0);
-    if (!image_mode) {
-        stats["sizes"]["raw_btf_bytes"] = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
-        stats["sizes"]["resolution"] = raw.resolution;
-    }
+    recordTrace(trace_stats, stats);
+    return raw;
+}
+
+// --raw-out and the package (stage 2: filter, compress, pack), each written atomically.
+// Reconstruction errors are measured only when --stats asks for them (about 0.3 s).
+void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, const RawBtf& raw,
+                     json& stats) {
+    Timer stage;
     if (!a.raw_out.empty()) {
-        stage.reset();
         writeRawBtf(a.raw_out, raw, {scene.json.dump(), scene.btf.seed});
         stats["seconds"]["write_raw"] = stage.seconds();
         stats["sizes"]["raw_file_bytes"] = fs::file_size(a.raw_out);
         stats["outputs"].push_back(a.raw_out);
         logInfo("btf-synth: wrote " + a.raw_out);
     }
-    if (package) {
+    if (plan.package) {
         stage.reset();
-        runPackageStage(scene, raw, a.output, !a.stats.empty(), stats);
+        stats["package"] = runStage2(raw, scene, a.output, Stage2Options{!a.stats.empty()});
         stats["seconds"]["package"] = stage.seconds();
         stats["outputs"].push_back(a.output);
     }
-    if (image_mode) logInfo("btf-synth: wrote " + a.output);
+}
+
+void run(const Arguments& a, json& stats) {
+    Timer total;
+    if (a.quiet && a.verbose) throw Error("-q and -v exclude each other");
+    if (a.threads < 0) throw Error("--threads must be >= 1");
+    std::unique_ptr<tbb::global_control> thread_limit;
+    if (a.threads > 0)
+        thread_limit = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, size_t(a.threads));
+    setLogLevel(a.quiet ? LogLevel::Quiet : a.verbose ? LogLevel::Verbose : LogLevel::Normal);
+
+    const Plan plan = planRun(a);
+    const Scene scene = loadRunScene(a, stats);
+    const RawBtf raw =
+        plan.from_raw ? readRunRaw(a, scene, stats) : traceRun(a, plan, scene, stats);
+    // The tracer is gone: hand its freed heap back to the system before stage 2, whose peak it
+    // would otherwise raise (glibc keeps freed small blocks in its arenas; bench-stage2 does
+    // the same).
+    malloc_trim(0);
+    if (!plan.image_mode) {
+        stats["sizes"]["raw_btf_bytes"] = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
+        stats["sizes"]["resolution"] = raw.resolution;
+    }
+    writeRunOutputs(a, plan, scene, raw, stats);
+    if (plan.image_mode) logInfo("btf-synth: wrote " + a.output);
     stats["seconds"]["total"] = total.seconds();
 }
 

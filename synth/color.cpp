@@ -11,22 +11,27 @@ void rgbToYCbCrPlane(const float* rgb, size_t count, int channel, float* plane) 
     }
 }
 
-void rgbToYCbCr(const float* rgb, size_t count, float* ycc) {
+namespace {
+
+// out[3 i .. 3 i + 2] = f(in[3 i .. 3 i + 2]).
+template <typename F>
+void mapTriples(const float* in, size_t count, float* out, F f) {
     for (size_t i = 0; i < count; ++i) {
-        const glm::vec3 v = rgbToYCbCr(glm::vec3(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]));
-        ycc[3 * i] = v.x;
-        ycc[3 * i + 1] = v.y;
-        ycc[3 * i + 2] = v.z;
+        const glm::vec3 v = f(glm::vec3(in[3 * i], in[3 * i + 1], in[3 * i + 2]));
+        out[3 * i] = v.x;
+        out[3 * i + 1] = v.y;
+        out[3 * i + 2] = v.z;
     }
 }
 
+}  // namespace
+
+void rgbToYCbCr(const float* rgb, size_t count, float* ycc) {
+    mapTriples(rgb, count, ycc, [](const glm::vec3& v) { return rgbToYCbCr(v); });
+}
+
 void ycbcrToRgb(const float* ycc, size_t count, float* rgb) {
-    for (size_t i = 0; i < count; ++i) {
-        const glm::vec3 v = ycbcrToRgb(glm::vec3(ycc[3 * i], ycc[3 * i + 1], ycc[3 * i + 2]));
-        rgb[3 * i] = v.x;
-        rgb[3 * i + 1] = v.y;
-        rgb[3 * i + 2] = v.z;
-    }
+    mapTriples(ycc, count, rgb, [](const glm::vec3& v) { return ycbcrToRgb(v); });
 }
 
 }  // namespace btf

@@ -368,62 +368,56 @@ std::string borderModeName(BorderMode border, int impute_passes) {
     return borderName(border, impute_passes);
 }
 
-CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
-    Timer total;
-    validate(raw, settings);
-    CompressedBtf out;
-    out.resolution = raw.resolution;
-    out.level_sizes = pyramidLevelSizes(raw.resolution);
-    out.requested_components = settings.components;
-    out.border = settings.border;
-    out.impute_passes = settings.border == BorderMode::Impute ? settings.impute_passes : 0;
-    out.mean_mode = settings.mean;
-    const int levels = out.levelCount();
-    out.levels.resize(size_t(levels));
-    out.mean.assign(size_t(kImageCount) * 3, 0.0f);
+namespace {
 
-    const PyramidShape shape = pyramidShape(raw.resolution);
-    Timer filter_timer;
-    const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
-    double seconds_filter = filter_timer.seconds(), seconds_pca = 0.0;
-    const Context ctx{shape, coverage, settings.border};
-    std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
-    Progress progress("compress", size_t(levels) * 3);
+// One channel's closed loop (compressBtf): coarse to fine, each level's residual into the next
+// finer level's matrix before that one is compressed.
+struct ChannelLoop {
+    const RawBtf& raw;
+    const Context& ctx;
+    const BtfSettings& settings;
+    CompressedBtf& out;
+    std::vector<LevelChannelStats>& level_stats;
+    Progress& progress;
+    double& seconds_filter;
+    double& seconds_pca;
+    int c;
 
-    // One channel at a time, coarse to fine (closed loop; see compress.h, "Memory" and
-    // "Closed loop"): each level's residual goes into the next finer level's matrix before
-    // that one is compressed, and the coarser matrix is freed as soon as it has. Levels
-    // 1..L-1 (a third of level 0's size together) are built and compressed first; level 0,
-    // most of the memory, is built only then, so that it is never alive beside the coarser
-    // matrices and their PCA workspaces: only level 1's matrix waits for it, to hand over its
-    // residual. (Building in two pieces filters every image twice: the filter step took 3.17 s
-    // against 3.03 s on stones at R 64, 1 spp, run side by side.)
-    for (int c = 0; c < 3; ++c) {
+    std::vector<std::array<Eigen::MatrixXf, 3>> build(int first, int last) {  // [k - first][c]
+        Timer timer;
         std::array<bool, 3> channels{false, false, false};
-        channels[c] = true;
-        const auto build = [&](int first, int last) {  // matrices[k - first][c]
-            Timer timer;
-            std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
-            buildLevelMatrices(raw, shape, coverage, settings.border, first, last, channels,
-                               matrices);
-            seconds_filter += timer.seconds();
-            return matrices;
-        };
-        const auto compress = [&](Eigen::MatrixXf& x, int k) {
-            Timer timer;
-            level_stats[size_t(k) * 3 + c] =
-                compressLevel(x, k, c, ctx, settings, out.levels[size_t(k)][c], out.mean);
-            seconds_pca += timer.seconds();
-            progress.advance();
-        };
-        // Level k's residual into the finer matrix; then level k is done and its matrix goes.
-        const auto carry = [&](Eigen::MatrixXf& x, int k, Eigen::MatrixXf& finer) {
-            Timer timer;
-            addUpsampledResidual(x, out.levels[size_t(k)][c], ctx, k, finer);
-            x.resize(0, 0);
-            seconds_pca += timer.seconds();
-        };
-        Eigen::MatrixXf level1;  // waits for level 0's matrix (see above)
+        channels[size_t(c)] = true;
+        std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
+        buildLevelMatrices(raw, ctx.shape, ctx.coverage, settings.border, first, last, channels,
+                           matrices);
+        seconds_filter += timer.seconds();
+        return matrices;
+    }
+
+    void compress(Eigen::MatrixXf& x, int k) {
+        Timer timer;
+        level_stats[size_t(k) * 3 + c] =
+            compressLevel(x, k, c, ctx, settings, out.levels[size_t(k)][c], out.mean);
+        seconds_pca += timer.seconds();
+        progress.advance();
+    }
+
+    // Level k's residual into the finer matrix; then level k is done and its matrix goes.
+    void carry(Eigen::MatrixXf& x, int k, Eigen::MatrixXf& finer) {
+        Timer timer;
+        addUpsampledResidual(x, out.levels[size_t(k)][c], ctx, k, finer);
+        x.resize(0, 0);
+        seconds_pca += timer.seconds();
+    }
+
+    // Levels 1..L-1 (a third of level 0's size together) are built and compressed first;
+    // level 0, most of the memory, is built only then, so that it is never alive beside the
+    // coarser matrices and their PCA workspaces: only level 1's matrix waits for it, to hand
+    // over its residual. (Building in two pieces filters every image twice: the filter step
+    // took 3.17 s against 3.03 s on stones at R 64, 1 spp, run side by side.)
+    void run() {
+        const int levels = out.levelCount();
+        Eigen::MatrixXf level1;  // waits for level 0's matrix
         if (levels > 1) {
             std::vector<std::array<Eigen::MatrixXf, 3>> coarse = build(1, levels - 1);
             for (int k = levels - 1; k >= 1; --k) {
@@ -441,6 +435,42 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
         if (levels > 1) carry(level1, 1, x0);
         compress(x0, 0);
     }
+};
+
+// The settings' part of the result, with empty levels and mean.
+CompressedBtf emptyCompressed(const RawBtf& raw, const BtfSettings& settings) {
+    CompressedBtf out;
+    out.resolution = raw.resolution;
+    out.level_sizes = pyramidLevelSizes(raw.resolution);
+    out.requested_components = settings.components;
+    out.border = settings.border;
+    out.impute_passes = settings.border == BorderMode::Impute ? settings.impute_passes : 0;
+    out.mean_mode = settings.mean;
+    out.levels.resize(size_t(out.levelCount()));
+    out.mean.assign(size_t(kImageCount) * 3, 0.0f);
+    return out;
+}
+
+}  // namespace
+
+CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
+    Timer total;
+    validate(raw, settings);
+    CompressedBtf out = emptyCompressed(raw, settings);
+    const int levels = out.levelCount();
+
+    const PyramidShape shape = pyramidShape(raw.resolution);
+    Timer filter_timer;
+    const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
+    double seconds_filter = filter_timer.seconds(), seconds_pca = 0.0;
+    const Context ctx{shape, coverage, settings.border};
+    std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
+    Progress progress("compress", size_t(levels) * 3);
+    // One channel at a time (closed loop; see compress.h, "Memory" and "Closed loop"), the
+    // coarser matrix freed as soon as its residual is handed over.
+    for (int c = 0; c < 3; ++c)
+        ChannelLoop{raw, ctx, settings, out, level_stats, progress, seconds_filter, seconds_pca, c}
+            .run();
     progress.finish();
 
     MeanFitResult fit;
@@ -448,23 +478,21 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
         fit = fitMean(out.mean);
         out.mean_fit = fit.fit;
     }
-
-    if (stats) {
-        *stats = CompressStats{};
-        stats->levels = level_stats;
-        stats->seconds_filter = seconds_filter;
-        stats->seconds_pca = seconds_pca;
-        if (out.mean_fit) {
-            stats->fit_mse = fit.mse;
-            stats->fit_status = fit.status;
-            stats->fit_evaluations = fit.evaluations;
-            stats->seconds_fit = fit.seconds;
-        }
-        Timer error_timer;
-        measureErrors(raw, out, *stats);
-        stats->seconds_error = error_timer.seconds();
-        stats->seconds_total = total.seconds();
+    if (!stats) return out;
+    *stats = CompressStats{};
+    stats->levels = level_stats;
+    stats->seconds_filter = seconds_filter;
+    stats->seconds_pca = seconds_pca;
+    if (out.mean_fit) {
+        stats->fit_mse = fit.mse;
+        stats->fit_status = fit.status;
+        stats->fit_evaluations = fit.evaluations;
+        stats->seconds_fit = fit.seconds;
     }
+    Timer error_timer;
+    measureErrors(raw, out, *stats);
+    stats->seconds_error = error_timer.seconds();
+    stats->seconds_total = total.seconds();
     return out;
 }
 

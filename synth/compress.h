@@ -45,9 +45,8 @@
 // G' the reconstruction from the compressed coarser levels, rather than the open-loop
 // G_k - up(G_{k+1}) of thesis 3.3.1, and the package reconstructs every Gaussian level up to
 // that level's own residual, where open loop the residuals of all coarser levels add up at
-// every lod (bench-gl_filtering measures both against box-filtered Embree: issue 6,
-// "Filtering correctness"). The package layout and the renderers are unchanged:
-// reconstruction is the same sum.
+// every lod (bench-gl_filtering measures both against box-filtered Embree). The package
+// layout and the renderers are unchanged: reconstruction is the same sum.
 //
 // Memory: the raw BTF stays as it is (the error pass reads it last); the level matrices are
 // built and compressed one channel at a time (R^2 x 6561 floats for level 0, a third of that
@@ -60,7 +59,7 @@
 // is left at the peak is the raw BTF, level 0's and level 1's matrices (level 1's residual
 // goes into level 0) and the libraries: 1.74x the raw BTF at least while the raw BTF is
 // kept whole. The channels are not run concurrently because three level-0 matrices
-// together would exceed the issue's 1.5x-raw memory target; each PCA is parallel inside.
+// together would exceed the 1.5x-raw memory target; each PCA is parallel inside.
 #pragma once
 
 #include "core/package.h"

@@ -87,6 +87,23 @@ CurvedTracer::CurvedTracer(const Scene& scene)
         throw Error("curved trace: " + std::to_string(columns_) + " x " + std::to_string(rows_) +
                     " vertices is too many (height map size x base.params.repeat)");
 
+    const std::vector<glm::vec3> shell = buildVertices();
+    buildIndices();
+    const float k = base_.heightScale();
+    // The flat lift (rayLift) scaled to world units: hit points carry float rounding of the
+    // world coordinates, |x| <= the bounding radius (about 1e-7 relative).
+    ray_offset_ = glsl::rayLift(scene.depth) * std::max(k, base_.boundingRadius(0.0f));
+    // Owned here until both are built: the destructor does not run for a throwing constructor.
+    ScenePtr surface = buildScene(positions_, indices_, "displaced curved surface");
+    ScenePtr volume_shell = buildScene(shell, indices_, "curved volume shell");
+    surface_ = surface.release();
+    shell_ = volume_shell.release();
+}
+
+// Vertex (column, row) of the displaced surface: position, shading normal and volume height;
+// returns the volume shell's vertices (the base lifted by the full depth).
+std::vector<glm::vec3> CurvedTracer::buildVertices() {
+    const Scene& scene = scene_;
     const float k = base_.heightScale();
     const float scale_floor = 1e-6f * k;
     const size_t vertex_count = size_t(columns_) * size_t(rows_);
@@ -120,6 +137,10 @@ CurvedTracer::CurvedTracer(const Scene& scene)
             max_h_ = std::max(max_h_, h);
         }
     }
+    return shell;
+}
+
+void CurvedTracer::buildIndices() {
     // Cells (column, row) with corner (a, b) at vertex (column + a, row + b), wrapping in u
     // (and in v on the torus); two triangles along the diagonal (0, 0)-(1, 1).
     auto vertex = [&](int column, int row) {
@@ -133,14 +154,6 @@ CurvedTracer::CurvedTracer(const Scene& scene)
             indices_.insert(indices_.end(), {c00, c10, c11, c00, c11, c01});
         }
     }
-    // The flat lift (rayLift) scaled to world units: hit points carry float rounding of the
-    // world coordinates, |x| <= the bounding radius (about 1e-7 relative).
-    ray_offset_ = glsl::rayLift(scene.depth) * std::max(k, base_.boundingRadius(0.0f));
-    // Owned here until both are built: the destructor does not run for a throwing constructor.
-    ScenePtr surface = buildScene(positions_, indices_, "displaced curved surface");
-    ScenePtr volume_shell = buildScene(shell, indices_, "curved volume shell");
-    surface_ = surface.release();
-    shell_ = volume_shell.release();
 }
 
 CurvedTracer::~CurvedTracer() {

@@ -1,4 +1,4 @@
-// Ground truth for curved base surfaces (issue 7): the base displaced by the height field,
+// Ground truth for curved base surfaces: the base displaced by the height field,
 // triangulated and ray traced with Embree, seen through a perspective camera under a
 // world-space directional light. btf-check compares the GL curved relief renderer (thesis
 // algorithm 5, runtime/curved_renderer.h) with it, so the check measures the bent rays'
@@ -9,7 +9,7 @@
 // at texture coordinates (I / W, K / H) for a W x H height map, I in [0, W repeat.x),
 // K in [0, H repeat.y) (the sphere adds the north pole row K = H repeat.y; its pole rows hold
 // one vertex per column, all on the axis), and two triangles per cell with the diagonal from
-// the cell's corner (0, 0) to (1, 1), as the flat mesh (notes/surface.md). Within a
+// the cell's corner (0, 0) to (1, 1), as the flat mesh (README, "Surface"). Within a
 // triangle the texture coordinates are the barycentric blend of its corners' (never wrapped
 // across a seam), so a hit's (u, v) and the flat surface's agree texel for texel.
 //
@@ -121,6 +121,9 @@ public:
 
 private:
     glm::ivec2 cellOf(uint32_t primitive, int* triangle) const;
+    // The constructor's steps (the grid sizes set first): vertices, then the triangles.
+    std::vector<glm::vec3> buildVertices();
+    void buildIndices();
 
     Scene scene_;
     BaseSurface base_;

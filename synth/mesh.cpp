@@ -51,7 +51,16 @@ HeightFieldMesh::HeightFieldMesh(const Image& height, float depth, bool tiled)
         throw Error("height map of " + std::to_string(width_) + " x " + std::to_string(height_) +
                     " samples is too small (a non-tiled surface needs at least 2 x 2)");
 
-    // Vertex (i, k) of the grid: column i along u, row k counted from v = 0 (surface.md).
+    buildVertices(height);
+    buildSurfaceTriangles();
+    if (!tiled) buildWalls();
+    buildBvh();
+}
+
+void HeightFieldMesh::buildVertices(const Image& height) {
+    const bool tiled = tiled_;
+    const float depth = depth_;
+    // Vertex (i, k) of the grid: column i along u, row k counted from v = 0 (README.md, "Surface").
     cells_u_ = tiled ? width_ : width_ - 1;
     cells_v_ = tiled ? height_ : height_ - 1;
     vertex_columns_ = cells_u_ + 1;
@@ -74,7 +83,9 @@ HeightFieldMesh::HeightFieldMesh(const Image& height, float depth, bool tiled)
     }
     if (!std::isfinite(min_h_) || !std::isfinite(max_h_))
         throw Error("height map holds non-finite values");
+}
 
+void HeightFieldMesh::buildSurfaceTriangles() {
     // Two triangles per cell, diagonal (0,0)-(1,1), counter-clockwise seen from above:
     // primitive 2c is (0,0),(1,0),(1,1) (fu >= fv), 2c+1 is (0,0),(1,1),(0,1) (fu < fv).
     surface_triangles_.reserve(size_t(cells_u_) * cells_v_ * 6);
@@ -85,40 +96,43 @@ HeightFieldMesh::HeightFieldMesh(const Image& height, float depth, bool tiled)
             surface_triangles_.insert(surface_triangles_.end(), {c00, c10, c11, c00, c11, c01});
         }
     }
+}
 
+void HeightFieldMesh::buildWalls() {
     // Side walls of the solid block: per border segment a vertical quad from h = 0 up to the
     // border profile, split in two; triangles of zero area (zero height) are left out.
-    if (!tiled) {
-        auto addFace = [&](WallFace face, auto vertexIndex, int count) {
-            const uint32_t base = uint32_t(wall_vertices_.size() / 3);
-            for (int s = 0; s < count; ++s) {
-                const float* p = &vertices_[size_t(vertexIndex(s)) * 3];
-                wall_vertices_.insert(wall_vertices_.end(), {p[0], p[1], 0.0f, p[0], p[1], p[2]});
+    auto addFace = [&](WallFace face, auto vertexIndex, int count) {
+        const uint32_t base = uint32_t(wall_vertices_.size() / 3);
+        for (int s = 0; s < count; ++s) {
+            const float* p = &vertices_[size_t(vertexIndex(s)) * 3];
+            wall_vertices_.insert(wall_vertices_.end(), {p[0], p[1], 0.0f, p[0], p[1], p[2]});
+        }
+        for (int s = 0; s + 1 < count; ++s) {
+            const uint32_t b0 = base + 2 * s, t0 = b0 + 1, b1 = b0 + 2, t1 = b0 + 3;
+            const float z0 = wall_vertices_[t0 * 3 + 2], z1 = wall_vertices_[t1 * 3 + 2];
+            if (z0 > 0.0f) {
+                wall_triangles_.insert(wall_triangles_.end(), {b0, t0, t1});
+                wall_face_.push_back(face);
             }
-            for (int s = 0; s + 1 < count; ++s) {
-                const uint32_t b0 = base + 2 * s, t0 = b0 + 1, b1 = b0 + 2, t1 = b0 + 3;
-                const float z0 = wall_vertices_[t0 * 3 + 2], z1 = wall_vertices_[t1 * 3 + 2];
-                if (z0 > 0.0f) {
-                    wall_triangles_.insert(wall_triangles_.end(), {b0, t0, t1});
-                    wall_face_.push_back(face);
-                }
-                if (z1 > 0.0f) {
-                    wall_triangles_.insert(wall_triangles_.end(), {b0, t1, b1});
-                    wall_face_.push_back(face);
-                }
+            if (z1 > 0.0f) {
+                wall_triangles_.insert(wall_triangles_.end(), {b0, t1, b1});
+                wall_face_.push_back(face);
             }
-        };
-        const int cols = vertex_columns_, rows = vertex_rows;
-        addFace(
-            WallFace::U0, [&](int s) { return s * cols; }, rows);
-        addFace(
-            WallFace::U1, [&](int s) { return s * cols + cols - 1; }, rows);
-        addFace(
-            WallFace::V0, [&](int s) { return s; }, cols);
-        addFace(
-            WallFace::V1, [&](int s) { return (rows - 1) * cols + s; }, cols);
-    }
+        }
+    };
+    const int cols = vertex_columns_, rows = cells_v_ + 1;
+    addFace(
+        WallFace::U0, [&](int s) { return s * cols; }, rows);
+    addFace(
+        WallFace::U1, [&](int s) { return s * cols + cols - 1; }, rows);
+    addFace(
+        WallFace::V0, [&](int s) { return s; }, cols);
+    addFace(
+        WallFace::V1, [&](int s) { return (rows - 1) * cols + s; }, cols);
+}
 
+void HeightFieldMesh::buildBvh() {
+    const bool tiled = tiled_;
     // Queries stop outside the slab that holds geometry; the margin covers the rounding of
     // hit points (float spacing at |h| <= 1 + depth).
     const float margin = 1e-5f * (1.0f + depth_);

@@ -1,5 +1,5 @@
-// The height field as an Embree 3 triangle scene: exactly the triangulation of
-// notes/surface.md (two triangles per cell, diagonal from corner (0,0) to (1,1), heights
+// The height field as an Embree 3 triangle scene: exactly the triangulation of the README's
+// "Surface" section (two triangles per cell, diagonal from corner (0,0) to (1,1), heights
 // scaled by depth) plus, for a non-tiled surface, the four side walls of the solid block
 // (DESIGN.md "Conventions").
 //
@@ -71,7 +71,7 @@ public:
     int samplesV() const { return height_; }
     size_t surfaceTriangleCount() const { return surface_triangles_.size() / 3; }
     size_t wallTriangleCount() const { return wall_triangles_.size() / 3; }
-    // Height at the triangulated surface (surface.md formula) for (u, v) in the tile.
+    // Height at the triangulated surface (README, "Surface") for (u, v) in the tile.
     float surfaceHeight(float u, float v) const;
 
     RTCScene scene() const { return scene_; }
@@ -83,6 +83,13 @@ public:
     static constexpr int kMaxTileCrossings = 4096;
 
 private:
+    // The constructor's steps: the grid's vertices and height range, its two triangles per
+    // cell, the side walls of a non-tiled block, and the Embree scene over them.
+    void buildVertices(const Image& height);
+    void buildSurfaceTriangles();
+    void buildWalls();
+    void buildBvh();
+
     template <bool kOcclusion>
     bool query(const glm::vec3& origin, const glm::vec3& direction, float tnear, float tfar,
                MeshHit* hit, std::vector<RecordedRay>* record) const;

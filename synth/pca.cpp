@@ -369,6 +369,92 @@ Eigen::MatrixXd gramMatrix(const MatrixRef& data) {
     return gram;
 }
 
+PcaChoice choosePcaMethod(long rows, long cols, int wanted, PcaMethod asked, int dense_limit,
+                          bool warm_usable) {
+    const long dim = std::min(rows, cols);
+    PcaMethod method = asked == PcaMethod::WarmStart ? PcaMethod::Auto : asked;
+    // A warm start replaces the matrix-free solver and, below dense_limit, the dense one where
+    // that costs more: a step is a block of vectors' worth of one pass over X, the Gram
+    // matrix min(P, D) vectors' worth (traced stones' 256-pixel level, Y: 24 against 256).
+    if (method == PcaMethod::Auto && warm_usable &&
+        (dim > dense_limit || kWarmStartDenseRatio * warmStartBlock(wanted, dim) <= dim))
+        method = PcaMethod::WarmStart;
+    if (method == PcaMethod::Auto)
+        method = dim <= dense_limit || 2 * long(wanted) + 1 > dim ? PcaMethod::Dense
+                                                                  : PcaMethod::MatrixFree;
+    if (method == PcaMethod::MatrixFree && warm_usable) method = PcaMethod::WarmStart;
+    // Spectra needs nev < dim: the last component of a square problem comes from the dense
+    // solver.
+    if (method != PcaMethod::Dense && wanted >= dim)
+        return {PcaMethod::Dense, "dense: as many components as dimensions"};
+    return {method, ""};
+}
+
+namespace {
+
+// Runs the chosen solver; false when Spectra did not converge (the caller falls back).
+bool solveEigen(const MatrixRef& data, PcaMethod method, int wanted, const PcaOptions& options,
+                Eigen::MatrixXd& vectors, Eigen::VectorXd& values, Eigen::MatrixXd& half,
+                PcaResult& result) {
+    const bool pixel_space = data.rows() <= data.cols();
+    if (method == PcaMethod::WarmStart) {
+        // The previous weights are the pixel-space vectors scaled by their singular values,
+        // the previous eigen-ABRDFs the direction-space ones.
+        const PcaResult* warm = options.warm_start;
+        const Eigen::MatrixXd start = pixel_space ? warm->weights.leftCols(wanted).cast<double>()
+                                                  : warm->eigen.leftCols(wanted).cast<double>();
+        warmStartEigen(data, start, vectors, values, half, result.matrix_products,
+                       result.warm_steps);
+        result.data_passes = 1 + result.warm_steps;  // the start's product, then one per step
+        return true;
+    }
+    if (method == PcaMethod::MatrixFree && pixel_space) {
+        PixelSpaceOperator op(data);
+        return runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
+    }
+    if (method == PcaMethod::MatrixFree) {
+        DirectionSpaceOperator op(data);
+        return runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
+    }
+    if (method == PcaMethod::GramSpectra) {
+        const Eigen::MatrixXd gram = gramMatrix(data);
+        GramOperator op(gram);
+        return runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
+    }
+    return false;  // Dense: the caller's fallback is the dense solver
+}
+
+// Eigen-ABRDFs and weights of the `kept` leading eigenpairs. From pixel-space eigenvectors
+// u_j, e_j is X^T u_j normalised; in direction space the eigenvectors are the eigen-ABRDFs.
+// Re-orthonormalised in double so that the weights are exact projections (thesis eq. 3.10).
+void storeBasis(const MatrixRef& data, const Eigen::MatrixXd& vectors, const Eigen::MatrixXd& half,
+                int kept, PcaResult& result) {
+    const Index p = data.rows(), d = data.cols();
+    const bool pixel_space = p <= d;
+    Eigen::MatrixXd basis;
+    if (pixel_space && half.cols() > 0) {
+        basis = half.leftCols(kept);
+    } else if (pixel_space) {
+        const Eigen::MatrixXf u = vectors.leftCols(kept).cast<float>();
+        Eigen::MatrixXf e(d, kept);
+        tbb::parallel_for(0, kPieces, [&](int piece) {
+            const Index b = pieceBegin(d, piece), n = pieceBegin(d, piece + 1) - b;
+            e.middleRows(b, n).noalias() = data.middleCols(b, n).transpose() * u;
+        });
+        basis = e.cast<double>();
+    } else {
+        basis = vectors.leftCols(kept);
+    }
+    result.eigen = orthonormalize(basis).cast<float>();
+    result.weights.resize(p, kept);
+    tbb::parallel_for(0, kPieces, [&](int piece) {
+        const Index b = pieceBegin(p, piece), n = pieceBegin(p, piece + 1) - b;
+        if (n > 0) result.weights.middleRows(b, n).noalias() = data.middleRows(b, n) * result.eigen;
+    });
+}
+
+}  // namespace
+
 PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
     Timer timer;
     PcaResult result;
@@ -385,58 +471,19 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
         result.seconds = timer.seconds();
         return result;
     }
-    const bool pixel_space = p <= d;
-
-    PcaMethod method = options.method == PcaMethod::WarmStart ? PcaMethod::Auto : options.method;
-    // A warm start replaces the matrix-free solver and, below dense_limit, the dense one where
-    // that costs more: a step is a block of vectors' worth of one pass over X, the Gram
-    // matrix min(P, D) vectors' worth (traced stones' 256-pixel level, Y: 24 against 256).
-    // It needs room for span[Q, Y] (2 n + 1 <= min(P, D)).
+    // A warm start needs the previous result's shape and room for span[Q, Y] (2 n + 1 <= dim).
     const PcaResult* warm = options.warm_start;
     const bool warm_usable = warm && warm->components() >= wanted && warm->eigen.rows() == d &&
                              warm->weights.rows() == p && 2 * Index(wanted) + 1 <= dim;
-    if (method == PcaMethod::Auto && warm_usable &&
-        (dim > options.dense_limit || kWarmStartDenseRatio * warmStartBlock(wanted, dim) <= dim))
-        method = PcaMethod::WarmStart;
-    if (method == PcaMethod::Auto)
-        method = dim <= options.dense_limit || 2 * Index(wanted) + 1 > dim ? PcaMethod::Dense
-                                                                           : PcaMethod::MatrixFree;
-    if (method == PcaMethod::MatrixFree && warm_usable) method = PcaMethod::WarmStart;
-    // Spectra needs nev < dim: the last component of a square problem comes from the dense
-    // solver.
-    if (method != PcaMethod::Dense && wanted >= dim) {
-        method = PcaMethod::Dense;
-        result.note = "dense: as many components as dimensions";
-    }
+    const PcaChoice choice =
+        choosePcaMethod(long(p), long(d), wanted, options.method, options.dense_limit, warm_usable);
+    PcaMethod method = choice.method;
+    result.note = choice.note;
 
     Eigen::MatrixXd vectors, half;  // half: X^T U of pixel-space vectors, when a solver has it
     Eigen::VectorXd values;
-    bool solved = false;
-    if (method == PcaMethod::WarmStart) {
-        // The previous weights are the pixel-space vectors scaled by their singular values,
-        // the previous eigen-ABRDFs the direction-space ones.
-        const Eigen::MatrixXd start = pixel_space ? warm->weights.leftCols(wanted).cast<double>()
-                                                  : warm->eigen.leftCols(wanted).cast<double>();
-        warmStartEigen(data, start, vectors, values, half, result.matrix_products,
-                       result.warm_steps);
-        result.data_passes = 1 + result.warm_steps;  // the start's product, then one per step
-        solved = true;
-    } else if (method == PcaMethod::MatrixFree) {
-        if (pixel_space) {
-            PixelSpaceOperator op(data);
-            solved =
-                runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
-        } else {
-            DirectionSpaceOperator op(data);
-            solved =
-                runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
-        }
-    } else if (method == PcaMethod::GramSpectra) {
-        const Eigen::MatrixXd gram = gramMatrix(data);
-        GramOperator op(gram);
-        solved = runSpectra(op, wanted, options.tolerance, vectors, values, result.matrix_products);
-    }
-    if (method == PcaMethod::Dense || !solved) {
+    const bool solved = solveEigen(data, method, wanted, options, vectors, values, half, result);
+    if (!solved) {
         if (method != PcaMethod::Dense) {
             result.note = "Spectra did not converge; dense solver used";
             logVerbose("pca: " + result.note);
@@ -452,35 +499,10 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
     int kept = 0;
     while (kept < values.size() && values[kept] > 0.0 && values[kept] > kPcaRankTolerance * largest)
         ++kept;
-    if (kept == 0) {
-        result.seconds = timer.seconds();
-        return result;
+    if (kept > 0) {
+        storeBasis(data, vectors, half, kept, result);
+        result.eigenvalues = values.head(kept);
     }
-
-    // Eigen-ABRDFs: from pixel-space eigenvectors u_j, e_j is X^T u_j normalised; in direction
-    // space the eigenvectors are the eigen-ABRDFs. Re-orthonormalised in double so that the
-    // weights below are exact projections (thesis eq. 3.10).
-    Eigen::MatrixXd basis;
-    if (pixel_space && half.cols() > 0) {
-        basis = half.leftCols(kept);
-    } else if (pixel_space) {
-        const Eigen::MatrixXf u = vectors.leftCols(kept).cast<float>();
-        Eigen::MatrixXf e(d, kept);
-        tbb::parallel_for(0, kPieces, [&](int piece) {
-            const Index b = pieceBegin(d, piece), n = pieceBegin(d, piece + 1) - b;
-            e.middleRows(b, n).noalias() = data.middleCols(b, n).transpose() * u;
-        });
-        basis = e.cast<double>();
-    } else {
-        basis = vectors.leftCols(kept);
-    }
-    result.eigen = orthonormalize(basis).cast<float>();
-    result.eigenvalues = values.head(kept);
-    result.weights.resize(p, kept);
-    tbb::parallel_for(0, kPieces, [&](int piece) {
-        const Index b = pieceBegin(p, piece), n = pieceBegin(p, piece + 1) - b;
-        if (n > 0) result.weights.middleRows(b, n).noalias() = data.middleRows(b, n) * result.eigen;
-    });
     result.seconds = timer.seconds();
     return result;
 }

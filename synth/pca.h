@@ -111,6 +111,18 @@ struct PcaResult {
     int components() const { return int(eigen.cols()); }
 };
 
+// The solver truncatedPca runs for a rows x cols matrix and `wanted` components (already at
+// most min(rows, cols)) when `asked` is requested; `warm_usable`: a usable warm start is given
+// (same shape, enough components, 2 wanted + 1 <= min(rows, cols)). The decision table of
+// "Solvers" above, without the dense fallback when Spectra does not converge. note says why
+// the choice differs from the ask where a limit forced it, else it is empty.
+struct PcaChoice {
+    PcaMethod method;
+    std::string note;
+};
+PcaChoice choosePcaMethod(long rows, long cols, int wanted, PcaMethod asked, int dense_limit,
+                          bool warm_usable);
+
 // X is column-major: column j (one image: the level's pixels) is contiguous. Precondition:
 // X is finite.
 PcaResult truncatedPca(const Eigen::Ref<const Eigen::MatrixXf>& data, const PcaOptions& options);

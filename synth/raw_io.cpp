@@ -109,36 +109,38 @@ void writeRawBtf(const std::filesystem::path& path, const RawBtf& raw, const Raw
     file.commit();
 }
 
-RawBtf readRawBtf(const std::filesystem::path& path, RawBtfInfo* info) {
-    const std::string name = path.string();
-    auto fail = [&](const std::string& what) { return Error("raw BTF " + name + ": " + what); };
-    if (!std::filesystem::exists(path)) throw fail("file not found");
-    auto in = OIIO::ImageInput::open(name);
-    if (!in) throw fail("cannot open: " + OIIO::geterror());
-    const OIIO::ImageSpec& first = in->spec();
-    if (first.get_string_attribute("btf:format") != kFormat)
-        throw fail("not a raw BTF (attribute btf:format is not \"raw-btf\")");
-    const int version = first.get_int_attribute("btf:version", -1);
-    if (version != kRawBtfVersion)
-        throw fail("format version " + std::to_string(version) + ", this build reads version " +
-                   std::to_string(kRawBtfVersion));
-    const int r = first.get_int_attribute("btf:resolution", 0);
-    if (!kResolution.admits(r) || !isPowerOfTwo(r))
-        throw fail("btf:resolution " + std::to_string(r) + " is not a power of two in " +
-                   rangeText(kResolution));
-    if (info) {
-        info->scene_json = first.get_string_attribute("btf:scene");
-        info->seed =
-            std::strtoull(first.get_string_attribute("btf:seed", "0").c_str(), nullptr, 10);
+namespace {
+
+struct RawReader {
+    std::string name;  // the file, for messages
+    Error fail(const std::string& what) const { return Error("raw BTF " + name + ": " + what); }
+
+    // Format, version and resolution of part 0; returns R.
+    int readHeader(const OIIO::ImageSpec& first, RawBtfInfo* info) const {
+        if (first.get_string_attribute("btf:format") != kFormat)
+            throw fail("not a raw BTF (attribute btf:format is not \"raw-btf\")");
+        const int version = first.get_int_attribute("btf:version", -1);
+        if (version != kRawBtfVersion)
+            throw fail("format version " + std::to_string(version) + ", this build reads version " +
+                       std::to_string(kRawBtfVersion));
+        const int r = first.get_int_attribute("btf:resolution", 0);
+        if (!kResolution.admits(r) || !isPowerOfTwo(r))
+            throw fail("btf:resolution " + std::to_string(r) + " is not a power of two in " +
+                       rangeText(kResolution));
+        if (info) {
+            info->scene_json = first.get_string_attribute("btf:scene");
+            info->seed =
+                std::strtoull(first.get_string_attribute("btf:seed", "0").c_str(), nullptr, 10);
+        }
+        return r;
     }
 
-    RawBtf raw(r);
-    const int side = kRawMosaicTiles * r;
-    std::vector<float> mosaic(size_t(side) * side * 3);
-    for (int p = 0; p < kParts; ++p) {
-        if (!in->seek_subimage(p, 0))
+    // Part p (0: the masks, 1 + v: view v's light images) into `raw`, through `mosaic`.
+    void readPart(OIIO::ImageInput& in, int p, RawBtf& raw, std::vector<float>& mosaic) const {
+        const int r = raw.resolution, side = kRawMosaicTiles * r;
+        if (!in.seek_subimage(p, 0))
             throw fail("has " + std::to_string(p) + " parts, expected " + std::to_string(kParts));
-        const OIIO::ImageSpec& spec = in->spec();
+        const OIIO::ImageSpec& spec = in.spec();
         const int channels = p == 0 ? 1 : 3;
         const std::string part = partName(p);
         if (spec.get_string_attribute("oiio:subimagename") != part)
@@ -150,8 +152,8 @@ RawBtf readRawBtf(const std::filesystem::path& path, RawBtfInfo* info) {
                        std::to_string(spec.height) + " x " + std::to_string(spec.nchannels) +
                        ", expected " + std::to_string(side) + " x " + std::to_string(side) + " x " +
                        std::to_string(channels));
-        if (!in->read_image(p, 0, 0, channels, OIIO::TypeDesc::FLOAT, mosaic.data()))
-            throw fail("cannot read part " + part + ": " + in->geterror());
+        if (!in.read_image(p, 0, 0, channels, OIIO::TypeDesc::FLOAT, mosaic.data()))
+            throw fail("cannot read part " + part + ": " + in.geterror());
         const size_t count = size_t(side) * side * channels;
         for (size_t i = 0; i < count; ++i) {
             const float x = mosaic[i];
@@ -161,16 +163,28 @@ RawBtf readRawBtf(const std::filesystem::path& path, RawBtfInfo* info) {
                            (p == 0 ? " (coverage must be in [0, 1])"
                                    : " (radiance must be finite and >= 0)"));
         }
-        if (p == 0) {
-            for (int v = 0; v < kDirectionCount; ++v)
-                fromMosaic(v, r, 1, mosaic.data(), raw.viewMask(v));
-        } else {
-            for (int l = 0; l < kDirectionCount; ++l)
-                fromMosaic(l, r, 3, mosaic.data(), raw.image(p - 1, l));
+        for (int i = 0; i < kDirectionCount; ++i) {
+            if (p == 0)
+                fromMosaic(i, r, 1, mosaic.data(), raw.viewMask(i));
+            else
+                fromMosaic(i, r, 3, mosaic.data(), raw.image(p - 1, i));
         }
     }
+};
+
+}  // namespace
+
+RawBtf readRawBtf(const std::filesystem::path& path, RawBtfInfo* info) {
+    const RawReader reader{path.string()};
+    if (!std::filesystem::exists(path)) throw reader.fail("file not found");
+    auto in = OIIO::ImageInput::open(reader.name);
+    if (!in) throw reader.fail("cannot open: " + OIIO::geterror());
+    RawBtf raw(reader.readHeader(in->spec(), info));
+    const int side = kRawMosaicTiles * raw.resolution;
+    std::vector<float> mosaic(size_t(side) * side * 3);
+    for (int p = 0; p < kParts; ++p) reader.readPart(*in, p, raw, mosaic);
     if (in->seek_subimage(kParts, 0))
-        throw fail("has more than " + std::to_string(kParts) + " parts");
+        throw reader.fail("has more than " + std::to_string(kParts) + " parts");
     return raw;
 }
 

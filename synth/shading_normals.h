@@ -2,7 +2,7 @@
 //
 // Cone ratios serve relief stepping only and cost seconds at 512^2 samples; the tracer needs
 // ReliefMap::normalAt alone. This fills the heights and slopes exactly as
-// core/relief_map.cpp's buildReliefMap does (notes/surface.md: central differences of the
+// core/relief_map.cpp's buildReliefMap does (README, "Surface": central differences of the
 // volume height per unit u and v, one-sided at a non-tiled border, wrapped when tiled), so
 // normalAt gives the same normals bit for bit (trace_test checks it against buildReliefMap).
 // The cone channel is 0: never step through this map.

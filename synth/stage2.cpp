@@ -34,6 +34,30 @@ double currentRssBytes() {
     return double(resident) * double(sysconf(_SC_PAGESIZE));
 }
 
+// What the package holds: its parts' sizes as uploaded, the file's and the raw BTF's sizes,
+// the components kept and the settings.
+nlohmann::json packageStats(const Package& pkg, const std::filesystem::path& package,
+                            const RawBtf& raw) {
+    nlohmann::json stats;
+    nlohmann::json sizes = nlohmann::json::object();
+    size_t total_bytes = 0;
+    for (const auto& [name, bytes] : packagePartBytes(pkg)) {
+        sizes[name] = bytes;
+        total_bytes += bytes;
+    }
+    sizes["total"] = total_bytes;
+    stats["texture_bytes"] = sizes;
+    std::error_code ec;
+    stats["package_file_bytes"] = double(std::filesystem::file_size(package, ec));
+    stats["raw_bytes"] = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
+    stats["components"] = {{"requested", pkg.info.requested_components},
+                           {"slots", pkg.info.components},
+                           {"per_level", pkg.info.level_components}};
+    stats["border"] = borderName(pkg.info.border, pkg.info.impute_passes);
+    stats["mean"] = toString(pkg.info.mean);
+    return stats;
+}
+
 }  // namespace
 
 nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
@@ -68,24 +92,7 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     writePackage(package, pkg);
     const double seconds_write = write_timer.seconds();
 
-    nlohmann::json stats;
-    nlohmann::json sizes = nlohmann::json::object();
-    size_t total_bytes = 0;
-    for (const auto& [name, bytes] : packagePartBytes(pkg)) {
-        sizes[name] = bytes;
-        total_bytes += bytes;
-    }
-    sizes["total"] = total_bytes;
-    stats["texture_bytes"] = sizes;
-    std::error_code ec;
-    stats["package_file_bytes"] = double(std::filesystem::file_size(package, ec));
-    const size_t raw_bytes = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
-    stats["raw_bytes"] = raw_bytes;
-    stats["components"] = {{"requested", pkg.info.requested_components},
-                           {"slots", pkg.info.components},
-                           {"per_level", pkg.info.level_components}};
-    stats["border"] = borderName(pkg.info.border, pkg.info.impute_passes);
-    stats["mean"] = toString(pkg.info.mean);
+    nlohmann::json stats = packageStats(pkg, package, raw);
     if (options.measure_errors) stats["compress"] = compress_stats.toJson();
     stats["seconds"] = {{"compress", seconds_compress},
                         {"relief_map", seconds_relief},
@@ -97,7 +104,7 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     // is this stage's.
     stats["peak_rss_bytes"] = peakRssBytes();
     stats["rss_at_start_bytes"] = rss_at_start;
-    stats["peak_rss_over_raw"] = peakRssBytes() / double(raw_bytes);
+    stats["peak_rss_over_raw"] = peakRssBytes() / double(stats["raw_bytes"].get<size_t>());
     logInfo("stage 2: " + std::to_string(total.seconds()) + " s, package " + package.string());
     return stats;
 }

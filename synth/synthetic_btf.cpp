@@ -67,24 +67,18 @@ struct Bumps {
     }
 };
 
-}  // namespace
+// Per view: the surface point, normal, height and albedo each pixel shows.
+struct Hit {
+    glm::vec3 normal;
+    glm::vec3 albedo;
+    float height;
+    float du, dv;
+};
 
-RawBtf syntheticSurfaceBtf(int resolution, float depth, uint64_t seed, bool grayscale) {
-    RawBtf raw(resolution);
-    const int r = resolution;
+// Where each pixel of each view meets the bumps (the view's mask is written here).
+std::vector<Hit> traceHits(RawBtf& raw, const Bumps& bumps, float depth, bool grayscale) {
+    const int r = raw.resolution;
     const size_t pixels = raw.pixelCount();
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> uniform(0.0f, 6.28f);
-    Bumps bumps{};
-    for (float& p : bumps.phase) p = uniform(rng);
-
-    // Per view: the surface point, normal, height and albedo each pixel shows.
-    struct Hit {
-        glm::vec3 normal;
-        glm::vec3 albedo;
-        float height;
-        float du, dv;
-    };
     std::vector<Hit> hits(size_t(kDirectionCount) * pixels);
     tbb::parallel_for(0, kDirectionCount, [&](int view) {
         const Direction dir = direction(view);
@@ -119,6 +113,12 @@ RawBtf syntheticSurfaceBtf(int resolution, float depth, uint64_t seed, bool gray
             }
     });
 
+    return hits;
+}
+
+// The images: each view's hits lit from every light.
+void shadeHits(RawBtf& raw, const std::vector<Hit>& hits, float depth) {
+    const size_t pixels = raw.pixelCount();
     tbb::parallel_for(0, kDirectionCount * kDirectionCount, [&](int image) {
         const int view = image / kDirectionCount, light = image % kDirectionCount;
         const glm::vec3 l = direction(light).vector();
@@ -143,6 +143,18 @@ RawBtf syntheticSurfaceBtf(int resolution, float depth, uint64_t seed, bool gray
                     0.02f + shadow * (hit.albedo[c] * kInvPi * n_dot_l + spec * n_dot_l);
         }
     });
+}
+
+}  // namespace
+
+RawBtf syntheticSurfaceBtf(int resolution, float depth, uint64_t seed, bool grayscale) {
+    RawBtf raw(resolution);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> uniform(0.0f, 6.28f);
+    Bumps bumps{};
+    for (float& p : bumps.phase) p = uniform(rng);
+    const std::vector<Hit> hits = traceHits(raw, bumps, depth, grayscale);
+    shadeHits(raw, hits, depth);
     return raw;
 }
 

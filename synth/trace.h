@@ -1,4 +1,4 @@
-// Stage 1 of btf-synth: the BTF images, ray traced with Embree (issue 3; thesis section 3.1,
+// Stage 1 of btf-synth: the BTF images, ray traced with Embree (thesis section 3.1,
 // with Embree in place of the thesis's relief-mapping renderer).
 //
 // For every view of the 81-direction set: orthographic primary rays through the rectified
@@ -14,7 +14,7 @@
 //     L = Ta + E0 * V(l) * (f_d + f_s) max(n.l, 0)  [+ interreflection]
 // - n is the shading normal ReliefMap::normalAt(u, v) on height-field triangles: the GL
 //   relief renderer reconstructs the same surface and the same normals from the relief map
-//   (notes/surface.md), so the two renderers agree; side walls use their face normal.
+//   (README, "Surface"), so the two renderers agree; side walls use their face normal.
 // - V(l) = 0 when the light lies behind the hit triangle's geometric plane (the solid
 //   itself is in the way, as for the relief renderer's shadow ray that starts below the
 //   surface) or a shadow ray toward l meets the surface; 1 without shadows.

@@ -2,6 +2,7 @@
 // against the compressed BTF, and the stage-2 entry points (synth/stage2.h).
 #include "core/package.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/log.h"
 #include "core/ycbcr.h"
 #include "synth/compress.h"
@@ -18,6 +19,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <random>
 
 using namespace btf;
@@ -396,4 +398,129 @@ TEST(Package, NoComponentsAtAllStillMakesAValidPackage) {
     const Image image = reconstructImage(q, 3, 50);
     const glm::vec3 mu = ycbcrToRgb(meanValue(q, 3, 50));
     EXPECT_NEAR(image.at(5, 7, 0), mu.x, 1e-6f);  // one float conversion
+}
+
+namespace {
+
+// The fixture's package rewritten by `edit`, and what readPackage says of it.
+struct Edited {
+    fs::path file;
+    std::optional<std::string> error;  // readPackage's message, if it refused
+};
+
+Edited readEdited(const fs::path& dir, const std::string& name,
+                  const std::function<void(std::vector<RawPart>&)>& edit) {
+    const fs::path good = dir / "good.btf.exr";
+    if (!fs::exists(good)) writePackage(good, fixture().package);
+    Edited out{dir / (name + ".btf.exr"), std::nullopt};
+    rewrite(good, out.file, edit);
+    try {
+        readPackage(out.file);
+    } catch (const Error& e) {
+        out.error = e.what();
+        EXPECT_EQ(out.error->find('\n'), std::string::npos) << "not one line: " << *out.error;
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(Package, PackagesWithoutBaseAttributesReadWithTheirSceneBase) {
+    const fs::path dir = test::tempDir("package-legacy-base");
+    // A package from before btf:base_shape: no base attributes, a scene without "base".
+    const Edited plane = readEdited(dir, "plane", [](auto& parts) {
+        parts[0].spec.erase_attribute("btf:base_shape");
+        parts[0].spec.erase_attribute("btf:base_params");
+    });
+    ASSERT_FALSE(plane.error) << *plane.error;
+    EXPECT_EQ(readPackage(plane.file).info.base_shape, BaseShape::Plane);
+    EXPECT_EQ(readPackage(plane.file).info.base_params, "{}");
+    // The same with a torus in its btf:scene, where the runtime used to find it.
+    const Edited torus = readEdited(dir, "torus", [](auto& parts) {
+        parts[0].spec.erase_attribute("btf:base_shape");
+        parts[0].spec.erase_attribute("btf:base_params");
+        parts[0].spec.attribute("btf:tiled", 1);
+        parts[0].spec.attribute(
+            "btf:scene",
+            R"({"tiled": true, "base": {"shape": "torus", "params": {"repeat": [4, 2]}}})");
+    });
+    ASSERT_FALSE(torus.error) << *torus.error;
+    const PackageInfo info = readPackage(torus.file).info;
+    EXPECT_EQ(info.base_shape, BaseShape::Torus);
+    EXPECT_EQ(nlohmann::json::parse(info.base_params),
+              nlohmann::json::parse(R"({"repeat": [4, 2]})"));
+    // A new package carries the base itself; a bad one is refused naming the attribute.
+    const Edited bad = readEdited(
+        dir, "bad-shape", [](auto& parts) { parts[0].spec.attribute("btf:base_shape", "cube"); });
+    ASSERT_TRUE(bad.error);
+    EXPECT_NE(bad.error->find("btf:base_shape"), std::string::npos) << *bad.error;
+    const Edited unparsed = readEdited(dir, "bad-params", [](auto& parts) {
+        parts[0].spec.attribute("btf:base_shape", "torus");
+        parts[0].spec.attribute("btf:tiled", 1);
+        parts[0].spec.attribute("btf:base_params", R"({"repeat": [0, 2]})");
+    });
+    ASSERT_TRUE(unparsed.error);
+    EXPECT_NE(unparsed.error->find("base.params.repeat"), std::string::npos) << *unparsed.error;
+}
+
+// Each limit a package header carries (core/limits.h), at min - 1, min, max and max + 1: the
+// reader refuses exactly the values outside, naming the attribute. An admitted value may
+// still be refused for what it contradicts further on (the parts were written for the
+// fixture), but not by this limit.
+TEST(Package, ReaderChecksTheLimitsTable) {
+    const fs::path dir = test::tempDir("package-limits");
+    struct Row {
+        Limit limit;
+        std::string needle;  // what a refusal by this limit names
+        std::function<void(std::vector<RawPart>&, int64_t)> edit;
+    };
+    const std::vector<Row> rows = {
+        {kResolution, "btf:resolution",
+         [](auto& parts, int64_t v) {
+             OIIO::ImageSpec& head = parts[0].spec;
+             head.attribute("btf:resolution", int(v));
+             std::vector<int> sizes = pyramidLevelSizes(int(v));
+             std::string text, levels;
+             for (size_t k = 0; k < sizes.size(); ++k) {
+                 text += (k ? "," : "") + std::to_string(sizes[k]);
+                 levels += std::string(k ? ";" : "") + "6,2,2";
+             }
+             head.attribute("btf:levels", int(sizes.size()));
+             head.attribute("btf:level_sizes", text);
+             head.attribute("btf:level_components", levels);
+         }},
+        {kComponents, "btf:components",
+         [](auto& parts, int64_t v) {
+             const std::string text = std::to_string(v) + ",2,2";
+             parts[0].spec.attribute("btf:components", text);
+             parts[0].spec.attribute("btf:requested_components", text);
+         }},
+        {kImputePasses, "btf:border",
+         [](auto& parts, int64_t v) {
+             parts[0].spec.attribute("btf:border", "impute-" + std::to_string(v));
+         }},
+        {kHeightSize, "part 'relief'",
+         [](auto& parts, int64_t v) {
+             RawPart& relief = part(parts, "relief");
+             relief.spec.width = int(v);
+             relief.spec.height = 2;
+             relief.pixels.assign(size_t(v) * 2 * 4, 0.5f);
+         }},
+    };
+    int n = 0;
+    for (const Row& row : rows) {
+        const Limit l = row.limit;
+        for (const int64_t v : {l.min - 1, l.min, l.max, l.max + 1}) {
+            SCOPED_TRACE(std::string(l.key) + " = " + std::to_string(v));
+            const Edited e = readEdited(dir, "limit" + std::to_string(n++),
+                                        [&](auto& parts) { row.edit(parts, v); });
+            if (l.admits(v)) {
+                // Refusals by a limit quote its range; other checks do not.
+                if (e.error) EXPECT_EQ(e.error->find(rangeText(l)), std::string::npos) << *e.error;
+            } else {
+                ASSERT_TRUE(e.error) << "accepted";
+                EXPECT_NE(e.error->find(row.needle), std::string::npos) << *e.error;
+            }
+        }
+    }
 }

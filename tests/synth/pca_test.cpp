@@ -291,3 +291,56 @@ TEST(Pca, WarmStartDoesNotDependOnThreadCount) {
     EXPECT_TRUE(one.eigen == two.eigen);  // bit for bit
     EXPECT_TRUE(one.weights == two.weights);
 }
+
+namespace btf {
+namespace {
+
+// choosePcaMethod row by row (pca.h "Solvers"): rows x cols, wanted, asked, dense_limit 512,
+// warm usable or not.
+TEST(PcaMethodChoice, EachRowOfTheDecisionTable) {
+    struct Row {
+        const char* why;
+        long rows, cols;
+        int wanted;
+        PcaMethod asked;
+        bool warm;
+        PcaMethod expected;
+        bool note;  // a limit forced the choice
+    };
+    using M = PcaMethod;
+    const Row rows[] = {
+        {"auto, small: dense", 256, 6561, 16, M::Auto, false, M::Dense, false},
+        {"auto, large: matrix-free", 4096, 6561, 16, M::Auto, false, M::MatrixFree, false},
+        {"auto, large but n over half: dense", 600, 6561, 300, M::Auto, false, M::Dense, false},
+        {"auto, large, warm: warm start", 4096, 6561, 16, M::Auto, true, M::WarmStart, false},
+        // 256 >= 8 blocks of max(16, min(16 + 8, 128)) = 24: the Gram matrix costs more
+        {"auto, small, warm, cheap block: warm start", 256, 6561, 16, M::Auto, true, M::WarmStart,
+         false},
+        // 64 < 8 x 24: forming the Gram matrix is cheaper than the warm steps
+        {"auto, small, warm, dear block: dense", 64, 6561, 16, M::Auto, true, M::Dense, false},
+        {"warm start asked without one: auto", 4096, 6561, 16, M::WarmStart, false, M::MatrixFree,
+         false},
+        {"warm start asked, small, without one: auto", 256, 6561, 16, M::WarmStart, false, M::Dense,
+         false},
+        {"matrix-free with a warm start: warm start", 256, 6561, 16, M::MatrixFree, true,
+         M::WarmStart, false},
+        {"matrix-free asked", 256, 6561, 16, M::MatrixFree, false, M::MatrixFree, false},
+        {"gram-spectra asked, warm ignored", 4096, 6561, 16, M::GramSpectra, true, M::GramSpectra,
+         false},
+        {"dense asked, warm ignored", 4096, 6561, 16, M::Dense, true, M::Dense, false},
+        {"direction space is the small side too", 6561, 600, 16, M::Auto, false, M::MatrixFree,
+         false},
+        {"as many components as dimensions: dense", 40, 6561, 40, M::MatrixFree, false, M::Dense,
+         true},
+        {"the same for gram-spectra", 40, 6561, 40, M::GramSpectra, false, M::Dense, true},
+        {"dense asked needs no note", 40, 6561, 40, M::Dense, false, M::Dense, false},
+    };
+    for (const Row& r : rows) {
+        const PcaChoice c = choosePcaMethod(r.rows, r.cols, r.wanted, r.asked, 512, r.warm);
+        EXPECT_EQ(c.method, r.expected) << r.why << ": got " << pcaMethodName(c.method);
+        EXPECT_EQ(!c.note.empty(), r.note) << r.why << ": note '" << c.note << "'";
+    }
+}
+
+}  // namespace
+}  // namespace btf

@@ -2,6 +2,7 @@
 // disagree with it.
 #include "synth/raw_io.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "synth/rng.h"
 #include "test_util.h"
 
@@ -95,6 +96,15 @@ TEST(RawIo, RefusesFilesThatDisagree) {
         FAIL() << "accepted a negative radiance";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("view05"), std::string::npos) << e.what();
+    }
+    // A resolution outside core/limits.h (kResolution.min - 1 fits in a test; the maximum's
+    // raw BTF would not) or not a power of two: refused naming the attribute.
+    for (const int r : {int(kResolution.min) - 1, 12}) {
+        const auto file = dir / ("r" + std::to_string(r) + ".exr");
+        writeRawBtf(file, randomRaw(r, 5));
+        const std::string message = test::errorOf([&] { readRawBtf(file); });
+        EXPECT_NE(message.find("btf:resolution " + std::to_string(r)), std::string::npos)
+            << message;
     }
     // Buffers that do not match the resolution: nothing written.
     RawBtf broken = randomRaw(2, 4);
