@@ -42,7 +42,7 @@ bool sameBits(float a, float b) {
     return bitsOf(a) == bitsOf(b) || (a == 0.0f && b == 0.0f);
 }
 
-class SharedGlsl : public test::GlContextTest {};
+class SharedGlslGl : public test::GlContextTest {};
 
 // ---------------------------------------------------------------------------------------
 // Grid sampling: grid.glsl gridSample (the shaders' sampleGrid) vs Texture::sample.
@@ -91,7 +91,7 @@ GLuint uploadRgba(const Image& image) {
     return texture;
 }
 
-TEST_F(SharedGlsl, GridSampleMatchesTextureSample) {
+TEST_F(SharedGlslGl, GridSampleMatchesTextureSample) {
     std::mt19937 rng(21);
     std::uniform_real_distribution<float> value(-1.0f, 2.0f);
     const int sizes[][2] = {{1, 1}, {1, 5}, {2, 2}, {3, 7}, {16, 9}, {64, 33}};
@@ -218,7 +218,7 @@ std::vector<MeanFitInput> meanFitInputs(std::mt19937& rng) {
     return inputs;
 }
 
-TEST_F(SharedGlsl, MeanFitMatchesEvalMeanFit) {
+TEST_F(SharedGlslGl, MeanFitMatchesEvalMeanFit) {
     std::mt19937 rng(22);
     const std::vector<MeanFitInput> inputs = meanFitInputs(rng);
     const std::vector<vec4> gpu =
@@ -323,7 +323,7 @@ std::vector<StepInput> stepInputs(std::mt19937& rng) {
     return inputs;
 }
 
-TEST_F(SharedGlsl, ReliefStepRulesMatchCpp) {
+TEST_F(SharedGlslGl, ReliefStepRulesMatchCpp) {
     std::mt19937 rng(23);
     const std::vector<StepInput> inputs = stepInputs(rng);
     const std::vector<vec4> gpu =
