@@ -26,12 +26,27 @@ protected:
     static inline std::unique_ptr<GlContext> context_;
 };
 
-// One dispatch of the compute shader `source` (its text, which #includes the project's
-// shader files by name) over `inputs`: they are bound as the std430 buffer at binding 0, a
-// buffer of outputs_per_input vec4s per input at binding 1, the uniform uint `count` is set
-// to inputs.size(), and ceil(count / 64) groups are run (the shader declares
-// local_size_x = 64). `bind`, when given, runs after the program is in use (textures,
-// uniforms). Returns the outputs; a GL error throws.
+// The compute shader runComputeShader runs: `head` (the #includes of the project's shader
+// files by name, `struct Input` as the C++ side lays it out for std430, any other
+// declarations), the buffers `inputs` (binding 0) and `outputs` (vec4, binding 1), and a main
+// that runs `body` once per input with i its index and p = inputs[i].
+inline std::string computeShader(const std::string& head, const std::string& body) {
+    return head + R"(
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Inputs { Input inputs[]; };
+layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
+uniform uint count;
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= count) return;
+    Input p = inputs[i];
+)" + body + "}\n";
+}
+
+// One dispatch of the compute shader `source` (computeShader's) over `inputs`, with
+// outputs_per_input vec4s per input: the uniform `count` is set to inputs.size() and
+// ceil(count / 64) groups of 64 are run. `bind`, when given, runs after the program is in
+// use (textures, uniforms). Returns the outputs; a GL error throws.
 template <typename Input>
 std::vector<glm::vec4> runComputeShader(GlContext& context, const std::string& name,
                                         const std::string& source, const std::vector<Input>& inputs,

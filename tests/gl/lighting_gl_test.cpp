@@ -33,16 +33,10 @@ static_assert(sizeof(GpuInput) == 8 * 16, "std430 array stride of the shader's I
 // Per input: 2 diffuse reflectances, 2 specular reflectances, shade() for 3 x 3 models.
 constexpr int kOutputsPerInput = 13;
 
-const char* const kComputeShader = R"(#include "lighting.glsl"
-layout(local_size_x = 64) in;
+const char* const kShaderHead = R"(#include "lighting.glsl"
 struct Input { vec4 n; vec4 l; vec4 v; vec4 ta; vec4 td; vec4 ts_blinn; vec4 ts_cook; vec4 e0; };
-layout(std430, binding = 0) readonly buffer Inputs { Input inputs[]; };
-layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
-uniform uint count;
-void main() {
-    uint i = gl_GlobalInvocationID.x;
-    if (i >= count) return;
-    Input p = inputs[i];
+)";
+const char* const kShaderBody = R"(
     vec3 n = p.n.xyz, l = p.l.xyz, v = p.v.xyz;
     uint base = i * 13u;
     outputs[base + 0u] = vec4(diffuseReflectance(DIFFUSE_LAMBERT, n, l, v, p.td), 0.0);
@@ -56,7 +50,6 @@ void main() {
                 vec4(shade(d, s, n, l, v, p.ta.xyz, p.td, ts, p.e0.x), 0.0);
         }
     }
-}
 )";
 
 // The same per-input outputs from the C++ build.
@@ -167,7 +160,8 @@ std::vector<GpuInput> makeInputs(int count, unsigned seed) {
 class LightingGl : public test::GlContextTest {};
 
 std::vector<vec4> runShader(GlContext& context, const std::vector<GpuInput>& inputs) {
-    return test::runComputeShader(context, "lighting_test", kComputeShader, inputs,
+    return test::runComputeShader(context, "lighting_test",
+                                  test::computeShader(kShaderHead, kShaderBody), inputs,
                                   kOutputsPerInput);
 }
 

@@ -2,6 +2,7 @@
 // the fitted mean, the relief stepping rules, the ray lift), run in compute shaders on the
 // headless EGL context (Mesa llvmpipe in CI), against the C++ functions the synthesizer and
 // the package reader call (Texture::sample, evalMeanFit, glsl::* in relief_trace.cpp).
+#include "core/math.h"
 #include "core/package.h"
 #include "core/scene.h"
 #include "core/shared_glsl.h"
@@ -47,18 +48,11 @@ class SharedGlslGl : public test::GlContextTest {};
 // ---------------------------------------------------------------------------------------
 // Grid sampling: grid.glsl gridSample (the shaders' sampleGrid) vs Texture::sample.
 
-const char* const kGridShader = R"(#include "grid.glsl"
-layout(local_size_x = 64) in;
-layout(std430, binding = 0) readonly buffer Inputs { vec4 inputs[]; };  // u, v, tiled
-layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
+const char* const kGridHead = R"(#include "grid.glsl"
+struct Input { vec4 uv; };  // x u, y v, z tiled
 layout(binding = 0) uniform sampler2D map;
-uniform uint count;
-void main() {
-    uint i = gl_GlobalInvocationID.x;
-    if (i >= count) return;
-    outputs[i] = gridSample(map, inputs[i].xy, inputs[i].z != 0.0);
-}
 )";
+const char* const kGridBody = "outputs[i] = gridSample(map, p.uv.xy, p.uv.z != 0.0);\n";
 
 // Coordinates that meet every branch: random ones in and beyond the unit square, the sample
 // positions of both conventions and their neighbouring floats, the edges, far-away and
@@ -110,9 +104,9 @@ TEST_F(SharedGlslGl, GridSampleMatchesTextureSample) {
                                 float(n % 2), 0.0f);
         }
         const GLuint id = uploadRgba(texture.image);
-        const std::vector<vec4> gpu =
-            test::runComputeShader(*context_, "grid_test", kGridShader, inputs, 1,
-                                   [&](const GlProgram&) { glBindTextureUnit(0, id); });
+        const std::vector<vec4> gpu = test::runComputeShader(
+            *context_, "grid_test", test::computeShader(kGridHead, kGridBody), inputs, 1,
+            [&](const GlProgram&) { glBindTextureUnit(0, id); });
         glDeleteTextures(1, &id);
         for (size_t n = 0; n < inputs.size(); ++n) {
             float cpu[4] = {0, 0, 0, 0};
@@ -147,27 +141,16 @@ struct alignas(16) MeanFitInput {
 };
 static_assert(sizeof(MeanFitInput) == 6 * 16, "std430 array stride of the shader's Input");
 
-const char* const kMeanFitShader = R"(#include "mean_fit.glsl"
-layout(local_size_x = 64) in;
+const char* const kMeanFitHead = R"(#include "mean_fit.glsl"
 struct Input { vec4 ka; vec4 kd; vec4 ks; vec4 s; vec4 l; vec4 v; };
-layout(std430, binding = 0) readonly buffer Inputs { Input inputs[]; };
-layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
-uniform uint count;
-void main() {
-    uint i = gl_GlobalInvocationID.x;
-    if (i >= count) return;
-    Input p = inputs[i];
-    outputs[i] = vec4(meanFit(p.ka.xyz, p.kd.xyz, p.ks.xyz, p.s.x, p.l.xyz, p.v.xyz), 0.0);
-}
 )";
+const char* const kMeanFitBody =
+    "outputs[i] = vec4(meanFit(p.ka.xyz, p.kd.xyz, p.ks.xyz, p.s.x, p.l.xyz, p.v.xyz), 0.0);\n";
 
+// Uniform on the sphere: cos(theta) uniform in [-1, 1].
 vec3 randomUnit(std::mt19937& rng) {
-    std::normal_distribution<float> gauss;
-    for (;;) {
-        const vec3 w(gauss(rng), gauss(rng), gauss(rng));
-        const float len = glm::length(w);
-        if (len > 1e-3f) return w / len;
-    }
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    return sphericalDirection(std::acos(2.0f * unit(rng) - 1.0f), 2.0f * kPi * unit(rng));
 }
 
 // The 81 x 81 direction pairs the package's table holds, then random and adversarial pairs:
@@ -221,8 +204,8 @@ std::vector<MeanFitInput> meanFitInputs(std::mt19937& rng) {
 TEST_F(SharedGlslGl, MeanFitMatchesEvalMeanFit) {
     std::mt19937 rng(22);
     const std::vector<MeanFitInput> inputs = meanFitInputs(rng);
-    const std::vector<vec4> gpu =
-        test::runComputeShader(*context_, "mean_fit_test", kMeanFitShader, inputs, 1);
+    const std::vector<vec4> gpu = test::runComputeShader(
+        *context_, "mean_fit_test", test::computeShader(kMeanFitHead, kMeanFitBody), inputs, 1);
     long differing = 0, failures = 0;
     double worst_ratio = 0.0, worst_relative = 0.0;
     for (size_t n = 0; n < inputs.size(); ++n) {
@@ -277,23 +260,16 @@ struct alignas(16) StepInput {
 };
 static_assert(sizeof(StepInput) == 5 * 16, "std430 array stride of the shader's Input");
 
-const char* const kStepShader = R"(#include "relief_step.glsl"
+const char* const kStepHead = R"(#include "relief_step.glsl"
 #include "shared_constants.glsl"
-layout(local_size_x = 64) in;
 struct Input { vec4 entry; vec4 direction; vec4 step; vec4 more; vec4 height; };
-layout(std430, binding = 0) readonly buffer Inputs { Input inputs[]; };
-layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
-uniform uint count;
-void main() {
-    uint i = gl_GlobalInvocationID.x;
-    if (i >= count) return;
-    Input p = inputs[i];
+)";
+const char* const kStepBody = R"(
     outputs[2u * i] = vec4(steppableRay(p.entry.xyz, p.direction.xyz) ? 1.0 : 0.0,
                            minConeStep(p.step.x, p.step.y, p.step.z),
                            coneStep(p.step.w, p.more.x, p.step.x, p.step.y, p.more.y),
                            rayHeight(p.more.z, p.more.w, p.height.x));
     outputs[2u * i + 1u] = vec4(rayLift(p.height.y), 0.0, 0.0, 0.0);
-}
 )";
 
 std::vector<StepInput> stepInputs(std::mt19937& rng) {
@@ -326,8 +302,8 @@ std::vector<StepInput> stepInputs(std::mt19937& rng) {
 TEST_F(SharedGlslGl, ReliefStepRulesMatchCpp) {
     std::mt19937 rng(23);
     const std::vector<StepInput> inputs = stepInputs(rng);
-    const std::vector<vec4> gpu =
-        test::runComputeShader(*context_, "relief_step_test", kStepShader, inputs, 2);
+    const std::vector<vec4> gpu = test::runComputeShader(
+        *context_, "relief_step_test", test::computeShader(kStepHead, kStepBody), inputs, 2);
     const char* const names[5] = {"steppableRay", "minConeStep", "coneStep", "rayHeight",
                                   "rayLift"};
     long differing[5] = {0, 0, 0, 0, 0}, steppable = 0;
