@@ -286,59 +286,68 @@ Eigen::MatrixXf reconstructChannel(const CompressedBtf& btf, int channel, int fi
 struct ErrorSums {
     std::array<double, 3> ycc{0, 0, 0}, ycc_fit{0, 0, 0}, power{0, 0, 0};
     double rgb = 0.0, rgb_fit = 0.0, count = 0.0;
+    ErrorSums& operator+=(const ErrorSums& e) {
+        for (int c = 0; c < 3; ++c) {
+            ycc[c] += e.ycc[c];
+            ycc_fit[c] += e.ycc_fit[c];
+            power[c] += e.power[c];
+        }
+        rgb += e.rgb;
+        rgb_fit += e.rgb_fit;
+        count += e.count;
+        return *this;
+    }
 };
+
+// The squared errors of one view's images against the raw BTF, covered pixels only.
+ErrorSums viewErrors(const RawBtf& raw, const CompressedBtf& btf,
+                     const std::vector<float>& fit_table, int view) {
+    const size_t pixels = raw.pixelCount();
+    std::array<Eigen::MatrixXf, 3> rec;
+    for (int c = 0; c < 3; ++c)
+        rec[c] = reconstructChannel(btf, c, view * kViews, kViews, 0, nullptr);
+    const float* mask = raw.viewMask(view);
+    ErrorSums e;
+    for (int l = 0; l < kViews; ++l) {
+        const int j = view * kViews + l;
+        const float* rgb = raw.image(view, l);
+        glm::vec3 fit_shift(0.0f);
+        if (btf.mean_fit)
+            for (int c = 0; c < 3; ++c)
+                fit_shift[c] = fit_table[size_t(j) * 3 + c] - btf.mean[size_t(j) * 3 + c];
+        for (size_t p = 0; p < pixels; ++p) {
+            if (!(mask[p] > 0.0f)) continue;
+            const glm::vec3 ref(rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]);
+            const glm::vec3 ref_ycc = rgbToYCbCr(ref);
+            const glm::vec3 ycc(rec[0](Eigen::Index(p), l), rec[1](Eigen::Index(p), l),
+                                rec[2](Eigen::Index(p), l));
+            const glm::vec3 d_ycc = ycc - ref_ycc, d_rgb = ycbcrToRgb(ycc) - ref;
+            for (int c = 0; c < 3; ++c) {
+                e.ycc[c] += double(d_ycc[c]) * d_ycc[c];
+                e.power[c] += double(ref_ycc[c]) * ref_ycc[c];
+            }
+            e.rgb += double(glm::dot(d_rgb, d_rgb));
+            if (btf.mean_fit) {
+                const glm::vec3 ycc_fit = ycc + fit_shift;
+                const glm::vec3 f_ycc = ycc_fit - ref_ycc, f_rgb = ycbcrToRgb(ycc_fit) - ref;
+                for (int c = 0; c < 3; ++c) e.ycc_fit[c] += double(f_ycc[c]) * f_ycc[c];
+                e.rgb_fit += double(glm::dot(f_rgb, f_rgb));
+            }
+            e.count += 1.0;
+        }
+    }
+    return e;
+}
 
 void measureErrors(const RawBtf& raw, const CompressedBtf& btf, CompressStats& stats) {
     const size_t pixels = raw.pixelCount();
     std::vector<float> fit_table;
     if (btf.mean_fit) fit_table = evalMeanFitTable(*btf.mean_fit);
     std::vector<ErrorSums> partial(kViews);
-    tbb::parallel_for(0, kViews, [&](int view) {
-        std::array<Eigen::MatrixXf, 3> rec;
-        for (int c = 0; c < 3; ++c)
-            rec[c] = reconstructChannel(btf, c, view * kViews, kViews, 0, nullptr);
-        const float* mask = raw.viewMask(view);
-        ErrorSums& e = partial[view];
-        for (int l = 0; l < kViews; ++l) {
-            const int j = view * kViews + l;
-            const float* rgb = raw.image(view, l);
-            glm::vec3 fit_shift(0.0f);
-            if (btf.mean_fit)
-                for (int c = 0; c < 3; ++c)
-                    fit_shift[c] = fit_table[size_t(j) * 3 + c] - btf.mean[size_t(j) * 3 + c];
-            for (size_t p = 0; p < pixels; ++p) {
-                if (!(mask[p] > 0.0f)) continue;
-                const glm::vec3 ref(rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]);
-                const glm::vec3 ref_ycc = rgbToYCbCr(ref);
-                const glm::vec3 ycc(rec[0](Eigen::Index(p), l), rec[1](Eigen::Index(p), l),
-                                    rec[2](Eigen::Index(p), l));
-                const glm::vec3 d_ycc = ycc - ref_ycc, d_rgb = ycbcrToRgb(ycc) - ref;
-                for (int c = 0; c < 3; ++c) {
-                    e.ycc[c] += double(d_ycc[c]) * d_ycc[c];
-                    e.power[c] += double(ref_ycc[c]) * ref_ycc[c];
-                }
-                e.rgb += double(glm::dot(d_rgb, d_rgb));
-                if (btf.mean_fit) {
-                    const glm::vec3 ycc_fit = ycc + fit_shift;
-                    const glm::vec3 f_ycc = ycc_fit - ref_ycc, f_rgb = ycbcrToRgb(ycc_fit) - ref;
-                    for (int c = 0; c < 3; ++c) e.ycc_fit[c] += double(f_ycc[c]) * f_ycc[c];
-                    e.rgb_fit += double(glm::dot(f_rgb, f_rgb));
-                }
-                e.count += 1.0;
-            }
-        }
-    });
+    tbb::parallel_for(0, kViews,
+                      [&](int view) { partial[view] = viewErrors(raw, btf, fit_table, view); });
     ErrorSums total;
-    for (const ErrorSums& e : partial) {
-        for (int c = 0; c < 3; ++c) {
-            total.ycc[c] += e.ycc[c];
-            total.ycc_fit[c] += e.ycc_fit[c];
-            total.power[c] += e.power[c];
-        }
-        total.rgb += e.rgb;
-        total.rgb_fit += e.rgb_fit;
-        total.count += e.count;
-    }
+    for (const ErrorSums& e : partial) total += e;
     // No covered pixel at all: nothing to get wrong, the errors are 0.
     const double n = std::max(total.count, 1.0);
     for (int c = 0; c < 3; ++c) {

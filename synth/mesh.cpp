@@ -185,66 +185,71 @@ bool HeightFieldMesh::clipToSlab(const glm::vec3& o, const glm::vec3& d, float* 
 void HeightFieldMesh::fillHit(const RTCRayHit& rh, MeshHit* hit) const {
     const glm::vec3 d(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
     hit->t = rh.ray.tfar;
-    if (rh.hit.geomID == surface_geometry_) {
-        const unsigned cell = rh.hit.primID / 2;
-        const int i = int(cell % unsigned(cells_u_)), k = int(cell / unsigned(cells_u_));
-        // Embree's barycentrics weight vertices 1 and 2 of the triangle; map them to the
-        // cell's local (fu, fv) (see the triangle order above).
-        float fu, fv;
-        if (rh.hit.primID % 2 == 0) {
-            fu = rh.hit.u + rh.hit.v;
-            fv = rh.hit.v;
-        } else {
-            fu = rh.hit.u;
-            fv = rh.hit.u + rh.hit.v;
-        }
-        fu = std::clamp(fu, 0.0f, 1.0f);
-        fv = std::clamp(fv, 0.0f, 1.0f);
-        const uint32_t* tri = &surface_triangles_[size_t(rh.hit.primID) * 3];
-        const glm::vec3 p0(vertices_[tri[0] * 3], vertices_[tri[0] * 3 + 1],
-                           vertices_[tri[0] * 3 + 2]);
-        const glm::vec3 p1(vertices_[tri[1] * 3], vertices_[tri[1] * 3 + 1],
-                           vertices_[tri[1] * 3 + 2]);
-        const glm::vec3 p2(vertices_[tri[2] * 3], vertices_[tri[2] * 3 + 1],
-                           vertices_[tri[2] * 3 + 2]);
-        hit->position = p0 + rh.hit.u * (p1 - p0) + rh.hit.v * (p2 - p0);
-        hit->uv = {(float(i) + fu) / float(cells_u_), (float(k) + fv) / float(cells_v_)};
-        hit->position.x = hit->uv.x;
-        hit->position.y = hit->uv.y;
-        // Counter-clockwise seen from above, so this faces +z; never degenerate (every
-        // triangle spans half a cell in u, v).
-        hit->normal = glm::normalize(glm::cross(p1 - p0, p2 - p0));
-        hit->wall = WallFace::None;
-    } else {
-        const WallFace face = wall_face_[rh.hit.primID];
-        const glm::vec3 o(rh.ray.org_x, rh.ray.org_y, rh.ray.org_z);
-        glm::vec3 p = o + rh.ray.tfar * d;
-        p.x = std::clamp(p.x, 0.0f, 1.0f);
-        p.y = std::clamp(p.y, 0.0f, 1.0f);
-        p.z = std::max(p.z, 0.0f);
-        switch (face) {
-            case WallFace::U0:
-                p.x = 0.0f;
-                hit->normal = {-1, 0, 0};
-                break;
-            case WallFace::U1:
-                p.x = 1.0f;
-                hit->normal = {1, 0, 0};
-                break;
-            case WallFace::V0:
-                p.y = 0.0f;
-                hit->normal = {0, -1, 0};
-                break;
-            default:
-                p.y = 1.0f;
-                hit->normal = {0, 1, 0};
-                break;
-        }
-        hit->position = p;
-        hit->uv = {p.x, p.y};
-        hit->wall = face;
-    }
+    if (rh.hit.geomID == surface_geometry_)
+        fillSurfaceHit(rh, hit);
+    else
+        fillWallHit(rh, hit);
     hit->back_face = glm::dot(d, hit->normal) > 0.0f;
+}
+
+void HeightFieldMesh::fillSurfaceHit(const RTCRayHit& rh, MeshHit* hit) const {
+    const unsigned cell = rh.hit.primID / 2;
+    const int i = int(cell % unsigned(cells_u_)), k = int(cell / unsigned(cells_u_));
+    // Embree's barycentrics weight vertices 1 and 2 of the triangle; map them to the
+    // cell's local (fu, fv) (see the triangle order above).
+    float fu, fv;
+    if (rh.hit.primID % 2 == 0) {
+        fu = rh.hit.u + rh.hit.v;
+        fv = rh.hit.v;
+    } else {
+        fu = rh.hit.u;
+        fv = rh.hit.u + rh.hit.v;
+    }
+    fu = std::clamp(fu, 0.0f, 1.0f);
+    fv = std::clamp(fv, 0.0f, 1.0f);
+    const uint32_t* tri = &surface_triangles_[size_t(rh.hit.primID) * 3];
+    const glm::vec3 p0(vertices_[tri[0] * 3], vertices_[tri[0] * 3 + 1], vertices_[tri[0] * 3 + 2]);
+    const glm::vec3 p1(vertices_[tri[1] * 3], vertices_[tri[1] * 3 + 1], vertices_[tri[1] * 3 + 2]);
+    const glm::vec3 p2(vertices_[tri[2] * 3], vertices_[tri[2] * 3 + 1], vertices_[tri[2] * 3 + 2]);
+    hit->position = p0 + rh.hit.u * (p1 - p0) + rh.hit.v * (p2 - p0);
+    hit->uv = {(float(i) + fu) / float(cells_u_), (float(k) + fv) / float(cells_v_)};
+    hit->position.x = hit->uv.x;
+    hit->position.y = hit->uv.y;
+    // Counter-clockwise seen from above, so this faces +z; never degenerate (every
+    // triangle spans half a cell in u, v).
+    hit->normal = glm::normalize(glm::cross(p1 - p0, p2 - p0));
+    hit->wall = WallFace::None;
+}
+
+void HeightFieldMesh::fillWallHit(const RTCRayHit& rh, MeshHit* hit) const {
+    const glm::vec3 d(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
+    const WallFace face = wall_face_[rh.hit.primID];
+    const glm::vec3 o(rh.ray.org_x, rh.ray.org_y, rh.ray.org_z);
+    glm::vec3 p = o + rh.ray.tfar * d;
+    p.x = std::clamp(p.x, 0.0f, 1.0f);
+    p.y = std::clamp(p.y, 0.0f, 1.0f);
+    p.z = std::max(p.z, 0.0f);
+    switch (face) {
+        case WallFace::U0:
+            p.x = 0.0f;
+            hit->normal = {-1, 0, 0};
+            break;
+        case WallFace::U1:
+            p.x = 1.0f;
+            hit->normal = {1, 0, 0};
+            break;
+        case WallFace::V0:
+            p.y = 0.0f;
+            hit->normal = {0, -1, 0};
+            break;
+        default:
+            p.y = 1.0f;
+            hit->normal = {0, 1, 0};
+            break;
+    }
+    hit->position = p;
+    hit->uv = {p.x, p.y};
+    hit->wall = face;
 }
 
 template <bool kOcclusion>

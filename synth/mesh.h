@@ -89,6 +89,9 @@ private:
     void buildSurfaceTriangles();
     void buildWalls();
     void buildBvh();
+    // fillHit's two cases: the height-field triangles and the side walls.
+    void fillSurfaceHit(const RTCRayHit& rh, MeshHit* hit) const;
+    void fillWallHit(const RTCRayHit& rh, MeshHit* hit) const;
 
     template <bool kOcclusion>
     bool query(const glm::vec3& origin, const glm::vec3& direction, float tnear, float tfar,

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -30,29 +31,19 @@ namespace {
 
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
-struct Counters {
-    uint64_t primary = 0, shadow = 0, bounce = 0, evaluations = 0, shaded = 0, hits = 0;
-};
+// Per-task counts are a TraceStats (its counters only), summed across threads under a lock
+// (integer sums: the totals do not depend on order).
+using Counters = TraceStats;
 
-// Per-task Counters summed across threads (integer sums: the totals do not depend on order).
 struct SharedCounters {
-    std::atomic<uint64_t> primary{0}, shadow{0}, bounce{0}, evaluations{0}, shaded{0}, hits{0};
+    std::mutex mutex;
+    TraceStats total;
     void add(const Counters& c) {
-        primary += c.primary;
-        shadow += c.shadow;
-        bounce += c.bounce;
-        evaluations += c.evaluations;
-        shaded += c.shaded;
-        hits += c.hits;
+        const std::lock_guard<std::mutex> lock(mutex);
+        total += c;
     }
     void addTo(TraceStats* stats) const {
-        if (!stats) return;
-        stats->primary_rays += primary.load();
-        stats->shadow_rays += shadow.load();
-        stats->bounce_rays += bounce.load();
-        stats->light_evaluations += evaluations.load();
-        stats->reflectance_evaluations += shaded.load();
-        stats->hits += hits.load();
+        if (stats) *stats += total;
     }
 };
 
@@ -159,7 +150,7 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
                  const glm::vec3* lights, int light_count, glm::vec3* acc, Counters& c,
                  std::vector<RecordedRay>* record) {
     if constexpr (kDiffuse == DIFFUSE_NONE && kSpecular == SPECULAR_NONE) return;
-    c.evaluations += uint64_t(light_count);
+    c.light_evaluations += uint64_t(light_count);
     // Nothing lies above the highest point of the field, so no shadow ray can meet anything.
     const bool trace_shadows = p.occludable && p.height < im.mesh.maxHeight();
     for (int i = 0; i < light_count; ++i) {
@@ -170,11 +161,11 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
             // Light behind the triangle's own plane: the solid blocks it.
             if (glm::dot(p.ng, l) <= 0.0f) continue;
             if (trace_shadows) {
-                ++c.shadow;
+                ++c.shadow_rays;
                 if (im.mesh.occluded(p.origin, l, 0.0f, kInfinity, record)) continue;
             }
         }
-        ++c.shaded;
+        ++c.reflectance_evaluations;
         acc[i] += weight * reflectance<kDiffuse, kSpecular>(p, l);
     }
 }
@@ -192,7 +183,7 @@ float renderPixel(const Tracer::Impl& im, const ViewSetup& view, int px, int py,
         const glm::vec2 xy = im.samplePosition(view, pixel, s);
         const glm::vec3 origin = view.projection.unproject(xy, im.origin_height);
         MeshHit hit;
-        ++c.primary;
+        ++c.primary_rays;
         if (!im.mesh.intersect(origin, view.down, 0.0f, kInfinity, &hit, record)) continue;
         ++hits;
         const ShadePoint p = im.shadePoint(hit, view.wo);
@@ -225,7 +216,7 @@ float renderPixel(const Tracer::Impl& im, const ViewSetup& view, int px, int py,
                 if (glm::dot(wi, x.ng) <= 0.0f) break;
                 beta *= reflectance<kDiffuse, kSpecular>(x, wi) / pdf;
                 if (!(beta.x > 0.0f || beta.y > 0.0f || beta.z > 0.0f)) break;
-                ++c.bounce;
+                ++c.bounce_rays;
                 MeshHit next;
                 if (!im.mesh.intersect(x.origin, wi, 0.0f, kInfinity, &next, record)) break;
                 if (next.back_face) break;  // only through rounding at a crease: absorbed
@@ -405,22 +396,36 @@ const HeightFieldMesh& Tracer::mesh() const {
     return impl_->mesh;
 }
 
-RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
-    const Impl& im = *impl_;
-    Timer timer;
-    std::vector<int> views = options.views;
+namespace {
+
+// The views to trace: all when none are named.
+std::vector<int> requestedViews(const std::vector<int>& named) {
+    std::vector<int> views = named;
     if (views.empty())
         for (int i = 0; i < kDirectionCount; ++i) views.push_back(i);
     for (int v : views)
         if (v < 0 || v >= kDirectionCount)
             throw Error("view index " + std::to_string(v) + " out of range");
+    return views;
+}
 
-    const int r = im.resolution;
+RawBtf emptyRawBtf(int r) {
     RawBtf raw;
     raw.resolution = r;
     resizeWithHugePages(raw.rgb,
                         size_t(kDirectionCount) * kDirectionCount * size_t(r) * size_t(r) * 3);
     resizeWithHugePages(raw.mask, size_t(kDirectionCount) * size_t(r) * size_t(r));
+    return raw;
+}
+
+}  // namespace
+
+RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
+    const Impl& im = *impl_;
+    Timer timer;
+    const std::vector<int> views = requestedViews(options.views);
+    const int r = im.resolution;
+    RawBtf raw = emptyRawBtf(r);
     std::array<glm::vec3, kDirectionCount> lights;
     for (int l = 0; l < kDirectionCount; ++l) lights[size_t(l)] = direction(l).vector();
 
