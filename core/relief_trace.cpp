@@ -31,15 +31,11 @@ std::optional<HeightRay> heightRay(const ReliefMap& map, const glm::vec3& entry,
     if (!std::isfinite(r.t_bottom)) return std::nullopt;
     r.t_end = r.t_bottom;
     if (!map.tiled) {
-        for (int axis = 0; axis < 2; ++axis) {
-            const float p = r.p0[axis];
-            const float d = r.d[axis];
-            // Entry outside the square: a miss here, where the shader's callers clamp the
-            // entry instead (their box entry can round a hair outside the patch).
-            if (!(p >= 0.0f && p <= 1.0f)) return std::nullopt;
-            if (d > 0.0f) r.t_end = std::min(r.t_end, (1.0f - p) / d);
-            if (d < 0.0f) r.t_end = std::min(r.t_end, -p / d);
-        }
+        // Entry outside the square: a miss here, where the shader's callers clamp the entry
+        // instead (their box entry can round a hair outside the patch).
+        for (int axis = 0; axis < 2; ++axis)
+            if (!(r.p0[axis] >= 0.0f && r.p0[axis] <= 1.0f)) return std::nullopt;
+        r.t_end = glsl::squareExit(r.p0, r.d, 1.0f, r.t_end);
     }
     return r;
 }

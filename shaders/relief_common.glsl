@@ -226,13 +226,7 @@ bool traceRelief(vec3 entry, vec3 direction, float t_limit, int cone_steps, int 
     if (!isFiniteValue(t_bottom)) return false;
     float t_end = min(t_bottom, t_limit);
     float side = patchSide();
-    if (side > 0.0f) {
-        for (int axis = 0; axis < 2; ++axis) {
-            if (d[axis] > 0.0f) t_end = min(t_end, (side - p0[axis]) / d[axis]);
-            if (d[axis] < 0.0f) t_end = min(t_end, -p0[axis] / d[axis]);
-        }
-        t_end = max(t_end, 0.0f);
-    }
+    if (side > 0.0f) t_end = max(squareExit(p0, d, side, t_end), 0.0f);
     float run = length(d.xy);
     vec2 horizontal = run > 0.0f ? d.xy / run : vec2(0.0f);
     float fall = -d.z;
@@ -432,12 +426,7 @@ float lightVisibility(SurfaceHit hit, vec3 l) {
         // leaves the volume (top, or a side of a bounded patch).
         float s = (depth - q.z) / l.z;
         float side = patchSide();
-        if (side > 0.0f) {
-            for (int axis = 0; axis < 2; ++axis) {
-                if (l[axis] > 0.0f) s = min(s, (side - q[axis]) / l[axis]);
-                if (l[axis] < 0.0f) s = min(s, -q[axis] / l[axis]);
-            }
-        }
+        if (side > 0.0f) s = squareExit(q, l, side, s);
         s = max(s, 0.0f);
         vec3 start = q + s * l;
         if (side > 0.0f) start.xy = clamp(start.xy, vec2(0.0f), vec2(side));

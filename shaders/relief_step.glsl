@@ -41,6 +41,16 @@ BTF_INLINE float coneStep(float cone, float gap, float run, float fall, float mi
     return max(cone * gap / (run + cone * fall), min_dt);
 }
 
+// The smaller of t and where p + t d leaves the square [0, side]^2 in (u, v): the patch's
+// side walls bound a ray's path (p inside the square).
+BTF_INLINE float squareExit(vec3 p, vec3 d, float side, float t) {
+    for (int axis = 0; axis < 2; ++axis) {
+        if (d[axis] > 0.0f) t = min(t, (side - p[axis]) / d[axis]);
+        if (d[axis] < 0.0f) t = min(t, -p[axis] / d[axis]);
+    }
+    return t;
+}
+
 // The ray's height (height units) at t for a ray that reaches the bottom at t_bottom: exactly
 // the floor from there on, not 1 ulp above.
 BTF_INLINE float rayHeight(float t, float t_bottom, float z) {

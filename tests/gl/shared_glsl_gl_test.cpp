@@ -257,25 +257,28 @@ struct alignas(16) StepInput {
     vec4 step;              // minConeStep(x run, y fall, z spacing); coneStep(w cone, ...)
     vec4 more;              // x gap, y min_dt, z t, w t_bottom
     vec4 height;            // x z for rayHeight, y depth for rayLift
+    vec4 exit_p, exit_d;    // squareExit(p xyz, d xyz, side p.w, t d.w)
 };
-static_assert(sizeof(StepInput) == 5 * 16, "std430 array stride of the shader's Input");
+static_assert(sizeof(StepInput) == 7 * 16, "std430 array stride of the shader's Input");
 
 const char* const kStepHead = R"(#include "relief_step.glsl"
 #include "shared_constants.glsl"
-struct Input { vec4 entry; vec4 direction; vec4 step; vec4 more; vec4 height; };
+struct Input { vec4 entry; vec4 direction; vec4 step; vec4 more; vec4 height; vec4 exit_p; vec4 exit_d; };
 )";
 const char* const kStepBody = R"(
     outputs[2u * i] = vec4(steppableRay(p.entry.xyz, p.direction.xyz) ? 1.0 : 0.0,
                            minConeStep(p.step.x, p.step.y, p.step.z),
                            coneStep(p.step.w, p.more.x, p.step.x, p.step.y, p.more.y),
                            rayHeight(p.more.z, p.more.w, p.height.x));
-    outputs[2u * i + 1u] = vec4(rayLift(p.height.y), 0.0, 0.0, 0.0);
+    outputs[2u * i + 1u] = vec4(rayLift(p.height.y),
+                                squareExit(p.exit_p.xyz, p.exit_d.xyz, p.exit_p.w, p.exit_d.w), 0.0, 0.0);
 )";
 
 std::vector<StepInput> stepInputs(std::mt19937& rng) {
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     auto logUniform = [&](float lo, float hi) { return lo * std::pow(hi / lo, unit(rng)); };
     const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
+    const float no_limit = glsl::kHuge;  // traceRelief's t_limit for primary rays
     // direction.z and one other component of every kind steppableRay tells apart
     const float zs[] = {-1.0f, -1e-6f, -1e-11f, -1e-13f, 0.0f, -0.0f, 0.5f, -inf, nan, -1e-40f};
     const float others[] = {0.0f, 0.3f, -2.0f, 1e30f, inf, -inf, nan, 1e-40f};
@@ -294,6 +297,12 @@ std::vector<StepInput> stepInputs(std::mt19937& rng) {
         const float t = n % 5 == 0 ? t_bottom : t_bottom * 2.0f * unit(rng);
         in.more = vec4(logUniform(1e-8f, 1.0f), logUniform(1e-9f, 1e-2f), t, t_bottom);
         in.height = vec4(unit(rng), n % 11 == 0 ? 0.0f : logUniform(1e-3f, 10.0f), 0.0f, 0.0f);
+        // a point in a square of side 1 to 8 and a direction with, now and then, a level axis
+        const float side = float(1 + n % 8);
+        vec3 e = randomUnit(rng);
+        if (n % 4 == 1) e[n % 3 == 0 ? 0 : 1] = 0.0f;
+        in.exit_p = vec4(side * unit(rng), side * unit(rng), unit(rng), side);
+        in.exit_d = vec4(e, n % 3 == 0 ? no_limit : logUniform(1e-3f, 1e3f));
         inputs.push_back(in);
     }
     return inputs;
@@ -304,21 +313,24 @@ TEST_F(SharedGlslGl, ReliefStepRulesMatchCpp) {
     const std::vector<StepInput> inputs = stepInputs(rng);
     const std::vector<vec4> gpu = test::runComputeShader(
         *context_, "relief_step_test", test::computeShader(kStepHead, kStepBody), inputs, 2);
-    const char* const names[5] = {"steppableRay", "minConeStep", "coneStep", "rayHeight",
-                                  "rayLift"};
-    long differing[5] = {0, 0, 0, 0, 0}, steppable = 0;
-    double worst_ulps[5] = {0, 0, 0, 0, 0};
+    const char* const names[6] = {"steppableRay", "minConeStep", "coneStep",
+                                  "rayHeight",    "rayLift",     "squareExit"};
+    long differing[6] = {0, 0, 0, 0, 0, 0}, steppable = 0;
+    double worst_ulps[6] = {0, 0, 0, 0, 0, 0};
     for (size_t n = 0; n < inputs.size(); ++n) {
         const StepInput& p = inputs[n];
         const bool ok = glsl::steppableRay(vec3(p.entry), vec3(p.direction));
         steppable += ok;
-        const float cpu[5] = {ok ? 1.0f : 0.0f, glsl::minConeStep(p.step.x, p.step.y, p.step.z),
-                              glsl::coneStep(p.step.w, p.more.x, p.step.x, p.step.y, p.more.y),
-                              glsl::rayHeight(p.more.z, p.more.w, p.height.x),
-                              glsl::rayLift(p.height.y)};
-        const float out[5] = {gpu[2 * n].x, gpu[2 * n].y, gpu[2 * n].z, gpu[2 * n].w,
-                              gpu[2 * n + 1].x};
-        for (int k = 0; k < 5; ++k) {
+        const float cpu[6] = {
+            ok ? 1.0f : 0.0f,
+            glsl::minConeStep(p.step.x, p.step.y, p.step.z),
+            glsl::coneStep(p.step.w, p.more.x, p.step.x, p.step.y, p.more.y),
+            glsl::rayHeight(p.more.z, p.more.w, p.height.x),
+            glsl::rayLift(p.height.y),
+            glsl::squareExit(vec3(p.exit_p), vec3(p.exit_d), p.exit_p.w, p.exit_d.w)};
+        const float out[6] = {gpu[2 * n].x, gpu[2 * n].y,     gpu[2 * n].z,
+                              gpu[2 * n].w, gpu[2 * n + 1].x, gpu[2 * n + 1].y};
+        for (int k = 0; k < 6; ++k) {
             if (sameBits(cpu[k], out[k])) continue;
             ++differing[k];
             worst_ulps[k] = std::max(worst_ulps[k], ulpDistance(cpu[k], out[k]));
@@ -329,7 +341,7 @@ TEST_F(SharedGlslGl, ReliefStepRulesMatchCpp) {
             }
         }
     }
-    for (int k = 0; k < 5; ++k) {
+    for (int k = 0; k < 6; ++k) {
         std::printf("%s: %zu values, %ld differ, worst %.0f ulps\n", names[k], inputs.size(),
                     differing[k], worst_ulps[k]);
     }
@@ -338,7 +350,7 @@ TEST_F(SharedGlslGl, ReliefStepRulesMatchCpp) {
     EXPECT_LT(steppable, long(inputs.size()) - 100);
     // Bit-exact: single comparisons, products, sums and quotients, each rounded once in both
     // builds, and the guard's NaN and infinity tests.
-    for (int k = 0; k < 5; ++k) EXPECT_EQ(differing[k], 0) << names[k];
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(differing[k], 0) << names[k];
 }
 
 }  // namespace
