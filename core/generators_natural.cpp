@@ -30,21 +30,9 @@ void normaliseHeights(Image& image) {
     for (float& h : image.data) h = std::clamp(h / top, 0.0f, 1.0f);
 }
 
-}  // namespace
-
-// Cobblestones on a jittered grid of `stones` x `stones` cells (a Voronoi diagram, periodic
-// over the unit square). Each stone rises from the gap with a quarter-circle shoulder of
-// width `roundness`, bulges towards its centre (`dome`) up to its own top height and
-// carries low-amplitude noise, so no part of a stone is flat (the thesis's Stones has "no flat regions", which is why its mean ABRDF
-// shows back-reflection but little mirror reflection).
-Image runStones(const GeneratorInput& in) {
-    const int n = integer(in, "stones");
-    const double jitter = num(in, "jitter"), gap = num(in, "gap");
-    const double roundness = num(in, "roundness"), variation = num(in, "variation");
-    const double bumps = num(in, "bumps"), dome = num(in, "dome");
-    const uint64_t s = seed(in);
-
-    // Feature point (in cell units, inside its cell) and top height of every stone.
+// Feature point (in cell units, inside its cell) and top height of every stone of an n x n
+// grid.
+std::vector<std::array<double, 3>> stoneCells(int n, double jitter, double variation, uint64_t s) {
     std::vector<std::array<double, 3>> cells(size_t(n) * size_t(n));
     for (int cy = 0; cy < n; ++cy)
         for (int cx = 0; cx < n; ++cx) {
@@ -53,6 +41,24 @@ Image runStones(const GeneratorInput& in) {
             c[1] = 0.5 + jitter * (hashUnit(s, cx, cy, 2) - 0.5);
             c[2] = 1.0 - variation * hashUnit(s, cx, cy, 3);
         }
+    return cells;
+}
+
+}  // namespace
+
+// Cobblestones on a jittered grid of `stones` x `stones` cells (a Voronoi diagram, periodic
+// over the unit square). Each stone rises from the gap with a quarter-circle shoulder of
+// width `roundness`, bulges towards its centre (`dome`) up to its own top height and
+// carries low-amplitude noise, so no part of a stone is flat (the thesis's Stones has "no flat
+// regions", which is why its mean ABRDF shows back-reflection but little mirror reflection).
+Image runStones(const GeneratorInput& in) {
+    const int n = integer(in, "stones");
+    const double jitter = num(in, "jitter"), gap = num(in, "gap");
+    const double roundness = num(in, "roundness"), variation = num(in, "variation");
+    const double bumps = num(in, "bumps"), dome = num(in, "dome");
+    const uint64_t s = seed(in);
+
+    const std::vector<std::array<double, 3>> cells = stoneCells(n, jitter, variation, s);
     auto feature = [&](int64_t cx, int64_t cy, double& fx, double& fy) -> const auto& {
         const auto& c = cells[size_t(wrapIndex(cy, n)) * size_t(n) + size_t(wrapIndex(cx, n))];
         fx = double(cx) + c[0];

@@ -252,6 +252,46 @@ void HeightFieldMesh::fillWallHit(const RTCRayHit& rh, MeshHit* hit) const {
     hit->wall = face;
 }
 
+namespace {
+
+// Walks the unit tiles the segment origin + t direction, t in [tnear, tfar], crosses
+// (Amanatides & Woo 1987, "A Fast Voxel Traversal Algorithm for Ray Tracing", in 2D), calling
+// call(origin in tile coordinates, t0, t1) per tile until one returns true.
+template <typename Call>
+bool walkTiles(const glm::vec3& origin, const glm::vec3& direction, float tnear, float tfar,
+               Call call) {
+    const glm::vec3 start = origin + tnear * direction;
+    float a = std::floor(start.x), b = std::floor(start.y);
+    const float step_a = direction.x > 0 ? 1.0f : -1.0f, step_b = direction.y > 0 ? 1.0f : -1.0f;
+    float next_a = direction.x != 0 ? (a + (direction.x > 0 ? 1.0f : 0.0f) - origin.x) / direction.x
+                                    : kInfinity;
+    float next_b = direction.y != 0 ? (b + (direction.y > 0 ? 1.0f : 0.0f) - origin.y) / direction.y
+                                    : kInfinity;
+    const float delta_a = direction.x != 0 ? 1.0f / std::abs(direction.x) : kInfinity;
+    const float delta_b = direction.y != 0 ? 1.0f / std::abs(direction.y) : kInfinity;
+    float t = tnear;
+    for (int crossing = 0; crossing < HeightFieldMesh::kMaxTileCrossings; ++crossing) {
+        const float t_exit = std::min({next_a, next_b, tfar});
+        const glm::vec3 local = origin - glm::vec3(a, b, 0.0f);
+        const float t0 = crossing == 0 ? tnear : std::max(tnear, t - kSegmentOverlap);
+        const float t1 = std::min(tfar, t_exit + kSegmentOverlap);
+        if (call(local, t0, t1)) return true;
+        if (t_exit >= tfar) return false;
+        if (next_a < next_b) {
+            a += step_a;
+            t = next_a;
+            next_a += delta_a;
+        } else {
+            b += step_b;
+            t = next_b;
+            next_b += delta_b;
+        }
+    }
+    return false;
+}
+
+}  // namespace
+
 template <bool kOcclusion>
 bool HeightFieldMesh::query(const glm::vec3& origin, const glm::vec3& direction, float tnear,
                             float tfar, MeshHit* hit, std::vector<RecordedRay>* record) const {
@@ -281,43 +321,15 @@ bool HeightFieldMesh::query(const glm::vec3& origin, const glm::vec3& direction,
 
     if (!tiled_) return call(origin, tnear, tfar);
 
-    // Tiled: walk the unit tiles the segment crosses (Amanatides & Woo 1987, "A Fast Voxel
-    // Traversal Algorithm for Ray Tracing", in 2D) and query each in tile coordinates.
-    const glm::vec3 start = origin + tnear * direction;
-    float a = std::floor(start.x), b = std::floor(start.y);
-    const float step_a = direction.x > 0 ? 1.0f : -1.0f, step_b = direction.y > 0 ? 1.0f : -1.0f;
-    float next_a = direction.x != 0 ? (a + (direction.x > 0 ? 1.0f : 0.0f) - origin.x) / direction.x
-                                    : kInfinity;
-    float next_b = direction.y != 0 ? (b + (direction.y > 0 ? 1.0f : 0.0f) - origin.y) / direction.y
-                                    : kInfinity;
-    const float delta_a = direction.x != 0 ? 1.0f / std::abs(direction.x) : kInfinity;
-    const float delta_b = direction.y != 0 ? 1.0f / std::abs(direction.y) : kInfinity;
-    float t = tnear;
-    for (int crossing = 0; crossing < kMaxTileCrossings; ++crossing) {
-        const float t_exit = std::min({next_a, next_b, tfar});
-        const glm::vec3 local = origin - glm::vec3(a, b, 0.0f);
-        const float t0 = crossing == 0 ? tnear : std::max(tnear, t - kSegmentOverlap);
-        const float t1 = std::min(tfar, t_exit + kSegmentOverlap);
-        if (call(local, t0, t1)) {
-            if constexpr (!kOcclusion) {
-                // The hit point in the tile's own coordinates (the surface repeats).
-                hit->position.x = std::clamp(hit->position.x, 0.0f, 1.0f);
-                hit->position.y = std::clamp(hit->position.y, 0.0f, 1.0f);
-            }
-            return true;
+    // Tiled: the hit point in the tile's own coordinates (the surface repeats).
+    return walkTiles(origin, direction, tnear, tfar, [&](const glm::vec3& o, float t0, float t1) {
+        if (!call(o, t0, t1)) return false;
+        if constexpr (!kOcclusion) {
+            hit->position.x = std::clamp(hit->position.x, 0.0f, 1.0f);
+            hit->position.y = std::clamp(hit->position.y, 0.0f, 1.0f);
         }
-        if (t_exit >= tfar) return false;
-        if (next_a < next_b) {
-            a += step_a;
-            t = next_a;
-            next_a += delta_a;
-        } else {
-            b += step_b;
-            t = next_b;
-            next_b += delta_b;
-        }
-    }
-    return false;
+        return true;
+    });
 }
 
 bool HeightFieldMesh::intersect(const glm::vec3& origin, const glm::vec3& direction, float tnear,
