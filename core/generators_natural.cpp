@@ -44,6 +44,42 @@ std::vector<std::array<double, 3>> stoneCells(int n, double jitter, double varia
     return cells;
 }
 
+// Labels the stones: 4-connected flood fill of the samples above moss_level (wrapping across
+// the borders when tiled, so a stone cut by the seam keeps one tint); -1 for moss.
+std::vector<int> labelStones(const Image& height, double moss_level, bool tiled) {
+    const int w = height.width, h = height.height;
+    std::vector<int> label(size_t(w) * size_t(h), -1);
+    std::vector<int> stack;
+    int labels = 0;
+    for (int start = 0; start < w * h; ++start) {
+        if (label[size_t(start)] >= 0 || height.data[size_t(start)] <= moss_level) continue;
+        label[size_t(start)] = labels;
+        stack.push_back(start);
+        while (!stack.empty()) {
+            const int k = stack.back();
+            stack.pop_back();
+            const int x = k % w, y = k / w;
+            const int nx[4] = {x - 1, x + 1, x, x};
+            const int ny[4] = {y, y, y - 1, y + 1};
+            for (int m = 0; m < 4; ++m) {
+                int ax = nx[m], ay = ny[m];
+                if (tiled) {
+                    ax = wrapIndex(ax, w);
+                    ay = wrapIndex(ay, h);
+                } else if (ax < 0 || ay < 0 || ax >= w || ay >= h) {
+                    continue;
+                }
+                const int q = ay * w + ax;
+                if (label[size_t(q)] >= 0 || height.data[size_t(q)] <= moss_level) continue;
+                label[size_t(q)] = labels;
+                stack.push_back(q);
+            }
+        }
+        ++labels;
+    }
+    return label;
+}
+
 }  // namespace
 
 // Cobblestones on a jittered grid of `stones` x `stones` cells (a Voronoi diagram, periodic
@@ -120,38 +156,7 @@ Image runStonesAlbedo(const GeneratorInput& in) {
     const double sigma_stone = num(in, "sigma_stone"), sigma_moss = num(in, "sigma_moss");
     const uint64_t s = seed(in);
 
-    // Label stones: 4-connected flood fill of the samples above moss_level (wrapping across
-    // the borders when tiled, so a stone cut by the seam keeps one tint).
-    std::vector<int> label(size_t(w) * size_t(h), -1);
-    std::vector<int> stack;
-    int labels = 0;
-    for (int start = 0; start < w * h; ++start) {
-        if (label[size_t(start)] >= 0 || height.data[size_t(start)] <= moss_level) continue;
-        label[size_t(start)] = labels;
-        stack.push_back(start);
-        while (!stack.empty()) {
-            const int k = stack.back();
-            stack.pop_back();
-            const int x = k % w, y = k / w;
-            const int nx[4] = {x - 1, x + 1, x, x};
-            const int ny[4] = {y, y, y - 1, y + 1};
-            for (int m = 0; m < 4; ++m) {
-                int ax = nx[m], ay = ny[m];
-                if (in.tiled) {
-                    ax = wrapIndex(ax, w);
-                    ay = wrapIndex(ay, h);
-                } else if (ax < 0 || ay < 0 || ax >= w || ay >= h) {
-                    continue;
-                }
-                const int q = ay * w + ax;
-                if (label[size_t(q)] >= 0 || height.data[size_t(q)] <= moss_level) continue;
-                label[size_t(q)] = labels;
-                stack.push_back(q);
-            }
-        }
-        ++labels;
-    }
-
+    const std::vector<int> label = labelStones(height, moss_level, in.tiled);
     const Rgb red{0.45, 0.08, 0.05}, brown{0.36, 0.14, 0.07}, moss{0.10, 0.30, 0.06};
     Image image(w, h, 4);
     for (int j = 0; j < h; ++j)
