@@ -31,6 +31,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/math.h"
+#include "core/names.h"
 #include "core/package.h"
 #include "core/package_surface.h"
 #include "core/scene.h"
@@ -140,7 +141,7 @@ json meanCurves(const CompressedBtf& btf) {
 json runJson(const std::array<int, 3>& preset, const Border& border, const CompressStats& s,
              const json& size) {
     json j = {{"components", preset},
-              {"border", borderModeName(border.mode, border.passes)},
+              {"border", borderName(border.mode, border.passes)},
               {"image_mse", channels(s.image_mse)},
               {"rgb_mse", s.rgb_mse},
               {"seconds",
@@ -277,7 +278,7 @@ int run(int argc, char** argv) {
                     mean_curves = meanCurves(btf);
                 std::fprintf(stderr, "%s %d/%d/%d %s: RGB MSE %.5f, PCA %.2f s\n", name.c_str(),
                              preset[0], preset[1], preset[2],
-                             borderModeName(border.mode, border.passes).c_str(), stats.rgb_mse,
+                             borderName(border.mode, border.passes).c_str(), stats.rgb_mse,
                              stats.seconds_pca);
             }
         json entry = {{"name", name},

@@ -228,9 +228,11 @@ void writeMaps(const fs::path& dir, const BaseMaps& maps) {
 }
 
 Package withPlaneBase(Package package) {
+    package.info.base_shape = BaseShape::Plane;
+    package.info.base_params = "{}";
     nlohmann::json scene = nlohmann::json::parse(package.info.scene_json);
     scene["base"] = {{"shape", "plane"}, {"params", nlohmann::json::object()}};
-    package.info.scene_json = scene.dump();
+    package.info.scene_json = scene.dump();  // for people, like the header's btf:scene
     return package;
 }
 

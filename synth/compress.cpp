@@ -52,6 +52,7 @@ void validate(const RawBtf& raw, const BtfSettings& settings) {
     // The settings passed the scene reader's limits (core/limits.h).
     for (int c = 0; c < 3; ++c) assert(kComponents.admits(settings.components[c]));
     assert(settings.border != BorderMode::Impute || kImputePasses.admits(settings.impute_passes));
+    (void)settings;  // only the assertions read it
 }
 
 // Centres the Gaussian level's matrix on its mean ABRDF and stores mu in mean[j * 3 + c].
@@ -371,10 +372,6 @@ std::array<int, 3> CompressedBtf::componentSlots() const {
     for (const auto& level : levels)
         for (int c = 0; c < 3; ++c) slots[c] = std::max(slots[c], level[c].components());
     return slots;
-}
-
-std::string borderModeName(BorderMode border, int impute_passes) {
-    return borderName(border, impute_passes);
 }
 
 namespace {

@@ -155,7 +155,4 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings,
 void reconstructYCbCr(const CompressedBtf& btf, int view, int light, float* out,
                       int finest_level = 0, bool fitted_mean = false);
 
-// "none", "black", "average", "impute-N" (core/names.h borderName).
-std::string borderModeName(BorderMode border, int impute_passes);
-
 }  // namespace btf

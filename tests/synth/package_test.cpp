@@ -516,7 +516,9 @@ TEST(Package, ReaderChecksTheLimitsTable) {
                                         [&](auto& parts) { row.edit(parts, v); });
             if (l.admits(v)) {
                 // Refusals by a limit quote its range; other checks do not.
-                if (e.error) EXPECT_EQ(e.error->find(rangeText(l)), std::string::npos) << *e.error;
+                if (e.error) {
+                    EXPECT_EQ(e.error->find(rangeText(l)), std::string::npos) << *e.error;
+                }
             } else {
                 ASSERT_TRUE(e.error) << "accepted";
                 EXPECT_NE(e.error->find(row.needle), std::string::npos) << *e.error;
