@@ -5,6 +5,7 @@
 #pragma once
 
 #include "core/relief_map.h"
+#include "core/shared_glsl.h"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,7 @@ struct Grid {
     // Image row of grid row k (0 <= k < h): the sample at v = k / (h - 1) sits in row
     // h - 1 - k; tiled, v = 1 - j / h puts v = k / h in row (h - k) mod h (row 0 at v = 1,
     // which is v = 0).
-    int rowOf(int k) const { return tiled ? (k == 0 ? 0 : h - k) : h - 1 - k; }
+    int rowOf(int k) const { return glsl::reliefRow(k, h, tiled); }
     float at(int i, int k) const { return data[(size_t(rowOf(k)) * w + i) * stride]; }
     // Wrapped (tiled) or clamped (non-tiled) sample.
     float atAny(int i, int k) const {
@@ -43,21 +44,8 @@ struct Cell {
     float fu, fv;
 };
 
-inline void locateAxis(float x, int n, bool tiled, int& c0, int& c1, float& f) {
-    if (!std::isfinite(x)) x = 0.0f;  // keep every index inside the map, whatever the input
-    if (tiled) {
-        x -= std::floor(x / float(n)) * float(n);
-        c0 = std::min(int(x), n - 1);  // x can round up to n
-        f = std::clamp(x - float(c0), 0.0f, 1.0f);
-        c1 = c0 + 1 == n ? 0 : c0 + 1;
-    } else {
-        // Outside the square the surface extends flat from its border (clamp).
-        x = std::clamp(x, 0.0f, float(n - 1));
-        c0 = std::min(int(x), n - 2);
-        f = x - float(c0);
-        c1 = c0 + 1;
-    }
-}
+// The relief shader's (relief_cell.glsl): x in texel units along an axis of n samples.
+using glsl::locateAxis;
 
 inline Cell locate(const Grid& g, float x, float y) {
     Cell c{};
@@ -66,11 +54,8 @@ inline Cell locate(const Grid& g, float x, float y) {
     return c;
 }
 
-// The surface triangulation of the README's "Surface" section, written as there.
-inline float triangulated(float h00, float h10, float h01, float h11, float fu, float fv) {
-    if (fu >= fv) return h00 + fu * (h10 - h00) + fv * (h11 - h10);
-    return h00 + fv * (h01 - h00) + fu * (h11 - h01);
-}
+// The surface triangulation of the README's "Surface" section (relief_cell.glsl).
+using glsl::triangulated;
 
 inline float heightTexel(const Grid& g, float x, float y) {
     const Cell c = locate(g, x, y);

@@ -1,10 +1,11 @@
 // Relief map: the height samples with their relaxed cone ratios and slopes, and the one
 // reconstruction of the surface (README, "Surface") the synthesizer shades and the relief
-// shader steps through. Cone ratios: core/relief_cones.cpp; ray stepping: core/relief_trace.cpp.
+// shader steps through, which is the shader's relief_cell.glsl. Cone ratios: core/relief_cones.cpp; ray stepping: core/relief_trace.cpp.
 #include "core/relief_map.h"
 
 #include "core/error.h"
 #include "core/relief_cones.h"
+#include "core/shared_glsl.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -43,65 +44,42 @@ void validate(const Image& height, bool check_values) {
 }  // namespace
 
 SurfaceCell ReliefMap::cellAt(float u, float v) const {
-    const Grid g{width, height, tiled, nullptr, 1};
-    const Cell c = relief::locate(g, u * float(tiled ? width : width - 1),
-                                  v * float(tiled ? height : height - 1));
     SurfaceCell cell;
-    cell.c00 = {c.i0, g.rowOf(c.k0)};
-    cell.c10 = {c.i1, g.rowOf(c.k0)};
-    cell.c01 = {c.i0, g.rowOf(c.k1)};
-    cell.c11 = {c.i1, g.rowOf(c.k1)};
-    cell.fu = c.fu;
-    cell.fv = c.fv;
+    glsl::locateCell({u, v}, {width, height}, tiled, cell.c00, cell.c11, cell.fu, cell.fv);
+    cell.c10 = {cell.c11.x, cell.c00.y};
+    cell.c01 = {cell.c00.x, cell.c11.y};
     return cell;
+}
+
+glsl::Cell ReliefMap::cornersAt(float u, float v) const {
+    const SurfaceCell c = cellAt(u, v);
+    const auto texel = [&](const glm::ivec2& t) {
+        const float* p = texels.texel(t.x, t.y);
+        return glm::vec4(p[0], p[1], p[2], p[3]);
+    };
+    return {texel(c.c00), texel(c.c10), texel(c.c01), texel(c.c11), c.fu, c.fv};
 }
 
 SurfaceTriangle ReliefMap::triangleAt(float u, float v) const {
     const SurfaceCell c = cellAt(u, v);
     SurfaceTriangle t;
-    if (c.fu >= c.fv) {
-        t.texel = {c.c00, c.c10, c.c11};
-        t.weight = {1.0f - c.fu, c.fu - c.fv, c.fv};
-    } else {
-        t.texel = {c.c00, c.c01, c.c11};
-        t.weight = {1.0f - c.fv, c.fv - c.fu, c.fu};
-    }
+    t.texel = {c.c00, c.fu >= c.fv ? c.c10 : c.c01, c.c11};
+    t.weight = glsl::cellWeights(c.fu, c.fv);
     return t;
 }
 
 float ReliefMap::heightAt(float u, float v) const {
     const SurfaceCell c = cellAt(u, v);
     const auto h = [&](const glm::ivec2& t) { return texels.at(t.x, t.y, kReliefHeight); };
-    return relief::triangulated(h(c.c00), h(c.c10), h(c.c01), h(c.c11), c.fu, c.fv);
+    return glsl::triangulated(h(c.c00), h(c.c10), h(c.c01), h(c.c11), c.fu, c.fv);
 }
 
 glm::vec3 ReliefMap::normalAt(float u, float v) const {
-    const SurfaceTriangle t = triangleAt(u, v);
-    glm::vec3 n(0.0f);
-    for (int c = 0; c < 3; ++c) {
-        const float* texel = texels.texel(t.texel[c].x, t.texel[c].y);
-        n += t.weight[c] *
-             glm::normalize(glm::vec3(-texel[kReliefSlopeU], -texel[kReliefSlopeV], 1.0f));
-    }
-    // A convex blend of unit vectors with z > 0 has z > 0, so the length is never 0.
-    return glm::normalize(n);
+    return glsl::cellNormal(cornersAt(u, v));
 }
 
 float ReliefMap::coneRatioAlong(float u, float v, const glm::vec2& direction) const {
-    const SurfaceCell c = cellAt(u, v);
-    const auto at = [&](const glm::ivec2& t, int channel) { return texels.at(t.x, t.y, channel); };
-    float ratio = std::min(std::min(at(c.c00, kReliefCone), at(c.c10, kReliefCone)),
-                           std::min(at(c.c01, kReliefCone), at(c.c11, kReliefCone)));
-    // Rise per unit (u, v) distance along `direction` of the cell's two triangles.
-    const float h00 = at(c.c00, kReliefHeight), h10 = at(c.c10, kReliefHeight);
-    const float h01 = at(c.c01, kReliefHeight), h11 = at(c.c11, kReliefHeight);
-    const float su = spacingU(), sv = spacingV();
-    const float rise_low = ((h10 - h00) * direction.x / su) + ((h11 - h10) * direction.y / sv);
-    const float rise_up = ((h11 - h01) * direction.x / su) + ((h01 - h00) * direction.y / sv);
-    const float rise = std::max(rise_low, rise_up);
-    // ratio <= 1, so only a rise steeper than 1 can lower it; 1 / rise is then finite.
-    if (rise > 1.0f) ratio = std::min(ratio, 1.0f / rise);
-    return ratio;
+    return glsl::cellConeRatio(cornersAt(u, v), {spacingU(), spacingV()}, direction);
 }
 
 float referenceConeRatio(const Image& height, bool tiled, ConeAlgorithm algorithm, int i, int j) {

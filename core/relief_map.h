@@ -18,6 +18,7 @@
 #pragma once
 
 #include "core/image.h"
+#include "core/shared_glsl.h"
 
 #include <glm/glm.hpp>
 
@@ -83,8 +84,8 @@ struct ReliefMap {
     Image texels;        // width x height x kReliefChannels, layout above
 
     // Distance in u (v) between neighbouring samples: 1 / (width - 1) or 1 / width when tiled.
-    float spacingU() const { return 1.0f / float(tiled ? width : width - 1); }
-    float spacingV() const { return 1.0f / float(tiled ? height : height - 1); }
+    float spacingU() const { return glsl::reliefSpacingAxis(width, tiled); }
+    float spacingV() const { return glsl::reliefSpacingAxis(height, tiled); }
 
     // The cell holding (u, v). Non-tiled: (u, v) is clamped into the unit square first (the
     // surface extends flat beyond its border; u = 1 lies in the last cell with fu = 1); tiled:
@@ -92,6 +93,9 @@ struct ReliefMap {
     SurfaceCell cellAt(float u, float v) const;
     // The triangle of that cell holding (u, v) (fu >= fv: the one below the diagonal).
     SurfaceTriangle triangleAt(float u, float v) const;
+    // The corner texels of that cell with its local coordinates, as the relief shader reads
+    // them (relief_cell.glsl).
+    glsl::Cell cornersAt(float u, float v) const;
 
     // Height of the triangulated surface at (u, v), in [0, 1] (volume height = depth * this).
     float heightAt(float u, float v) const;
@@ -141,8 +145,8 @@ struct ReliefHit {
 
 // Smallest relaxed cone step of traceRelief: the shorter of kMinStepSamples sample spacings
 // horizontally and kMinStepHeight height units vertically.
-inline constexpr float kMinStepSamples = 1.0f / 64.0f;
-inline constexpr float kMinStepHeight = 1.0f / 4096.0f;
+using glsl::kMinStepHeight;
+using glsl::kMinStepSamples;
 
 // CPU reference of the GL relief shader (thesis fig. 3.3; Policarpo & Oliveira 2008): from
 // `entry` (u, v, h) in volume units, normally on the top face h = depth, along `direction`

@@ -11,9 +11,6 @@
 namespace btf {
 namespace {
 
-static_assert(glsl::kMinStepSamples == kMinStepSamples && glsl::kMinStepHeight == kMinStepHeight,
-              "the relief shader's minimum step");
-
 // A ray in height units: position p0 + t * d with p.z in height units ([0, 1]), (u, v) as
 // given. `t_end` is where it leaves the volume (bottom, or the side of a non-tiled square).
 struct HeightRay {

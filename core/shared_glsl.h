@@ -3,6 +3,8 @@
 //   shaders/shared_constants.glsl  kDirectionCount, the frame flag bits kFlag*, rayLift
 //   shaders/grid.glsl              bilinear sampling on the height grid (Texture::sample)
 //   shaders/mean_fit.glsl          the fitted mean ABRDF (evalMeanFit)
+//   shaders/relief_cell.glsl       the surface's cells, heights, normals and cone ratios
+//                                  (ReliefMap::cellAt, heightAt, normalAt, coneRatioAlong)
 //   shaders/relief_step.glsl       the rules of relaxed cone stepping (traceRelief)
 // All in namespace btf::glsl; the GLSL macros (OUT, INOUT, BTF_INLINE) stay defined.
 #pragma once
@@ -14,6 +16,7 @@
 namespace btf::glsl {
 #include "shaders/grid.glsl"
 #include "shaders/mean_fit.glsl"
+#include "shaders/relief_cell.glsl"
 #include "shaders/relief_step.glsl"
 #include "shaders/shared_constants.glsl"
 

@@ -1,12 +1,12 @@
 // Relief mapping of the surface volume: the frame uniforms, the surface reconstruction from the
-// relief map (the SAME surface the synthesizer's Embree mesh triangulates, notes/surface.md),
+// relief map (the SAME surface the synthesizer's Embree mesh triangulates, README "Surface"),
 // relaxed cone stepping + binary search, the shadow ray and relief shading.
 //
 // Relaxed cone stepping: Policarpo & Oliveira 2008, "Relaxed Cone Stepping for Relief
 // Mapping", GPU Gems 3 ch. 18, with the corrected cone ratios of thesis section 3.1.2
 // (algorithm 2); the stepping is core/relief_trace.cpp's traceRelief with the rules of
-// relief_step.glsl, which both compile, and the cell lookup is core/relief_map.cpp's
-// ReliefMap::cellAt / heightAt / normalAt / coneRatioAlong. Shading: thesis eq. 3.5 through lighting.glsl, with synth/trace.cpp's
+// relief_step.glsl, which both compile, and the cell lookup is relief_cell.glsl, which
+// ReliefMap::cellAt / heightAt / normalAt / coneRatioAlong compile. Shading: thesis eq. 3.5 through lighting.glsl, with synth/trace.cpp's
 // visibility rules (light behind the hit triangle's plane or a shadow-ray hit: unlit).
 //
 // Texture conventions (runtime/textures.h): every package part is uploaded as is, file row y
@@ -23,6 +23,7 @@
 
 #include "grid.glsl"
 #include "lighting.glsl"
+#include "relief_cell.glsl"
 #include "relief_step.glsl"
 #include "shared_constants.glsl"
 
@@ -59,98 +60,26 @@ float patchSide() {
 }
 
 // ---------------------------------------------------------------------------------------
-// Surface reconstruction (ReliefMap::cellAt and friends)
-
-struct Cell {
-    vec4 t00, t10, t01, t11;  // relief texels of the corners (height, cone, sx, sy)
-    float fu, fv;             // local coordinates in [0, 1]
-};
-
-// relief::locateAxis (core/relief_cones.h): x in texel units along an axis of n samples.
-void locateAxis(float x, int n, bool tiled, out int c0, out int c1, out float f) {
-    if (!isFiniteValue(x)) x = 0.0f;  // keep every index inside the map, whatever the input
-    if (tiled) {
-        x -= floor(x / float(n)) * float(n);
-        c0 = min(int(x), n - 1);  // x can round up to n
-        f = clamp(x - float(c0), 0.0f, 1.0f);
-        c1 = c0 + 1 == n ? 0 : c0 + 1;
-    } else {
-        // Outside the square the surface extends flat from its border (clamp).
-        x = clamp(x, 0.0f, float(n - 1));
-        c0 = min(int(x), n - 2);
-        f = x - float(c0);
-        c1 = c0 + 1;
-    }
-}
+// Surface reconstruction: relief_cell.glsl (ReliefMap::cellAt and friends) on the relief map
 
 vec2 reliefSpacing() {
     ivec2 size = textureSize(relief_map, 0);
-    return isTiled() ? 1.0f / vec2(size) : 1.0f / vec2(size - 1);
-}
-
-// Texel row of grid row k (relief::Grid::rowOf): the sample at v = k / (H - 1) is row H - 1 - k;
-// tiled, v = 1 - j / H puts v = k / H in row (H - k) mod H.
-int reliefRow(int k, int rows) {
-    if (isTiled()) return k == 0 ? 0 : rows - k;
-    return rows - 1 - k;
+    return vec2(reliefSpacingAxis(size.x, isTiled()), reliefSpacingAxis(size.y, isTiled()));
 }
 
 Cell reliefCell(vec2 uv) {
-    ivec2 size = textureSize(relief_map, 0);
-    bool tiled = isTiled();
-    int i0, i1, k0, k1;
+    ivec2 t0, t1;
     Cell c;
-    locateAxis(uv.x * float(tiled ? size.x : size.x - 1), size.x, tiled, i0, i1, c.fu);
-    locateAxis(uv.y * float(tiled ? size.y : size.y - 1), size.y, tiled, k0, k1, c.fv);
-    int j0 = reliefRow(k0, size.y), j1 = reliefRow(k1, size.y);
-    c.t00 = texelFetch(relief_map, ivec2(i0, j0), 0);
-    c.t10 = texelFetch(relief_map, ivec2(i1, j0), 0);
-    c.t01 = texelFetch(relief_map, ivec2(i0, j1), 0);
-    c.t11 = texelFetch(relief_map, ivec2(i1, j1), 0);
+    locateCell(uv, textureSize(relief_map, 0), isTiled(), t0, t1, c.fu, c.fv);
+    c.t00 = texelFetch(relief_map, t0, 0);
+    c.t10 = texelFetch(relief_map, ivec2(t1.x, t0.y), 0);
+    c.t01 = texelFetch(relief_map, ivec2(t0.x, t1.y), 0);
+    c.t11 = texelFetch(relief_map, t1, 0);
     return c;
-}
-
-// The surface.md triangulation: diagonal from corner (0,0) to (1,1). Height units.
-float cellHeight(Cell c) {
-    if (c.fu >= c.fv) return c.t00.x + c.fu * (c.t10.x - c.t00.x) + c.fv * (c.t11.x - c.t10.x);
-    return c.t00.x + c.fv * (c.t01.x - c.t00.x) + c.fu * (c.t11.x - c.t01.x);
 }
 
 float heightAt(vec2 uv) {
     return cellHeight(reliefCell(uv));
-}
-
-// ReliefMap::coneRatioAlong: the corners' relaxed cone ratios, limited by 1 / rise of the
-// cell's own triangles along the unit horizontal direction (see core/relief_map.h for why).
-float cellConeRatio(Cell c, vec2 direction) {
-    float ratio = min(min(c.t00.y, c.t10.y), min(c.t01.y, c.t11.y));
-    vec2 spacing = reliefSpacing();
-    float rise_low = (c.t10.x - c.t00.x) * direction.x / spacing.x +
-                     (c.t11.x - c.t10.x) * direction.y / spacing.y;
-    float rise_up = (c.t11.x - c.t01.x) * direction.x / spacing.x +
-                    (c.t01.x - c.t00.x) * direction.y / spacing.y;
-    float rise = max(rise_low, rise_up);
-    // ratio <= 1, so only a rise steeper than 1 can lower it; 1 / rise is then finite
-    if (rise > 1.0f) ratio = min(ratio, 1.0f / rise);
-    return ratio;
-}
-
-vec3 vertexNormal(vec4 t) {
-    return normalize(vec3(-t.z, -t.w, 1.0f));
-}
-
-// ReliefMap::normalAt: vertex normals blended with the triangle's barycentric weights.
-vec3 cellNormal(Cell c) {
-    vec3 n;
-    if (c.fu >= c.fv) {
-        n = (1.0f - c.fu) * vertexNormal(c.t00) + (c.fu - c.fv) * vertexNormal(c.t10) +
-            c.fv * vertexNormal(c.t11);
-    } else {
-        n = (1.0f - c.fv) * vertexNormal(c.t00) + (c.fv - c.fu) * vertexNormal(c.t01) +
-            c.fu * vertexNormal(c.t11);
-    }
-    // a convex blend of unit vectors with z > 0 has z > 0: never zero length
-    return normalize(n);
 }
 
 // Plane normal of the triangle holding (fu, fv), volume units, pointing up (out of the solid),
@@ -257,7 +186,7 @@ bool traceRelief(vec3 entry, vec3 direction, float t_limit, int cone_steps, int 
             return true;
         }
         if (n >= cone_steps || t >= t_end) return false;
-        float dt = coneStep(cellConeRatio(c, horizontal), gap, run, fall, min_dt);
+        float dt = coneStep(cellConeRatio(c, spacing, horizontal), gap, run, fall, min_dt);
         t_prev = t;
         t = min(t + dt, t_end);
     }
@@ -339,7 +268,7 @@ bool traceSurface(Ray r, int binary_steps, out SurfaceHit hit) {
         return true;
     }
     if (face < 4 && entry.z <= depth * heightAt(entry.xy)) {
-        // below the border profile: the block's side wall (surface.md)
+        // below the border profile: the block's side wall (README, "Surface")
         hit.wall = face;
         hit.position = entry;
         hit.ng = hit.ns = kWallNormals[face];

@@ -9,7 +9,7 @@
 #include "prelude.glsl"
 
 // Smallest relaxed cone step: the shorter of kMinStepSamples sample spacings horizontally
-// and kMinStepHeight height units vertically (core/relief_map.h, checked there).
+// and kMinStepHeight height units vertically (core/relief_map.h takes them from here).
 BTF_CONST float kMinStepSamples = 1.0f / 64.0f;
 BTF_CONST float kMinStepHeight = 1.0f / 4096.0f;
 BTF_CONST float kHuge = 1e30f;  // "no limit", finite in GLSL

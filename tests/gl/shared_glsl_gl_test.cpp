@@ -1,9 +1,11 @@
 // The GLSL build of the code the GPU and the CPU share (core/shared_glsl.h: grid sampling,
-// the fitted mean, the relief stepping rules, the ray lift), run in compute shaders on the
-// headless EGL context (Mesa llvmpipe in CI), against the C++ functions the synthesizer and
-// the package reader call (Texture::sample, evalMeanFit, glsl::* in relief_trace.cpp).
+// the fitted mean, the relief stepping rules, the ray lift, the relief map's cells), run in
+// compute shaders on the headless EGL context (Mesa llvmpipe in CI), against the C++
+// functions the synthesizer and the package reader call (Texture::sample, evalMeanFit,
+// glsl::* in relief_trace.cpp, ReliefMap).
 #include "core/math.h"
 #include "core/package.h"
+#include "core/relief_map.h"
 #include "core/scene.h"
 #include "core/shared_glsl.h"
 #include "gl/gl_compute.h"
@@ -351,6 +353,118 @@ TEST_F(SharedGlslGl, ReliefStepRulesMatchCpp) {
     // Bit-exact: single comparisons, products, sums and quotients, each rounded once in both
     // builds, and the guard's NaN and infinity tests.
     for (int k = 0; k < 6; ++k) EXPECT_EQ(differing[k], 0) << names[k];
+}
+
+// ---------------------------------------------------------------------------------------
+// The surface's cells (relief_cell.glsl): the relief shader's reliefCell, cellHeight,
+// cellNormal and cellConeRatio vs ReliefMap::cellAt, heightAt, normalAt and coneRatioAlong.
+
+const char* const kCellHead = R"(#include "relief_cell.glsl"
+struct Input { vec4 uv; };  // xy (u, v), zw the horizontal direction
+layout(binding = 0) uniform sampler2D relief_map;
+uniform bool tiled;
+)";
+// relief_common.glsl reliefCell's texelFetch calls, with the map's convention as a uniform
+const char* const kCellBody = R"(
+    ivec2 size = textureSize(relief_map, 0);
+    ivec2 t0, t1;
+    Cell c;
+    locateCell(p.uv.xy, size, tiled, t0, t1, c.fu, c.fv);
+    c.t00 = texelFetch(relief_map, t0, 0);
+    c.t10 = texelFetch(relief_map, ivec2(t1.x, t0.y), 0);
+    c.t01 = texelFetch(relief_map, ivec2(t0.x, t1.y), 0);
+    c.t11 = texelFetch(relief_map, t1, 0);
+    vec2 spacing = vec2(reliefSpacingAxis(size.x, tiled), reliefSpacingAxis(size.y, tiled));
+    outputs[3u * i] = vec4(cellHeight(c), cellConeRatio(c, spacing, p.uv.zw), c.fu, c.fv);
+    outputs[3u * i + 1u] = vec4(cellNormal(c), 0.0);
+    outputs[3u * i + 2u] = vec4(t0, t1);
+)";
+
+TEST_F(SharedGlslGl, ReliefCellMatchesReliefMap) {
+    std::mt19937 rng(24);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    const int sizes[][2] = {{2, 2}, {3, 7}, {16, 9}, {64, 33}};
+    const char* const names[4] = {"cell", "heightAt", "coneRatioAlong", "normalAt"};
+    long compared = 0, differing[4] = {0, 0, 0, 0}, failures[4] = {0, 0, 0, 0}, limited = 0;
+    double worst_ulps[4] = {0, 0, 0, 0}, worst_error[4] = {0, 0, 0, 0};
+    for (const auto& size : sizes) {
+        for (const bool tiled : {false, true}) {
+            // white noise: steep cells, so the 1 / rise limit of the cone ratio is met too
+            Image height(size[0], size[1], 1);
+            for (float& x : height.data) x = unit(rng);
+            const ReliefMap map = buildReliefMap(height, 0.3f, tiled);
+            std::vector<vec4> inputs;
+            const std::vector<float> us = gridCoordinates(size[0], rng);
+            const std::vector<float> vs = gridCoordinates(size[1], rng);
+            for (size_t n = 0; n < us.size() * 4; ++n) {
+                const float phi = 2.0f * kPi * unit(rng);
+                // now and then a vertical ray's direction (0, 0)
+                const glm::vec2 d = n % 9 == 0 ? glm::vec2(0.0f) : glm::vec2(cos(phi), sin(phi));
+                inputs.emplace_back(us[n % us.size()], vs[(n * 7 + n / us.size()) % vs.size()], d.x,
+                                    d.y);
+            }
+            const GLuint id = uploadRgba(map.texels);
+            const std::vector<vec4> gpu = test::runComputeShader(
+                *context_, "relief_cell_test", test::computeShader(kCellHead, kCellBody), inputs, 3,
+                [&](const GlProgram& program) {
+                    glBindTextureUnit(0, id);
+                    glUniform1i(program.uniformLocation("tiled"), tiled ? 1 : 0);
+                });
+            glDeleteTextures(1, &id);
+            for (size_t n = 0; n < inputs.size(); ++n) {
+                const float u = inputs[n].x, v = inputs[n].y;
+                const glm::vec2 d(inputs[n].z, inputs[n].w);
+                const SurfaceCell cell = map.cellAt(u, v);
+                const float cone = map.coneRatioAlong(u, v, d);
+                limited += cone < std::min(std::min(map.texels.at(cell.c00.x, cell.c00.y, 1),
+                                                    map.texels.at(cell.c10.x, cell.c10.y, 1)),
+                                           std::min(map.texels.at(cell.c01.x, cell.c01.y, 1),
+                                                    map.texels.at(cell.c11.x, cell.c11.y, 1)));
+                const vec3 normal = map.normalAt(u, v);
+                const float cpu[][4] = {
+                    {float(cell.c00.x), float(cell.c00.y), float(cell.c11.x), float(cell.c11.y)},
+                    {map.heightAt(u, v), cell.fu, cell.fv, 0.0f},
+                    {cone, 0.0f, 0.0f, 0.0f},
+                    {normal.x, normal.y, normal.z, 0.0f}};
+                const vec4 out[] = {gpu[3 * n + 2],
+                                    vec4(gpu[3 * n].x, gpu[3 * n].z, gpu[3 * n].w, 0.0f),
+                                    vec4(gpu[3 * n].y, 0.0f, 0.0f, 0.0f), gpu[3 * n + 1]};
+                for (int k = 0; k < 4; ++k) {
+                    for (int c = 0; c < 4; ++c) {
+                        ++compared;
+                        if (sameBits(cpu[k][c], out[k][c])) continue;
+                        ++differing[k];
+                        worst_ulps[k] = std::max(worst_ulps[k], ulpDistance(cpu[k][c], out[k][c]));
+                        const double error = std::abs(double(cpu[k][c]) - double(out[k][c]));
+                        worst_error[k] = std::max(worst_error[k], error);
+                        // Normals: llvmpipe's inversesqrt in normalize is not glm's 1 / sqrt
+                        // (GLSL 4.50 section 4.7.1 allows 2 ulps); four of them (three vertex
+                        // normals, the blend) on unit vectors: 8 ulps of 1, 2^-21.
+                        if (k == 3 && error <= 0x1p-21) continue;
+                        ++failures[k];
+                        if (failures[k] <= 5) {
+                            ADD_FAILURE()
+                                << names[k] << " " << size[0] << "x" << size[1] << " tiled "
+                                << tiled << " (u, v) = (" << u << ", " << v << ") component " << c
+                                << ": C++ " << cpu[k][c] << " GLSL " << out[k][c];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    for (int k = 0; k < 4; ++k) {
+        std::printf("%s: %ld differ, worst %.0f ulps, %.3g absolute\n", names[k], differing[k],
+                    worst_ulps[k], worst_error[k]);
+    }
+    std::printf("relief cell: %ld values, cone ratio limited by the rise %ld times\n", compared,
+                limited);
+    EXPECT_GT(limited, 100);  // the rise limit is exercised
+    // The cell, the height and the cone ratio bit-exact: float <-> int conversions, clamps,
+    // products, sums and quotients, each rounded once in both builds. Normals within the
+    // tolerance above.
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(differing[k], 0) << names[k];
+    EXPECT_EQ(failures[3], 0) << names[3];
 }
 
 }  // namespace
