@@ -94,4 +94,11 @@ void installInterruptCleanup() {
     std::signal(SIGTERM, onInterrupt);
 }
 
+void requireOutputFolder(const std::filesystem::path& path, const char* flag) {
+    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+    if (!std::filesystem::is_directory(dir))
+        throw Error(std::string(flag) + " " + path.string() + ": folder " + dir.string() +
+                    " does not exist");
+}
+
 }  // namespace btf

@@ -31,6 +31,10 @@ private:
 // as it was and no temporary is left.
 void writeTextAtomic(const std::filesystem::path& path, const std::string& text);
 
+// Throws Error "FLAG PATH: folder DIR does not exist" unless the folder `path` is written into
+// exists: checked before any work, so a long run cannot fail at its very end.
+void requireOutputFolder(const std::filesystem::path& path, const char* flag);
+
 // Removes every live AtomicFile's temporary; called from the SIGINT/SIGTERM handler so an
 // interrupted run leaves no partial file. Async-signal-safe (unlink only).
 void removePendingTempFiles() noexcept;

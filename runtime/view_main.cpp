@@ -108,14 +108,6 @@ std::array<int, 3> parseComponents(const std::string& text) {
     return n;
 }
 
-void requireWritableFolder(const std::string& path, const char* flag) {
-    const fs::path p(path);
-    const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir))
-        throw Error(std::string(flag) + " " + path + ": folder " + dir.string() +
-                    " does not exist");
-}
-
 double coverage(const Image& image) {
     double sum = 0;
     for (size_t t = 0; t < image.texelCount(); ++t) sum += image.data[t * 4 + 3];
@@ -132,9 +124,9 @@ void validate(const Arguments& a) {
         if (!a.screenshot.empty())
             throw Error("--screenshot is the window's; --headless writes -o");
         if (a.output.empty()) throw Error("--headless needs -o OUT.exr|png");
-        requireWritableFolder(a.output, "-o");
+        requireOutputFolder(a.output, "-o");
     }
-    if (!a.stats.empty()) requireWritableFolder(a.stats, "--stats");
+    if (!a.stats.empty()) requireOutputFolder(a.stats, "--stats");
     if (a.frames < 0) throw Error("--frames must be >= 0");
 }
 

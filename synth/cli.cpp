@@ -65,14 +65,6 @@ std::pair<Direction, Direction> parseImagePair(const std::string& text) {
             parseDirection(text.substr(colon + 1), "light")};
 }
 
-void requireWritableFolder(const std::string& path, const char* flag) {
-    const fs::path p(path);
-    const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir))
-        throw Error(std::string(flag) + " " + path + ": folder " + dir.string() +
-                    " does not exist");
-}
-
 uint64_t peakMemoryBytes() {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
@@ -116,9 +108,9 @@ Plan planRun(const Arguments& a) {
         throw Error("-o and --raw-out name the same file");
     plan.package = !plan.image_mode && !a.output.empty();
     if (plan.image_mode) plan.pair = parseImagePair(a.image);
-    if (!a.output.empty()) requireWritableFolder(a.output, "-o");
-    if (!a.raw_out.empty()) requireWritableFolder(a.raw_out, "--raw-out");
-    if (!a.stats.empty()) requireWritableFolder(a.stats, "--stats");
+    if (!a.output.empty()) requireOutputFolder(a.output, "-o");
+    if (!a.raw_out.empty()) requireOutputFolder(a.raw_out, "--raw-out");
+    if (!a.stats.empty()) requireOutputFolder(a.stats, "--stats");
     return plan;
 }
 

@@ -4,6 +4,7 @@
 // viewer_ui.cpp.
 #include "runtime/viewer/viewer.h"
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/log.h"
@@ -143,13 +144,6 @@ Camera viewerCamera(const ViewerState& s, const PackageInfo& info, int width, in
     return orbitCamera(s.orbit, width, height);
 }
 
-void requireFolder(const fs::path& path, const char* what) {
-    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir))
-        throw Error(std::string(what) + " " + path.string() + ": folder " + dir.string() +
-                    " does not exist");
-}
-
 Image readSurfaceImage(const FloatFramebuffer& framebuffer) {
     Image image(framebuffer.width(), framebuffer.height(), 4);
     image.data = framebuffer.readRgba();
@@ -199,7 +193,7 @@ void validate(const ViewerOptions& options) {
         options.view.height > 16384)
         throw Error("window size " + std::to_string(options.view.width) + "x" +
                     std::to_string(options.view.height) + " outside 1x1 .. 16384x16384");
-    if (!options.screenshot.empty()) requireFolder(options.screenshot, "--screenshot");
+    if (!options.screenshot.empty()) requireOutputFolder(options.screenshot, "--screenshot");
 }
 
 // Surface-pass times (ms): the mean over the clock's window for the panel, the sum over the

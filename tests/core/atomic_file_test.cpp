@@ -68,5 +68,15 @@ TEST(AtomicFile, FailedWriteLeavesTheOldFileIntact) {
     EXPECT_EQ(filesIn(dir).size(), 1u) << "temporary left behind";
 }
 
+TEST(AtomicFile, OutputFolderMustExist) {
+    const fs::path dir = test::tempDir("folder");
+    EXPECT_EQ(test::errorOf([&] { requireOutputFolder(dir / "out.exr", "-o"); }), "");
+    EXPECT_EQ(test::errorOf([&] { requireOutputFolder("out.exr", "-o"); }), "");  // the cwd
+    const fs::path missing = dir / "missing" / "out.exr";
+    EXPECT_EQ(test::errorOf([&] { requireOutputFolder(missing, "--stats"); }),
+              "--stats " + missing.string() + ": folder " + (dir / "missing").string() +
+                  " does not exist");
+}
+
 }  // namespace
 }  // namespace btf
