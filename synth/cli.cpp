@@ -192,7 +192,7 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
 }
 
 // --raw-out and the package (stage 2: filter, compress, pack), each written atomically.
-// Reconstruction errors are measured only when --stats asks for them (about 0.3 s).
+// Reconstruction errors are measured only when --stats asks for them (a pass over the raw BTF).
 void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, const RawBtf& raw,
                      json& stats) {
     Timer stage;

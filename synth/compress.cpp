@@ -419,8 +419,8 @@ struct ChannelLoop {
     // Levels 1..L-1 (a third of level 0's size together) are built and compressed first;
     // level 0, most of the memory, is built only then, so that it is never alive beside the
     // coarser matrices and their PCA workspaces: only level 1's matrix waits for it, to hand
-    // over its residual. (Building in two pieces filters every image twice: the filter step
-    // took 3.17 s against 3.03 s on stones at R 64, 1 spp, run side by side.)
+    // over its residual. (Building in two pieces filters every image twice, a small cost
+    // beside the PCA.)
     void run() {
         const int levels = out.levelCount();
         Eigen::MatrixXf level1;  // waits for level 0's matrix
@@ -434,7 +434,7 @@ struct ChannelLoop {
             level1 = std::move(coarse[0][c]);
         }
         // The coarse levels' PCA workspaces went back to the allocator's per-thread arenas,
-        // which keep them (9 MiB at R 64, 1 spp): hand them back before the largest matrix.
+        // which keep them: hand them back before the largest matrix.
         malloc_trim(0);
         std::vector<std::array<Eigen::MatrixXf, 3>> fine = build(0, 0);
         Eigen::MatrixXf& x0 = fine[0][c];

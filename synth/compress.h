@@ -17,13 +17,9 @@
 // coverage-weighted mean of G_k: its least-squares fit in this norm) and the one in which a
 // texel's error shows: a texel stands for c of its area, so a partly covered texel at a
 // silhouette or at the empty border of a non-tiled surface counts for what it covers, not as
-// much as an interior one. The plain PCA spent its components on those texels: on traced
-// stones (R 64, 16/4/4, Y) a sixth of the level-2 entries are partly covered and carry most
-// of its error; weighting cuts the error over fully covered texels by 13% at level 2 (8% at
-// level 1, 4% at level 0), and bench-gl_filtering's BTF error against box-filtered Embree
-// falls from 0.342 to 0.284 of mipmapped relief's at lod 2 (from 0.778 to 0.697 at lod 1).
-// The plain error over all covered entries rises 8% at level 2 and falls 0.6% at level 0
-// (the whole-package RGB MSE). The weighted fit has no closed form; it runs
+// much as an interior one. The plain PCA spends its components on those texels, which carry
+// most of a coarse level's error (README "Deviations" and the evaluation report measure
+// both). The weighted fit has no closed form; it runs
 // kCoverageWeightPasses passes of EM for weighted low-rank approximation (Srebro and
 // Jaakkola 2003): each pass sets every partly trusted entry to
 // c x + (1 - c) W E^T from the previous pass and redoes the PCA; the data go back into the
@@ -31,10 +27,9 @@
 // average (the thesis's modes: the filling is what the PCA sees) and weight 0 with impute,
 // whose N passes are this same iteration (impute-N runs N passes, the others
 // kCoverageWeightPasses). A level with every texel fully covered in every view (a tiled
-// surface) has nothing to weight: one pass, as before. Passes 2..N start from the previous
-// pass's subspace (synth/pca.h, PcaMethod::WarmStart), which they barely turn: on stones at
-// R 64, 1 spp, the PCA takes 3.1 s with the warm start and 4.0 s with cold Spectra passes,
-// at the same weighted errors to 5e-6 relative (bench-stage2, measured side by side). Only
+// surface) has nothing to weight: one pass. Passes 2..N start from the previous pass's
+// subspace (synth/pca.h, PcaMethod::WarmStart), which they barely turn, so they cost less
+// than cold solves at the same weighted errors (bench-stage2 runs both). Only
 // the originals of the weighted entries are kept aside, not a second matrix (with the
 // average border at 1 spp level 0 has none and runs one pass; with impute the empty
 // entries are kept too).
@@ -53,10 +48,8 @@
 // for all the others together), coarse to fine, each freed once its residual has gone into
 // the next finer level. Levels 1..L-1 are built first and level 0 only when they are done,
 // so that the level-0 matrix never shares the memory with the coarser levels' matrices and
-// PCA workspaces: on stones at R 64, 1 spp (bench-stage2, run side by side) the whole
-// pipeline's peak fell from 629 to 583 MiB, 2.04x to 1.89x the raw BTF (309 MiB; the shared
-// libraries hold 122 MiB), for 0.14 s more filtering (every image is filtered twice). What
-// is left at the peak is the raw BTF, level 0's and level 1's matrices (level 1's residual
+// PCA workspaces, at the price of filtering every image twice (bench-stage2 prints the peak
+// against the raw BTF). What is left at the peak is the raw BTF, level 0's and level 1's matrices (level 1's residual
 // goes into level 0) and the libraries: 1.74x the raw BTF at least while the raw BTF is
 // kept whole. The channels are not run concurrently because three level-0 matrices
 // together would exceed the 1.5x-raw memory target; each PCA is parallel inside.

@@ -13,11 +13,9 @@
 //   Auto        Dense for tiny problems (min(P, D) <= dense_limit, or n above half of
 //               min(P, D), where Lanczos would span nearly everything anyway; Spectra needs
 //               n < min(P, D)), MatrixFree otherwise, or WarmStart where a previous result
-//               is given. Measured on the traced stones BTF at
-//               R = 64, Y, 16 components (bench/pca.cpp; 2 shared cores): level 0 (4096 px)
-//               matrix-free 0.9 s, Gram + Spectra 34 s (forming the double Gram matrix is
-//               most of it), dense 95 s; level 1 (1024 px) 0.66 s vs dense 5.4 s; level 2
-//               (256 px) 0.10 vs 0.18 s; level 3 (64 px) 0.009 vs 0.024 s;
+//               is given (choosePcaMethod). Forming the double Gram matrix costs more
+//               than the whole matrix-free solve on every level but the smallest
+//               (bench-pca times all three side by side);
 //   WarmStart   refinement of a previous result on a nearby matrix (below); asked for
 //               without one, it is Auto.
 //
@@ -40,14 +38,9 @@
 // than kWarmStartDenseRatio blocks (min(P, D) >= that many block widths). Without a usable
 // previous result (other shape, fewer components than asked for, no room for span[Q, Y]) the
 // cold solver runs.
-//
-// Measured on traced stones (bench-stage2 --set btf.spp=1: R 64, 16/4/4; 2 shared cores,
-// cold and warm runs alternating, two each): PCA 4.0 s cold, 3.1 s warm, stage 2 5.3 ->
-// 4.4 s; the levels' coverage-weighted errors agree to 5e-6 relative or better (level 1 Y
-// 3.662427e-3 cold, 3.662429e-3 warm; level 2 Y 1.235592e-3 both), and bench-gl_filtering's
-// BTF-to-mipmap ratios to 5 digits (0.69655, 0.28435, 0.01275 at lods 1-3). Level 2 gains
-// most (Y 0.53 -> 0.26 s, Cb and Cr 0.53 -> 0.15 s each; level 1 Cb and Cr 0.26 -> 0.20 s);
-// level 1 Y, where Spectra needs few products per pass, costs 0.32 -> 0.45 s.
+// The warm and cold solves reach the same coverage-weighted errors (bench-stage2 runs both
+// side by side); the warm one is faster overall, though not on a level where Lanczos needs
+// few products per pass.
 //
 // Rank: components whose eigenvalue is below kPcaRankTolerance times the largest are dropped,
 // and data whose mean square is below kPcaVarianceFloor^2 gets none (a grayscale surface's

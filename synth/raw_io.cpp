@@ -35,7 +35,7 @@ OIIO::ImageSpec partSpec(int part, int r, const RawBtfInfo& info) {
     spec.alpha_channel = part == 0 ? 0 : -1;
     spec.attribute("oiio:subimagename", partName(part));
     // Uncompressed: the raw BTF is an intermediate, written and read back whole, and zlib
-    // (zips) took several seconds per 320 MB at R = 64 for a 1.8x smaller file.
+    // (zips) costs seconds per file and saves less than half of it.
     spec.attribute("compression", "none");
     spec.attribute("btf:format", kFormat);
     spec.attribute("btf:version", kRawBtfVersion);

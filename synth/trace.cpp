@@ -264,9 +264,9 @@ int strataRows(int n) {
     return best;
 }
 
-// Sizes `v` to n zeros, asking for transparent huge pages first: on this kind of (virtual)
-// machine first-touch page faults cost ~1 s per 300 MB with 4 KB pages and ~0.05 s with 2 MB
-// ones, a fifth of the default scene's whole stage. reserve() maps without touching, so the
+// Sizes `v` to n zeros, asking for transparent huge pages first: on virtual machines
+// first-touch page faults with 4 KB pages cost a sizeable share of the whole stage, with 2 MB
+// pages a small one. reserve() maps without touching, so the
 // advice applies before resize() writes the zeros. Harmless where THP is off.
 void resizeWithHugePages(std::vector<float>& v, size_t n) {
     v.clear();
