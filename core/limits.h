@@ -3,6 +3,8 @@
 // the raw BTF reader), with one error line naming `key`; code inside asserts them.
 #pragma once
 
+#include "core/directions.h"
+
 #include <cstdint>
 #include <iterator>
 #include <string>
@@ -23,7 +25,7 @@ inline constexpr Limit kResolution{"btf.resolution", 8, 4096};
 // Stratified samples per pixel: 65536 = 256 x 256 strata, a cap on run time.
 inline constexpr Limit kSpp{"btf.spp", 1, 65536};
 // PCA components per channel: at most the 81 x 81 values one ABRDF has.
-inline constexpr Limit kComponents{"btf.components", 0, 81 * 81};
+inline constexpr Limit kComponents{"btf.components", 0, int64_t{kDirectionCount} * kDirectionCount};
 // The N of btf.border "impute-N": each pass is one more PCA of every level, re-estimating the
 // empty pixels (thesis 3.4); 100 is a cap on run time.
 inline constexpr Limit kImputePasses{"btf.border", 1, 100};

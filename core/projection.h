@@ -9,6 +9,8 @@
 // (row 0). These six numbers are what the runtime's projection map stores per view.
 #pragma once
 
+#include "core/shared_glsl.h"
+
 #include <glm/glm.hpp>
 
 #include <array>
@@ -20,9 +22,10 @@ struct RectifyingProjection {
     float tx = 0, ty = 0;  // shear by height
     float ox = 0, oy = 0;  // offset
 
-    // Volume point (u, v, h) -> image point (x, y).
+    // Volume point (u, v, h) -> image point (x, y), as the BTF shaders' imagePoint
+    // (projection.glsl).
     glm::vec2 apply(const glm::vec3& uvh) const {
-        return {sx * (uvh.x - tx * uvh.z) + ox, sy * (uvh.y - ty * uvh.z) + oy};
+        return glsl::projectToImage({sx, sy}, {tx, ty}, {ox, oy}, uvh);
     }
     // The point at height h whose projection is (x, y).
     glm::vec3 unproject(const glm::vec2& xy, float h) const {

@@ -3,6 +3,7 @@
 //   shaders/shared_constants.glsl  kDirectionCount, the frame flag bits kFlag*, rayLift
 //   shaders/grid.glsl              bilinear sampling on the height grid (Texture::sample)
 //   shaders/mean_fit.glsl          the fitted mean ABRDF (evalMeanFit)
+//   shaders/projection.glsl        the rectifying projection (RectifyingProjection::apply)
 //   shaders/relief_cell.glsl       the surface's cells, heights, normals and cone ratios
 //                                  (ReliefMap::cellAt, heightAt, normalAt, coneRatioAlong)
 //   shaders/relief_step.glsl       the rules of relaxed cone stepping (traceRelief)
@@ -16,6 +17,7 @@
 namespace btf::glsl {
 #include "shaders/grid.glsl"
 #include "shaders/mean_fit.glsl"
+#include "shaders/projection.glsl"
 #include "shaders/relief_cell.glsl"
 #include "shaders/relief_step.glsl"
 #include "shaders/shared_constants.glsl"

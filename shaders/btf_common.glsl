@@ -2,15 +2,17 @@
 // projection per view, mean + weighted eigen-ABRDFs per pyramid level, YCbCr -> RGB.
 //
 // Package layout: core/package.h (eigen texel (81 k + light, 81 g + view), 81 =
-// kDirectionCount; weight tile (k, g)
-// at level_tile[k].xy + (g s_k, 0), pixel (px, py) of level k at tile + (px, py), py = 0 the
-// image's top row; mean texel (light, view); projection texels (0, view) = (sx, sy, tx),
-// (1, view) = (ty, ox, oy); index maps over phi (x) and theta (y, row 0 = theta 0)).
+// kDirectionCount; weight tile (k, g) at level_tile[k].xy + (g s_k, 0), pixel (px, py) of
+// level k at tile + (px, py), py = 0 the image's top row; mean texel (light, view);
+// projection texels (0, view) = (sx, sy, tx), (1, view) = (ty, ox, oy); index maps over phi
+// (x) and theta (y, row 0 = theta 0)).
 // Uploaded as is (runtime/textures.h), read with texelFetch.
 #ifndef BTF_BTF_COMMON_GLSL
 #define BTF_BTF_COMMON_GLSL
 
+#include "directions.glsl"
 #include "mean_fit.glsl"
+#include "projection.glsl"
 #include "relief_common.glsl"
 #include "shared_constants.glsl"
 #include "ycbcr.glsl"
@@ -34,45 +36,7 @@ layout(binding = TEX_INDEX_WEIGHT) uniform sampler2D index_weight_map;
 layout(binding = TEX_PROJECTION) uniform sampler2D projection_map;
 
 // ---------------------------------------------------------------------------------------
-// Directions (core/directions.h): theta 0, 17, ..., 85 degrees, 1, 6, 12, 18, 20, 24 phi
-// steps, theta-major, phi ascending from 0.
-
-const int kRingCount = 6;
-const int kRingStart[6] = int[6](0, 1, 7, 19, 37, 57);
-const int kRingPhiCount[6] = int[6](1, 6, 12, 18, 20, 24);
-const float kDegree = 0.0174532925199433f;
-
-float azimuth(vec3 w) {
-    // atan(0, 0) is undefined in GLSL: a vertical direction's azimuth is arbitrary, take 0
-    if (dot(w.xy, w.xy) < 1e-24f) return 0.0f;
-    float phi = atan(w.y, w.x);
-    if (phi < 0.0f) phi += 2.0f * kPi;
-    return phi >= 2.0f * kPi ? 0.0f : phi;
-}
-
-vec3 ringDirection(int ring, int j) {
-    float theta = 17.0f * float(ring) * kDegree;
-    float phi = 2.0f * kPi * float(j) / float(kRingPhiCount[ring]);
-    return vec3(sin(theta) * cos(phi), sin(theta) * sin(phi), cos(theta));
-}
-
-// core/directions.cpp nearestOnRings: on each ring the nearest point is the one nearest in
-// azimuth, so 6 candidates decide the direction with the largest dot product.
-int nearestDirection(vec3 w) {
-    float phi = azimuth(w);
-    int best = 0;
-    float best_dot = w.z;
-    for (int k = 1; k < kRingCount; ++k) {
-        int n = kRingPhiCount[k];
-        int j = int(floor(phi * (float(n) / (2.0f * kPi)) + 0.5f)) % n;
-        float d = dot(w, ringDirection(k, j));
-        if (d > best_dot) {
-            best_dot = d;
-            best = kRingStart[k] + j;
-        }
-    }
-    return best;
-}
+// Directions: directions.glsl (core/directions.h), and the index maps.
 
 // Thesis fig. 4.3: the three nearest directions and their barycentric weights, from the
 // index maps' texel holding (theta, phi) (theta clamped to the horizon).
@@ -90,26 +54,16 @@ void nearestThree(vec3 w, out ivec3 index, out vec3 weight) {
 // Projection and levels
 
 // Rectified image point (x, y) in [0, 1]^2 of volume point p for BTF view `view`
-// (core/projection.h: x = sx (u - tx h) + ox, y = sy (v - ty h) + oy).
-// Tiled: p + (m, n, 0) is the same surface point for integers m, n, moving the image point
-// by (m sx, n sy). A point that already lands in the image stays; any other is moved into
-// the middle period, [0.5 - s / 2, 0.5 + s / 2), which lies inside [0, 1] because s = sx,
-// sy <= 1. A tiled package's images are one period of the surface (core/projection.h
-// tiledProjection, s = 1): the reduction is then xy mod 1 and the entry point's image point
-// is its original texture coordinates (thesis 4.3.1). Packages written before framed a
-// tiled surface's projected volume box (s < 1), which the same reduction still reads.
+// (projection.glsl projectToImage). Tiled: reduced into the image (periodImagePoint). A
+// tiled package's images are one period of the surface (core/projection.h tiledProjection,
+// s = 1): the reduction is then xy mod 1 and the entry point's image point is its original
+// texture coordinates (thesis 4.3.1). Packages written before framed a tiled surface's
+// projected volume box (s < 1), which the same reduction still reads.
 vec2 imagePoint(int view, vec3 p) {
     vec3 a = texelFetch(projection_map, ivec2(0, view), 0).xyz;  // sx, sy, tx
     vec3 b = texelFetch(projection_map, ivec2(1, view), 0).xyz;  // ty, ox, oy
-    vec2 xy = vec2(a.x * (p.x - a.z * p.z) + b.y, a.y * (p.y - b.x * p.z) + b.z);
-    if (isTiled()) {
-        vec2 s = a.xy;
-        for (int axis = 0; axis < 2; ++axis) {
-            if (xy[axis] < 0.0f || xy[axis] > 1.0f)
-                xy[axis] -= s[axis] * floor((xy[axis] - 0.5f) / s[axis] + 0.5f);
-        }
-    }
-    return xy;
+    vec2 xy = projectToImage(a.xy, vec2(a.z, b.x), b.yz, p);
+    return isTiled() ? periodImagePoint(xy, a.xy) : xy;
 }
 
 // Whether view `view`'s images are exactly one period of a tiled surface (tiledProjection:

@@ -14,7 +14,8 @@
 //   write vec3(td) for td.rgb and td.w for td.a;
 // - no arrays, structs with constructors, or `out` keywords: use OUT(T) / INOUT(T);
 // - functions are declared BTF_INLINE (a header included by many C++ files needs inline),
-//   constants BTF_CONST (constexpr in C++, so that static_asserts can compare them);
+//   constants BTF_CONST (constexpr in C++, so that static_asserts can compare them), and
+//   integer functions that C++ tables are built from BTF_CONST_FN (constexpr in C++);
 // - pow(x, y) is undefined in GLSL for x < 0, and for x = 0 with y <= 0: guard its base.
 #ifndef BTF_PRELUDE_GLSL
 #define BTF_PRELUDE_GLSL
@@ -31,7 +32,9 @@ using glm::vec3;
 using glm::vec4;
 
 using glm::abs;
+using glm::atan;
 using glm::clamp;
+using glm::cos;
 using glm::cross;
 using glm::dot;
 using glm::exp;
@@ -50,12 +53,14 @@ using glm::mix;
 using glm::normalize;
 using glm::pow;
 using glm::reflect;
+using glm::sin;
 using glm::sqrt;
 
 #define OUT(T) T&
 #define INOUT(T) T&
 #define BTF_INLINE inline
 #define BTF_CONST constexpr
+#define BTF_CONST_FN constexpr
 
 #else  // GLSL
 
@@ -63,6 +68,7 @@ using glm::sqrt;
 #define INOUT(T) inout T
 #define BTF_INLINE
 #define BTF_CONST const
+#define BTF_CONST_FN
 
 #endif
 

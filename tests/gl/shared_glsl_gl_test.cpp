@@ -1,10 +1,12 @@
 // The GLSL build of the code the GPU and the CPU share (core/shared_glsl.h: grid sampling,
-// the fitted mean, the relief stepping rules, the ray lift, the relief map's cells), run in
-// compute shaders on the headless EGL context (Mesa llvmpipe in CI), against the C++
-// functions the synthesizer and the package reader call (Texture::sample, evalMeanFit,
-// glsl::* in relief_trace.cpp, ReliefMap).
+// the fitted mean, the relief stepping rules, the ray lift, the relief map's cells, the
+// rectifying projection), run in compute shaders on the headless EGL context (Mesa llvmpipe
+// in CI), against the C++ functions the synthesizer and the package reader call
+// (Texture::sample, evalMeanFit, glsl::* in relief_trace.cpp, ReliefMap,
+// RectifyingProjection).
 #include "core/math.h"
 #include "core/package.h"
+#include "core/projection.h"
 #include "core/relief_map.h"
 #include "core/scene.h"
 #include "core/shared_glsl.h"
@@ -465,6 +467,76 @@ TEST_F(SharedGlslGl, ReliefCellMatchesReliefMap) {
     // tolerance above.
     for (int k = 0; k < 3; ++k) EXPECT_EQ(differing[k], 0) << names[k];
     EXPECT_EQ(failures[3], 0) << names[3];
+}
+
+// ---------------------------------------------------------------------------------------
+// The rectifying projection (projection.glsl): the BTF shaders' imagePoint vs
+// RectifyingProjection::apply and the tiled reduction.
+
+struct alignas(16) ProjectionInput {
+    vec4 st;  // xy s, zw t
+    vec4 o;   // xy o
+    vec4 p;   // xyz the volume point
+};
+static_assert(sizeof(ProjectionInput) == 3 * 16, "std430 array stride of the shader's Input");
+
+const char* const kProjectionHead = R"(#include "projection.glsl"
+struct Input { vec4 st; vec4 o; vec4 p; };
+)";
+const char* const kProjectionBody = R"(
+    vec2 xy = projectToImage(p.st.xy, p.st.zw, p.o.xy, p.p.xyz);
+    outputs[i] = vec4(xy, periodImagePoint(xy, p.st.xy));
+)";
+
+TEST_F(SharedGlslGl, ProjectionMatchesRectifyingProjection) {
+    std::mt19937 rng(25);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f), wide(-3.0f, 4.0f);
+    std::vector<ProjectionInput> inputs;
+    std::vector<RectifyingProjection> projections;
+    for (int n = 0; n < 8192; ++n) {
+        // the package's projections for every view of tiled and non-tiled surfaces, then random
+        const Direction d = direction(n % kDirectionCount);
+        const float depth = 0.05f + unit(rng);
+        RectifyingProjection q =
+            n < 4096 ? viewProjection(d.theta, d.phi, depth, n % 2 == 0) : RectifyingProjection{};
+        if (n >= 4096) {
+            q.sx = n % 3 == 0 ? 1.0f : 0.01f + unit(rng);
+            q.sy = n % 3 == 0 ? 1.0f : 0.01f + unit(rng);
+            q.tx = 24.0f * unit(rng) - 12.0f;
+            q.ty = 24.0f * unit(rng) - 12.0f;
+            q.ox = wide(rng);
+            q.oy = wide(rng);
+        }
+        const vec3 point(wide(rng), wide(rng), depth * unit(rng));
+        inputs.push_back(
+            {vec4(q.sx, q.sy, q.tx, q.ty), vec4(q.ox, q.oy, 0.0f, 0.0f), vec4(point, 0.0f)});
+        projections.push_back(q);
+    }
+    const std::vector<vec4> gpu =
+        test::runComputeShader(*context_, "projection_test",
+                               test::computeShader(kProjectionHead, kProjectionBody), inputs, 1);
+    long differing = 0, reduced = 0;
+    double worst_ulps = 0.0;
+    for (size_t n = 0; n < inputs.size(); ++n) {
+        const glm::vec2 xy = projections[n].apply(vec3(inputs[n].p));
+        const glm::vec2 period = glsl::periodImagePoint(xy, {inputs[n].st.x, inputs[n].st.y});
+        reduced += period != xy;
+        const float cpu[4] = {xy.x, xy.y, period.x, period.y};
+        for (int c = 0; c < 4; ++c) {
+            if (sameBits(cpu[c], gpu[n][c])) continue;
+            ++differing;
+            worst_ulps = std::max(worst_ulps, ulpDistance(cpu[c], gpu[n][c]));
+            if (differing <= 10) {
+                ADD_FAILURE() << "input " << n << " component " << c << ": C++ " << cpu[c]
+                              << " GLSL " << gpu[n][c];
+            }
+        }
+    }
+    std::printf("projection: %zu values, %ld differ, worst %.0f ulps; %ld points reduced\n",
+                inputs.size() * 4, differing, worst_ulps, reduced);
+    EXPECT_GT(reduced, 1000);  // the tiled reduction is exercised
+    // Bit-exact: products, sums, a quotient and floor, each rounded once in both builds.
+    EXPECT_EQ(differing, 0);
 }
 
 }  // namespace
