@@ -195,24 +195,6 @@ const Tables& tables() {
     return t;
 }
 
-// Largest dot product over the set. On each ring the best point is the one nearest in
-// azimuth (the dot product falls with |phi - phi_j| there), so 6 candidates suffice.
-int nearestOnRings(const Tables& t, const glm::vec3& w, float phi) {
-    int best = 0;
-    float best_dot = glm::dot(w, t.vectors[0]);
-    for (int k = 1; k < kThetaRingCount; ++k) {
-        const int n = kRingPhiCount[size_t(k)];
-        const int j = int(std::floor(phi * (float(n) / kTwoPi) + 0.5f)) % n;
-        const int index = t.ring_start[size_t(k)] + j;
-        const float d = glm::dot(w, t.vectors[size_t(index)]);
-        if (d > best_dot) {
-            best_dot = d;
-            best = index;
-        }
-    }
-    return best;
-}
-
 // Weights of triangle `id` for q, unclamped; returns the smallest (the containment score).
 float triangleWeights(const Tables& t, int id, const glm::vec3& q, glm::vec3& weight) {
     const glm::vec3 c = t.triangles[size_t(id)].to_coefficients * q;
@@ -258,14 +240,13 @@ const std::array<Direction, kDirectionCount>& directions() {
 
 int nearestDirection(float theta, float phi) {
     phi = wrapPhi(phi);
-    return nearestOnRings(tables(), sphericalDirection(clampTheta(theta), phi), phi);
+    return glsl::nearestOnRings(sphericalDirection(clampTheta(theta), phi), phi);
 }
 
 int nearestDirection(const glm::vec3& w) {
     // Scaling w does not change the argmax, so w need not be unit. Vertical or non-finite
     // w: any azimuth serves (the ring points then tie or compare false).
-    float phi = std::atan2(w.y, w.x);
-    return nearestOnRings(tables(), w, wrapPhi(phi));
+    return glsl::nearestDirection(w);
 }
 
 DirectionTriple nearestThree(float theta, float phi) {

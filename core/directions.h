@@ -10,12 +10,24 @@
 
 #include <array>
 
+// The rings as the shaders have them (the rest of the shared code: core/shared_glsl.h).
+namespace btf::glsl {
+#include "shaders/directions.glsl"
+}  // namespace btf::glsl
+
 namespace btf {
 
-inline constexpr int kDirectionCount = 81;
-inline constexpr int kThetaRingCount = 6;
-inline constexpr std::array<float, kThetaRingCount> kRingThetaDegrees{0, 17, 34, 51, 68, 85};
-inline constexpr std::array<int, kThetaRingCount> kRingPhiCount{1, 6, 12, 18, 20, 24};
+using glsl::kDirectionCount;
+inline constexpr int kThetaRingCount = glsl::kRingCount;
+inline constexpr std::array<float, kThetaRingCount> kRingThetaDegrees{
+    0.0f * glsl::kRingThetaStepDegrees, 1.0f * glsl::kRingThetaStepDegrees,
+    2.0f * glsl::kRingThetaStepDegrees, 3.0f * glsl::kRingThetaStepDegrees,
+    4.0f * glsl::kRingThetaStepDegrees, 5.0f * glsl::kRingThetaStepDegrees};
+inline constexpr std::array<int, kThetaRingCount> kRingPhiCount{
+    glsl::ringPhiCount(0), glsl::ringPhiCount(1), glsl::ringPhiCount(2),
+    glsl::ringPhiCount(3), glsl::ringPhiCount(4), glsl::ringPhiCount(5)};
+static_assert(kThetaRingCount == 6 && glsl::ringStart(kThetaRingCount) == kDirectionCount,
+              "the rings hold the direction set");
 
 struct Direction {
     float theta;  // radians from the normal
@@ -29,7 +41,8 @@ Direction direction(int index);
 const std::array<Direction, kDirectionCount>& directions();
 
 // Index of the direction closest (largest dot product) to (theta, phi), radians. theta is
-// clamped to [0, pi/2]; phi may be any value (wraps).
+// clamped to [0, pi/2]; phi may be any value (wraps). The shaders' (directions.glsl), whose
+// ring points are float ones: they can differ from direction(i).vector() in the last bit.
 int nearestDirection(float theta, float phi);
 int nearestDirection(const glm::vec3& w);
 

@@ -1,6 +1,7 @@
 // The code and constants the GPU and the CPU both need, compiled as C++ from the shader
 // files (the one source; shaders/prelude.glsl says how such code is written):
 //   shaders/shared_constants.glsl  kDirectionCount, the frame flag bits kFlag*, rayLift
+//   shaders/directions.glsl        the direction set's rings, nearestDirection
 //   shaders/grid.glsl              bilinear sampling on the height grid (Texture::sample)
 //   shaders/mean_fit.glsl          the fitted mean ABRDF (evalMeanFit)
 //   shaders/projection.glsl        the rectifying projection (RectifyingProjection::apply)
@@ -15,6 +16,7 @@
 #include <glm/glm.hpp>
 
 namespace btf::glsl {
+#include "shaders/directions.glsl"
 #include "shaders/grid.glsl"
 #include "shaders/mean_fit.glsl"
 #include "shaders/projection.glsl"
@@ -22,5 +24,4 @@ namespace btf::glsl {
 #include "shaders/relief_step.glsl"
 #include "shaders/shared_constants.glsl"
 
-static_assert(kDirectionCount == btf::kDirectionCount, "the shaders' direction count");
 }  // namespace btf::glsl

@@ -1,9 +1,9 @@
 // The GLSL build of the code the GPU and the CPU share (core/shared_glsl.h: grid sampling,
 // the fitted mean, the relief stepping rules, the ray lift, the relief map's cells, the
-// rectifying projection), run in compute shaders on the headless EGL context (Mesa llvmpipe
-// in CI), against the C++ functions the synthesizer and the package reader call
-// (Texture::sample, evalMeanFit, glsl::* in relief_trace.cpp, ReliefMap,
-// RectifyingProjection).
+// rectifying projection, the direction set), run in compute shaders on the headless EGL
+// context (Mesa llvmpipe in CI), against the C++ functions the synthesizer and the package
+// reader call (Texture::sample, evalMeanFit, glsl::* in relief_trace.cpp, ReliefMap,
+// RectifyingProjection, nearestDirection).
 #include "core/math.h"
 #include "core/package.h"
 #include "core/projection.h"
@@ -537,6 +537,90 @@ TEST_F(SharedGlslGl, ProjectionMatchesRectifyingProjection) {
     EXPECT_GT(reduced, 1000);  // the tiled reduction is exercised
     // Bit-exact: products, sums, a quotient and floor, each rounded once in both builds.
     EXPECT_EQ(differing, 0);
+}
+
+// ---------------------------------------------------------------------------------------
+// The direction set (directions.glsl): the BTF shaders' azimuth, ringDirection and
+// nearestDirection vs the C++ build, which core/directions.h's nearestDirection is.
+
+const char* const kDirectionHead = R"(#include "directions.glsl"
+struct Input { vec4 w; };  // xyz the query, w the index of a ring point to compute
+)";
+const char* const kDirectionBody = R"(
+    int index = int(p.w.w);
+    int ring = 0;
+    while (ring + 1 < kRingCount && ringStart(ring + 1) <= index) ++ring;
+    outputs[2u * i] = vec4(float(nearestDirection(p.w.xyz)), azimuth(p.w.xyz), 0.0, 0.0);
+    outputs[2u * i + 1u] = vec4(ringDirection(ring, index - ringStart(ring)), 0.0);
+)";
+
+TEST_F(SharedGlslGl, DirectionsMatchCpp) {
+    std::mt19937 rng(26);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    std::vector<vec4> inputs;
+    for (int n = 0; n < 16384; ++n) {
+        vec3 w = randomUnit(rng);
+        if (n < kDirectionCount) w = direction(n).vector();         // the set itself
+        if (n % 5 == 1) w *= 0.01f + 100.0f * unit(rng);            // any length
+        if (n % 7 == 2) w = vec3(1e-13f * w.x, 1e-13f * w.y, w.z);  // (all but) vertical
+        if (n % 11 == 3) {
+            // half-way between two points of a ring in azimuth: a tie
+            const int ring = 1 + n % 5, count = glsl::ringPhiCount(ring);
+            const float phi = 2.0f * kPi * (float(n % count) + 0.5f) / float(count);
+            w = sphericalDirection(radians(17.0f * float(ring)), phi);
+        }
+        inputs.emplace_back(w, float(n % kDirectionCount));
+    }
+    const std::vector<vec4> gpu =
+        test::runComputeShader(*context_, "directions_test",
+                               test::computeShader(kDirectionHead, kDirectionBody), inputs, 2);
+    long index_differing = 0, index_failures = 0, azimuth_differing = 0, point_differing = 0;
+    double worst_tie = 0.0, worst_azimuth = 0.0, worst_point = 0.0;
+    for (size_t n = 0; n < inputs.size(); ++n) {
+        const vec3 w(inputs[n]);
+        const int index = int(inputs[n].w);
+        int ring = 0;
+        while (ring + 1 < glsl::kRingCount && glsl::ringStart(ring + 1) <= index) ++ring;
+        const vec3 point = glsl::ringDirection(ring, index - glsl::ringStart(ring));
+        for (int c = 0; c < 3; ++c) {
+            if (sameBits(point[c], gpu[2 * n + 1][c])) continue;
+            ++point_differing;
+            worst_point = std::max(worst_point, double(std::abs(point[c] - gpu[2 * n + 1][c])));
+        }
+        const float phi = glsl::azimuth(w);
+        if (!sameBits(phi, gpu[2 * n].y)) {
+            ++azimuth_differing;
+            worst_azimuth = std::max(worst_azimuth, double(std::abs(phi - gpu[2 * n].y)));
+        }
+        const int cpu = nearestDirection(w), out = int(gpu[2 * n].x);
+        ASSERT_EQ(cpu, glsl::nearestDirection(w));
+        ASSERT_TRUE(out >= 0 && out < kDirectionCount) << "input " << n;
+        if (cpu == out) continue;
+        ++index_differing;
+        // Either answer of a tie: how much closer the C++ pick is, relative to |w|.
+        const double tie =
+            (glm::dot(w, direction(cpu).vector()) - glm::dot(w, direction(out).vector())) /
+            glm::length(w);
+        worst_tie = std::max(worst_tie, std::abs(tie));
+        // Tolerance: llvmpipe's sin, cos and atan are not the C library's: the ring points
+        // differ by about 1e-7, the azimuth by a few 1e-6 (checked below), so dot products
+        // within 1e-6 of a tie may go either way.
+        if (std::abs(tie) > 1e-6 && ++index_failures <= 10) {
+            ADD_FAILURE() << "input " << n << " (" << w.x << ", " << w.y << ", " << w.z << "): C++ "
+                          << cpu << " GLSL " << out;
+        }
+    }
+    std::printf(
+        "directions: %zu queries; nearestDirection differs %ld times, worst tie %.3g; azimuth "
+        "differs %ld times, worst %.3g rad; ring points differ in %ld components, worst %.3g\n",
+        inputs.size(), index_differing, worst_tie, azimuth_differing, worst_azimuth,
+        point_differing, worst_point);
+    EXPECT_EQ(index_failures, 0);
+    // GLSL 4.50 leaves the precision of sin, cos and atan undefined. The ring points: a few
+    // ulps of 1 (2^-20). The azimuth: llvmpipe's atan is a polynomial good to a few 1e-6 rad,
+    // 2^-17 = 7.6e-6 (an index turns on that only within the tie tolerance above).
+    EXPECT_LE(worst_point, 0x1p-20);
+    EXPECT_LE(worst_azimuth, 0x1p-17);
 }
 
 }  // namespace
