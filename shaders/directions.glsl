@@ -33,7 +33,8 @@ BTF_INLINE float azimuth(vec3 w) {
     return phi >= 2.0f * kPi ? 0.0f : phi;
 }
 
-// Direction j of ring `ring`, in float (core/directions.cpp's table rounds the double one).
+// Direction j of ring `ring`, in float: GLSL 4.50 has no double sin and cos, where
+// core/directions.cpp's table (the index map's and direction()'s) rounds the double one.
 BTF_INLINE vec3 ringDirection(int ring, int j) {
     float theta = kRingThetaStepDegrees * float(ring) * kDegree;
     float phi = 2.0f * kPi * float(j) / float(ringPhiCount(ring));
