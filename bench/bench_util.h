@@ -5,8 +5,8 @@
 #pragma once
 
 #include "core/atomic_file.h"
-#include "core/directions.h"
 #include "core/error.h"
+#include "core/limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -36,9 +36,14 @@ inline int parseCount(const std::string& text, const std::string& flag, int lo, 
     char* end = nullptr;
     const long n = std::strtol(text.c_str(), &end, 10);
     if (text.empty() || *end != '\0' || n < lo || n > hi)
-        throw Error(flag + ": '" + text + "' is not an integer in [" + std::to_string(lo) + ", " +
-                    std::to_string(hi) + "]");
+        throw Error(flag + ": '" + text + "' is not an integer in " +
+                    rangeText(Limit{flag.c_str(), lo, hi}));
     return int(n);
+}
+
+// `text` as an integer in `limit`'s range (core/limits.h); Error naming `flag` otherwise.
+inline int parseCount(const std::string& text, const std::string& flag, const Limit& limit) {
+    return parseCount(text, flag, int(limit.min), int(limit.max));
 }
 
 // `text` as a finite number; Error naming `flag` otherwise.
@@ -50,16 +55,12 @@ inline float parseFloat(const std::string& text, const std::string& flag) {
     return x;
 }
 
-// A channel cannot have more components than ABRDF entries (81 x 81).
-inline constexpr int kMaxComponents = kDirectionCount * kDirectionCount;
-
-// "Y,CB,CR" component counts, each in [0, kMaxComponents]; Error naming `flag` otherwise.
+// "Y,CB,CR" component counts, each in kComponents; Error naming `flag` otherwise.
 inline std::array<int, 3> parsePreset(const std::string& text, const std::string& flag) {
     const std::vector<std::string> parts = split(text, ',');
     if (parts.size() != 3) throw Error(flag + ": '" + text + "' is not Y,CB,CR");
-    return {parseCount(parts[0], flag, 0, kMaxComponents),
-            parseCount(parts[1], flag, 0, kMaxComponents),
-            parseCount(parts[2], flag, 0, kMaxComponents)};
+    return {parseCount(parts[0], flag, kComponents), parseCount(parts[1], flag, kComponents),
+            parseCount(parts[2], flag, kComponents)};
 }
 
 // `doc` dumped with `indent` to stdout when `path` is empty, else atomically to `path`.

@@ -29,6 +29,7 @@
 #include "bench/bench_util.h"
 #include "core/directions.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/log.h"
 #include "core/math.h"
 #include "core/names.h"
@@ -48,6 +49,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,17 +67,12 @@ struct Border {
     int passes;
 };
 
-Border parseBorder(const std::string& text) {
-    if (text == "none") return {BorderMode::None, 0};
-    if (text == "black") return {BorderMode::Black, 0};
-    if (text == "average") return {BorderMode::Average, 0};
-    if (text.rfind("impute-", 0) == 0) {
-        char* end = nullptr;
-        const long n = std::strtol(text.c_str() + 7, &end, 10);
-        if (*end == '\0' && n >= 1 && n <= 16) return {BorderMode::Impute, int(n)};
-    }
+Border borderFlag(const std::string& text) {
+    const auto border = btf::parseBorder(text);
+    if (border && (border->first != BorderMode::Impute || kImputePasses.admits(border->second)))
+        return {border->first, border->second};
     throw Error("--borders: unknown border mode '" + text +
-                "' (none, black, average or impute-N with N in [1, 16])");
+                "' (none, black, average or impute-N with N in " + rangeText(kImputePasses) + ")");
 }
 
 json channels(const std::array<double, 3>& v) {
@@ -169,129 +166,170 @@ void usage() {
         "[--border-presets Y,CB,CR;...] [--sweep-scene NAME] [--threads N] [-o FILE.json]\n");
 }
 
-int run(int argc, char** argv) {
+struct Options {
     int resolution = 64, spp = 1, height_size = 512, threads = 0;
     std::vector<std::string> scenes = {"stones", "islands", "objects", "text", "anisotropic"};
     std::vector<std::array<int, 3>> presets = {{4, 1, 1},  {8, 2, 2},  {12, 3, 3},
                                                {16, 4, 4}, {20, 8, 8}, {32, 8, 8}};
-    std::vector<std::string> border_names = {"none", "black", "average", "impute-2", "impute-3"};
+    std::vector<Border> borders;  // on the sweep scene; the others run border average only
     std::vector<std::array<int, 3>> border_presets;  // empty: every preset
     std::string sweep_scene = "stones", out;
+};
+
+// The flags, or nullopt after printing the usage line.
+std::optional<Options> parseOptions(int argc, char** argv) {
+    Options o;
+    std::vector<std::string> border_names = {"none", "black", "average", "impute-2", "impute-3"};
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         const bool has_value = i + 1 < argc;
         if (arg == "--resolution" && has_value)
-            resolution = parseCount(argv[++i], arg, 8, 4096);
+            o.resolution = parseCount(argv[++i], arg, kResolution);
         else if (arg == "--spp" && has_value)
-            spp = parseCount(argv[++i], arg, 1, 65536);
+            o.spp = parseCount(argv[++i], arg, kSpp);
         else if (arg == "--height-size" && has_value)
-            height_size = parseCount(argv[++i], arg, 2, 16384);
+            o.height_size = parseCount(argv[++i], arg, kHeightSize);
         else if (arg == "--threads" && has_value)  // 0: all cores
-            threads = parseCount(argv[++i], arg, 0, 1024);
+            o.threads = parseCount(argv[++i], arg, 0, 1024);
         else if (arg == "--scenes" && has_value)
-            scenes = split(argv[++i], ',');
+            o.scenes = split(argv[++i], ',');
         else if (arg == "--presets" && has_value) {
-            presets.clear();
+            o.presets.clear();
             for (const std::string& p : split(argv[++i], ';'))
-                presets.push_back(parsePreset(p, arg));
+                o.presets.push_back(parsePreset(p, arg));
         } else if (arg == "--border-presets" && has_value) {
             for (const std::string& p : split(argv[++i], ';'))
-                border_presets.push_back(parsePreset(p, arg));
+                o.border_presets.push_back(parsePreset(p, arg));
         } else if (arg == "--borders" && has_value)
             border_names = split(argv[++i], ',');
         else if (arg == "--sweep-scene" && has_value)
-            sweep_scene = argv[++i];
+            o.sweep_scene = argv[++i];
         else if ((arg == "-o" || arg == "--out") && has_value)
-            out = argv[++i];
+            o.out = argv[++i];
         else {
             usage();
-            return 2;
+            return std::nullopt;
         }
     }
-    if (scenes.empty() || presets.empty()) throw Error("nothing to measure: no scenes or presets");
-    std::vector<Border> borders;
-    for (const std::string& name : border_names) borders.push_back(parseBorder(name));
+    if (o.scenes.empty() || o.presets.empty())
+        throw Error("nothing to measure: no scenes or presets");
+    for (const std::string& name : border_names) o.borders.push_back(borderFlag(name));
+    return o;
+}
+
+// Packages are written here to measure their file size, one at a time.
+struct Scratch {
+    fs::path path = fs::temp_directory_path() / ("bench-components-" + std::to_string(::getpid()));
+    Scratch() { fs::create_directories(path); }
+    ~Scratch() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
+
+json settingsJson(const Options& o) {
+    return {{"resolution", o.resolution},
+            {"spp", o.spp},
+            {"height_size", o.height_size},
+            {"threads", o.threads},
+            {"sweep_scene", o.sweep_scene},
+            {"border_presets", o.border_presets.empty() ? o.presets : o.border_presets},
+            {"error",
+             "MSE over covered pixels of the full reconstruction against the "
+             "traced images; linear radiance, unclipped"},
+            {"bytes", "package parts as uploaded (32-bit float)"},
+            {"file_bytes", "zip-compressed package file, direct mean"}};
+}
+
+// Whether the sweep runs `border` at `preset`: average at every preset, the other modes at
+// --border-presets only.
+bool wanted(const Options& o, const Border& border, const std::array<int, 3>& preset) {
+    return border.mode == BorderMode::Average || o.border_presets.empty() ||
+           std::find(o.border_presets.begin(), o.border_presets.end(), preset) !=
+               o.border_presets.end();
+}
+
+// A traced scene and what every compression of it shares.
+struct TracedScene {
+    std::string name;
+    Scene scene;
+    RawBtf raw;
+    Image relief;
+    double trace_seconds = 0.0, relief_seconds = 0.0;
+};
+
+TracedScene traceScene(const std::string& name, const Options& o) {
+    const std::vector<std::string> overrides = {"btf.resolution=" + std::to_string(o.resolution),
+                                                "btf.spp=" + std::to_string(o.spp),
+                                                "height.size=" + std::to_string(o.height_size)};
+    TracedScene t{name, {}, {}, {}};
+    Timer timer;
+    t.scene = loadScene(fs::path(BTF_SOURCE_DIR) / "scenes" / (name + ".json"), overrides);
+    t.raw = traceBtf(t.scene, {false, {}, nullptr});
+    t.trace_seconds = timer.seconds();
+    timer.reset();
+    t.relief = packageReliefMap(t.scene);
+    t.relief_seconds = timer.seconds();
+    return t;
+}
+
+// One compression of the scene at `preset` and `border`, as its JSON run; the sweep scene's
+// runs fit the mean as well. Leaves the compression's statistics in `stats`.
+json measureRun(const TracedScene& t, bool sweep, const Border& border,
+                const std::array<int, 3>& preset, const fs::path& scratch, CompressStats& stats,
+                json& mean_curves) {
+    BtfSettings settings = t.scene.btf;
+    settings.components = preset;
+    settings.border = border.mode;
+    settings.impute_passes = border.passes;
+    settings.mean = sweep ? MeanMode::Fit : MeanMode::Direct;
+    const CompressedBtf btf = compressBtf(t.raw, settings, &stats);
+    json run = runJson(preset, border, stats, packageSize(btf, t.scene, t.relief, scratch));
+    // fig. 5.4: the mean depends on the border mode, not on the preset
+    if (sweep && border.mode == BorderMode::Average && mean_curves.is_null())
+        mean_curves = meanCurves(btf);
+    std::fprintf(stderr, "%s %d/%d/%d %s: RGB MSE %.5f, PCA %.2f s\n", t.name.c_str(), preset[0],
+                 preset[1], preset[2], borderName(border.mode, border.passes).c_str(),
+                 stats.rgb_mse, stats.seconds_pca);
+    return run;
+}
+
+// Every run of one scene: all border modes on the sweep scene, border average elsewhere.
+json measureScene(const std::string& name, const Options& o, const fs::path& scratch) {
+    const TracedScene t = traceScene(name, o);
+    const bool sweep = name == o.sweep_scene;
+    json runs = json::array();
+    json mean_curves;
+    CompressStats stats;
+    for (const Border& border : sweep ? o.borders : std::vector<Border>{{BorderMode::Average, 0}})
+        for (const auto& preset : o.presets)
+            if (wanted(o, border, preset))
+                runs.push_back(measureRun(t, sweep, border, preset, scratch, stats, mean_curves));
+    json entry = {{"name", name},
+                  {"trace_seconds", t.trace_seconds},
+                  {"relief_map_seconds", t.relief_seconds},
+                  {"covered_fraction", stats.covered_fraction},
+                  {"mean_square", channels(stats.image_mean_square)},
+                  {"runs", runs}};
+    if (!mean_curves.is_null()) entry["mean_curves"] = mean_curves;
+    return entry;
+}
+
+int run(int argc, char** argv) {
+    const std::optional<Options> options = parseOptions(argc, argv);
+    if (!options) return 2;
+    const Options& o = *options;
     std::unique_ptr<tbb::global_control> limit;
-    if (threads > 0)
+    if (o.threads > 0)
         limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(threads));
+                                                      size_t(o.threads));
     setLogLevel(LogLevel::Quiet);
-
-    // Packages are written here to measure their file size, one at a time.
-    struct Scratch {
-        fs::path path =
-            fs::temp_directory_path() / ("bench-components-" + std::to_string(::getpid()));
-        Scratch() { fs::create_directories(path); }
-        ~Scratch() {
-            std::error_code ec;
-            fs::remove_all(path, ec);
-        }
-    } scratch_dir;
-    const fs::path& scratch = scratch_dir.path;
-    const std::vector<std::string> overrides = {"btf.resolution=" + std::to_string(resolution),
-                                                "btf.spp=" + std::to_string(spp),
-                                                "height.size=" + std::to_string(height_size)};
-    json result = {{"bench", "components"},
-                   {"settings",
-                    {{"resolution", resolution},
-                     {"spp", spp},
-                     {"height_size", height_size},
-                     {"threads", threads},
-                     {"sweep_scene", sweep_scene},
-                     {"border_presets", border_presets.empty() ? presets : border_presets},
-                     {"error",
-                      "MSE over covered pixels of the full reconstruction against the "
-                      "traced images; linear radiance, unclipped"},
-                     {"bytes", "package parts as uploaded (32-bit float)"},
-                     {"file_bytes", "zip-compressed package file, direct mean"}}},
-                   {"scenes", json::array()}};
-    for (const std::string& name : scenes) {
-        Timer timer;
-        const Scene scene =
-            loadScene(fs::path(BTF_SOURCE_DIR) / "scenes" / (name + ".json"), overrides);
-        const RawBtf raw = traceBtf(scene, {false, {}, nullptr});
-        const double trace_seconds = timer.seconds();
-        timer.reset();
-        const Image relief = packageReliefMap(scene);
-        const double relief_seconds = timer.seconds();
-
-        const bool sweep = name == sweep_scene;
-        json runs = json::array();
-        json mean_curves;
-        CompressStats stats;
-        for (const Border& border : sweep ? borders : std::vector<Border>{{BorderMode::Average, 0}})
-            for (const auto& preset : presets) {
-                const bool wanted = border.mode == BorderMode::Average || border_presets.empty() ||
-                                    std::find(border_presets.begin(), border_presets.end(),
-                                              preset) != border_presets.end();
-                if (!wanted) continue;
-                BtfSettings settings = scene.btf;
-                settings.components = preset;
-                settings.border = border.mode;
-                settings.impute_passes = border.passes;
-                settings.mean = sweep ? MeanMode::Fit : MeanMode::Direct;
-                const CompressedBtf btf = compressBtf(raw, settings, &stats);
-                runs.push_back(
-                    runJson(preset, border, stats, packageSize(btf, scene, relief, scratch)));
-                // fig. 5.4: the mean depends on the border mode, not on the preset
-                if (sweep && border.mode == BorderMode::Average && mean_curves.is_null())
-                    mean_curves = meanCurves(btf);
-                std::fprintf(stderr, "%s %d/%d/%d %s: RGB MSE %.5f, PCA %.2f s\n", name.c_str(),
-                             preset[0], preset[1], preset[2],
-                             borderName(border.mode, border.passes).c_str(), stats.rgb_mse,
-                             stats.seconds_pca);
-            }
-        json entry = {{"name", name},
-                      {"trace_seconds", trace_seconds},
-                      {"relief_map_seconds", relief_seconds},
-                      {"covered_fraction", stats.covered_fraction},
-                      {"mean_square", channels(stats.image_mean_square)},
-                      {"runs", runs}};
-        if (!mean_curves.is_null()) entry["mean_curves"] = mean_curves;
-        result["scenes"].push_back(entry);
-    }
-
-    bench::writeJson(result, out, 1);
+    const Scratch scratch;
+    json result = {
+        {"bench", "components"}, {"settings", settingsJson(o)}, {"scenes", json::array()}};
+    for (const std::string& name : o.scenes)
+        result["scenes"].push_back(measureScene(name, o, scratch.path));
+    bench::writeJson(result, o.out, 1);
     return 0;
 }
 

@@ -32,6 +32,7 @@
 #include "core/image.h"
 #include "core/log.h"
 #include "core/math.h"
+#include "core/names.h"
 #include "core/package.h"
 #include "core/scene.h"
 #include "runtime/base_maps.h"
@@ -46,6 +47,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -231,7 +233,7 @@ Package withPlaneBase(Package package) {
     package.info.base_shape = BaseShape::Plane;
     package.info.base_params = "{}";
     nlohmann::json scene = nlohmann::json::parse(package.info.scene_json);
-    scene["base"] = {{"shape", "plane"}, {"params", nlohmann::json::object()}};
+    scene["base"] = {{"shape", toString(BaseShape::Plane)}, {"params", nlohmann::json::object()}};
     package.info.scene_json = scene.dump();  // for people, like the header's btf:scene
     return package;
 }
@@ -245,178 +247,207 @@ const Lookup kLookups[3] = {{"thesis", BtfFrame::Entry, BtfPoint::Entry},
                             {"hit_frame", BtfFrame::Hit, BtfPoint::Entry},
                             {"hit", BtfFrame::Hit, BtfPoint::Hit}};
 
-int run(int argc, char** argv) {
-    const Args a = parseArgs(argc, argv);
-    Timer total;
-    const Scene scene = loadScene(a.scene, a.overrides);
-    const BaseSurface base = BaseSurface::fromScene(scene);
-    if (!base.curved()) throw Error(a.scene.string() + ": the scene's base is not curved");
-    const Package package = readPackage(a.package);
+// --light THETA,PHI in degrees as a world-space direction: any theta (a light below the
+// object's equator is fine).
+glm::vec3 parseLight(const std::string& text) {
+    const std::optional<std::pair<float, float>> degrees = parseDegreePair(text);
+    if (!degrees || !std::isfinite(degrees->first) || !std::isfinite(degrees->second))
+        throw Error("--light: expected THETA,PHI in degrees, got '" + text + "'");
+    return sphericalDirection(radians(degrees->first), radians(degrees->second));
+}
+
+// The package, checked against what the bench needs: a curved base and the BTF parts.
+Package readCurvedPackage(const fs::path& path) {
+    Package package = readPackage(path);
     if (!packageBase(package.info))
-        throw Error(a.package.string() + ": the package's scene has no curved base");
+        throw Error(path.string() + ": the package's scene has no curved base");
     if (package.info.resolution <= 0 || package.mean.empty())
-        throw Error(a.package.string() + ": the package has no BTF parts");
-    const std::optional<std::pair<float, float>> light_degrees = parseDegreePair(a.light);
-    if (!light_degrees || !std::isfinite(light_degrees->first) ||
-        !std::isfinite(light_degrees->second))
-        throw Error("--light: expected THETA,PHI in degrees, got '" + a.light + "'");
-    // world space: any theta (a light below the object's equator is fine)
-    const glm::vec3 light =
-        sphericalDirection(radians(light_degrees->first), radians(light_degrees->second));
-    fs::create_directories(a.out / "images");
+        throw Error(path.string() + ": the package has no BTF parts");
+    return package;
+}
 
-    Timer setup;
-    const CurvedTracer tracer(scene);
-    HeadlessRenderer curved(package);
-    HeadlessRenderer flat(withPlaneBase(package));
-    const double setup_seconds = setup.seconds();
-    CurvedRenderer& renderer = *curved.curved();
-    const CurvedOptions defaults = renderer.options();
-    curved.context().makeCurrent();  // the flat renderer's context was made current last
-    writeMaps(a.out / "images", renderer.maps());
-
-    // lod 0 at distance d: d R footprint / tile = 1, footprint = 2 tan(fovy / 2) / size.
-    const float fovy = OrbitView{}.fovy;
-    const float r = float(package.info.resolution);
-    const float footprint = 2.0f * std::tan(0.5f * fovy) / float(a.size);
-    const float distance = base.heightScale() / (r * footprint);
-    const float flat_distance = 1.0f / (r * footprint);
-    const int flat_repeat = 16;
-
-    RenderSettings relief;
-    relief.mode = RenderMode::Relief;
-    relief.light = light;
-    RenderSettings btf = relief;
-    btf.mode = RenderMode::Btf;
-    btf.interpolation = parseInterpolation(a.interp);
+// What every step shares: the inputs, the two renderers and the settings they render with.
+struct Bench {
+    const Args& a;
+    const Package& package;
+    const BaseSurface& base;
+    const CurvedTracer& tracer;
+    HeadlessRenderer& curved;
+    HeadlessRenderer& flat;
+    CurvedRenderer& renderer;
+    CurvedOptions defaults;
+    glm::vec3 light;
+    float distance = 0.0f, flat_distance = 0.0f;
+    static constexpr int kFlatRepeat = 16;
+    RenderSettings relief, btf;
 
     // The orbit camera at view theta `theta_deg`, azimuth --phi, at the distance of lod 0.
-    auto orbit = [&](float theta_deg) {
+    ViewSpec orbit(float theta_deg) const {
         ViewSpec view;
         view.theta = radians(theta_deg);
         view.phi = radians(a.phi);
         view.distance = distance;
         view.width = view.height = a.size;
         return view;
-    };
-
-    nlohmann::json views = nlohmann::json::array();
-    const size_t image_view = a.views.size() / 2;
-    double gt_seconds = 0.0, gl_seconds = 0.0;
-    for (size_t n = 0; n < a.views.size(); ++n) {
-        const ViewSpec view = orbit(a.views[n]);
-        ViewSpec big = view;
-        big.width = big.height = a.size * a.ss;
-        const Camera camera = makeCamera(package.info, view);
-        const Camera big_camera = makeCamera(package.info, big);
-
-        Timer gt_timer;
-        CurvedTraceOptions trace;
-        trace.samples_per_axis = a.ss;
-        const Image gt =
-            tracer.render({camera.eye, camera.inv_view_proj, a.size, a.size}, light, trace);
-        gt_seconds += gt_timer.seconds();
-
-        Timer gl_timer;
-        renderer.options() = defaults;
-        renderer.options().scale_at_height = true;
-        const Image relief_ss = boxDown(curved.render(big_camera, relief), a.ss);
-        renderer.options().scale_at_height = false;
-        const Image relief_alg5 = boxDown(curved.render(big_camera, relief), a.ss);
-        renderer.options() = defaults;
-        std::vector<Image> btfs, references;
-        for (const Lookup& lookup : kLookups) {
-            renderer.options().btf_frame = lookup.frame;
-            renderer.options().btf_point = lookup.point;
-            btfs.push_back(curved.render(camera, btf));
-            renderer.options().flat_reference = true;
-            references.push_back(boxDown(curved.render(big_camera, btf), a.ss));
-            renderer.options().flat_reference = false;
-        }
-        renderer.options() = defaults;
-
-        ViewSpec flat_view = view;
-        flat_view.distance = flat_distance;
-        ViewSpec flat_big = flat_view;
-        flat_big.width = flat_big.height = a.size * a.ss;
-        RenderSettings flat_relief = relief, flat_btf = btf;
-        flat_relief.repeat = flat_btf.repeat = flat_repeat;
-        const Image flat_ref = boxDown(
-            flat.render(makeCamera(flat.textures().info(), flat_big, flat_repeat), flat_relief),
-            a.ss);
-        const Image flat_image =
-            flat.render(makeCamera(flat.textures().info(), flat_view, flat_repeat), flat_btf);
-        gl_seconds += gl_timer.seconds();
-
-        const std::vector<const Image*> masks = {&gt, &relief_ss, &relief_alg5, &btfs[0]};
-        nlohmann::json v;
-        v["theta"] = a.views[n];
-        v["mean_radiance"] = meanRadiance(gt, masks);
-        v["relief_vs_embree"] = compare(relief_ss, gt, masks);
-        v["relief_alg5_vs_embree"] = compare(relief_alg5, gt, masks);
-        v["coverage_disagreement"] = coverageDisagreement(relief_ss, gt);
-        v["coverage_disagreement_alg5"] = coverageDisagreement(relief_alg5, gt);
-        for (size_t k = 0; k < btfs.size(); ++k)
-            v["btf"][kLookups[k].name] = {
-                {"vs_relief", compare(btfs[k], relief_ss, masks)},
-                {"vs_embree", compare(btfs[k], gt, masks)},
-                {"vs_flat_reference", compare(btfs[k], references[k], masks)},
-                {"flat_reference_vs_relief", compare(references[k], relief_ss, masks)}};
-        const std::vector<const Image*> flat_masks = {&flat_ref, &flat_image};
-        v["flat_btf_vs_relief"] = compare(flat_image, flat_ref, flat_masks);
-        v["flat_mean_radiance"] = meanRadiance(flat_ref, flat_masks);
-        views.push_back(v);
-        logInfo("bench-gl_curved: view " + std::to_string(int(a.views[n])) + " done");
-
-        if (n == image_view) {
-            const fs::path dir = a.out / "images";
-            writeExr(dir / "embree.exr", gt);
-            writeExr(dir / "relief.exr", relief_ss);
-            writeExr(dir / "relief_alg5.exr", relief_alg5);
-            for (size_t k = 0; k < btfs.size(); ++k) {
-                writeExr(dir / (std::string("btf_") + kLookups[k].name + ".exr"), btfs[k]);
-                writeExr(dir / (std::string("flat_reference_") + kLookups[k].name + ".exr"),
-                         references[k]);
-            }
-            writeExr(dir / "flat_relief.exr", flat_ref);
-            writeExr(dir / "flat_btf.exr", flat_image);
-        }
     }
+    void useLookup(const Lookup& lookup) {
+        renderer.options().btf_frame = lookup.frame;
+        renderer.options().btf_point = lookup.point;
+    }
+};
 
-    // The mixed renderer's transition (fig. 5.7) at the middle view: lod biased as if the
-    // object moved away, for the thesis's lookup and the hit lookup.
+// lod 0 at distance d: d R footprint / tile = 1, footprint = 2 tan(fovy / 2) / size; the
+// flat patch's tile is 1.
+void placeCameras(Bench& b) {
+    const float fovy = OrbitView{}.fovy;
+    const float r = float(b.package.info.resolution);
+    const float footprint = 2.0f * std::tan(0.5f * fovy) / float(b.a.size);
+    b.distance = b.base.heightScale() / (r * footprint);
+    b.flat_distance = 1.0f / (r * footprint);
+}
+
+void makeSettings(Bench& b) {
+    b.relief.mode = RenderMode::Relief;
+    b.relief.light = b.light;
+    b.btf = b.relief;
+    b.btf.mode = RenderMode::Btf;
+    b.btf.interpolation = parseInterpolation(b.a.interp);
+}
+
+// The images of one view: the references, the BTF per lookup with its flat reference, and
+// the flat baseline.
+struct ViewImages {
+    Image gt, relief_ss, relief_alg5;
+    std::vector<Image> btfs, references;  // per kLookups
+    Image flat_ref, flat_image;
+};
+
+// The curved relief (scaling at the ray's height and as algorithm 5 has it) and the BTF per
+// lookup with its flat reference, K x K samples per pixel where a reference.
+void renderCurved(Bench& b, const ViewSpec& view, ViewImages& images) {
+    ViewSpec big = view;
+    big.width = big.height = b.a.size * b.a.ss;
+    const Camera camera = makeCamera(b.package.info, view);
+    const Camera big_camera = makeCamera(b.package.info, big);
+    b.renderer.options() = b.defaults;
+    b.renderer.options().scale_at_height = true;
+    images.relief_ss = boxDown(b.curved.render(big_camera, b.relief), b.a.ss);
+    b.renderer.options().scale_at_height = false;
+    images.relief_alg5 = boxDown(b.curved.render(big_camera, b.relief), b.a.ss);
+    b.renderer.options() = b.defaults;
+    for (const Lookup& lookup : kLookups) {
+        b.useLookup(lookup);
+        images.btfs.push_back(b.curved.render(camera, b.btf));
+        b.renderer.options().flat_reference = true;
+        images.references.push_back(boxDown(b.curved.render(big_camera, b.btf), b.a.ss));
+        b.renderer.options().flat_reference = false;
+    }
+    b.renderer.options() = b.defaults;
+}
+
+// The flat baseline: the same view of a 16 x 16 tile patch at the distance of lod 0.
+void renderFlat(Bench& b, const ViewSpec& view, ViewImages& images) {
+    ViewSpec flat_view = view;
+    flat_view.distance = b.flat_distance;
+    ViewSpec flat_big = flat_view;
+    flat_big.width = flat_big.height = b.a.size * b.a.ss;
+    RenderSettings flat_relief = b.relief, flat_btf = b.btf;
+    flat_relief.repeat = flat_btf.repeat = Bench::kFlatRepeat;
+    const PackageInfo& info = b.flat.textures().info();
+    images.flat_ref =
+        boxDown(b.flat.render(makeCamera(info, flat_big, Bench::kFlatRepeat), flat_relief), b.a.ss);
+    images.flat_image = b.flat.render(makeCamera(info, flat_view, Bench::kFlatRepeat), flat_btf);
+}
+
+ViewImages renderView(Bench& b, float theta, double& gt_seconds, double& gl_seconds) {
+    const ViewSpec view = b.orbit(theta);
+    const Camera camera = makeCamera(b.package.info, view);
+    ViewImages images;
+    Timer gt_timer;
+    CurvedTraceOptions trace;
+    trace.samples_per_axis = b.a.ss;
+    images.gt =
+        b.tracer.render({camera.eye, camera.inv_view_proj, b.a.size, b.a.size}, b.light, trace);
+    gt_seconds += gt_timer.seconds();
+    Timer gl_timer;
+    renderCurved(b, view, images);
+    renderFlat(b, view, images);
+    gl_seconds += gl_timer.seconds();
+    return images;
+}
+
+nlohmann::json compareView(float theta, const ViewImages& im) {
+    const std::vector<const Image*> masks = {&im.gt, &im.relief_ss, &im.relief_alg5, &im.btfs[0]};
+    nlohmann::json v;
+    v["theta"] = theta;
+    v["mean_radiance"] = meanRadiance(im.gt, masks);
+    v["relief_vs_embree"] = compare(im.relief_ss, im.gt, masks);
+    v["relief_alg5_vs_embree"] = compare(im.relief_alg5, im.gt, masks);
+    v["coverage_disagreement"] = coverageDisagreement(im.relief_ss, im.gt);
+    v["coverage_disagreement_alg5"] = coverageDisagreement(im.relief_alg5, im.gt);
+    for (size_t k = 0; k < im.btfs.size(); ++k)
+        v["btf"][kLookups[k].name] = {
+            {"vs_relief", compare(im.btfs[k], im.relief_ss, masks)},
+            {"vs_embree", compare(im.btfs[k], im.gt, masks)},
+            {"vs_flat_reference", compare(im.btfs[k], im.references[k], masks)},
+            {"flat_reference_vs_relief", compare(im.references[k], im.relief_ss, masks)}};
+    const std::vector<const Image*> flat_masks = {&im.flat_ref, &im.flat_image};
+    v["flat_btf_vs_relief"] = compare(im.flat_image, im.flat_ref, flat_masks);
+    v["flat_mean_radiance"] = meanRadiance(im.flat_ref, flat_masks);
+    return v;
+}
+
+void writeViewImages(const fs::path& dir, const ViewImages& im) {
+    writeExr(dir / "embree.exr", im.gt);
+    writeExr(dir / "relief.exr", im.relief_ss);
+    writeExr(dir / "relief_alg5.exr", im.relief_alg5);
+    for (size_t k = 0; k < im.btfs.size(); ++k) {
+        writeExr(dir / (std::string("btf_") + kLookups[k].name + ".exr"), im.btfs[k]);
+        writeExr(dir / (std::string("flat_reference_") + kLookups[k].name + ".exr"),
+                 im.references[k]);
+    }
+    writeExr(dir / "flat_relief.exr", im.flat_ref);
+    writeExr(dir / "flat_btf.exr", im.flat_image);
+}
+
+// The mixed renderer's transition (fig. 5.7) at `theta`: lod biased as if the object moved
+// away, for the thesis's lookup and the hit lookup. Returns the biases.
+nlohmann::json renderStrip(Bench& b, float theta) {
     nlohmann::json strip = nlohmann::json::array();
-    {
-        const Camera camera = makeCamera(package.info, orbit(a.views[image_view]));
-        RenderSettings mixed = btf;
-        mixed.mode = RenderMode::Mixed;
-        for (float bias : {-1.5f, -0.5f, 0.5f, 1.5f}) {
-            mixed.lod_bias = bias;
-            char name[64];
-            for (const Lookup& lookup : {kLookups[0], kLookups[2]}) {
-                renderer.options().btf_frame = lookup.frame;
-                renderer.options().btf_point = lookup.point;
-                std::snprintf(name, sizeof(name), "mixed_%s_%+.1f.exr", lookup.name, double(bias));
-                writeExr(a.out / "images" / name, curved.render(camera, mixed));
-            }
-            strip.push_back(bias);
+    const Camera camera = makeCamera(b.package.info, b.orbit(theta));
+    RenderSettings mixed = b.btf;
+    mixed.mode = RenderMode::Mixed;
+    for (float bias : {-1.5f, -0.5f, 0.5f, 1.5f}) {
+        mixed.lod_bias = bias;
+        char name[64];
+        for (const Lookup& lookup : {kLookups[0], kLookups[2]}) {
+            b.useLookup(lookup);
+            std::snprintf(name, sizeof(name), "mixed_%s_%+.1f.exr", lookup.name, double(bias));
+            writeExr(b.a.out / "images" / name, b.curved.render(camera, mixed));
         }
-        renderer.options() = defaults;
+        strip.push_back(bias);
     }
+    b.renderer.options() = b.defaults;
+    return strip;
+}
 
-    // Frame times of the lookups (llvmpipe: compare them with each other only).
+// Frame times of the lookups and the relief at `theta` (llvmpipe: compare them with each
+// other only).
+nlohmann::json timeLookups(Bench& b, float theta) {
     nlohmann::json timing;
-    {
-        const Camera camera = makeCamera(package.info, orbit(a.views[image_view]));
-        for (const Lookup& lookup : kLookups) {
-            renderer.options().btf_frame = lookup.frame;
-            renderer.options().btf_point = lookup.point;
-            timing[lookup.name] = curved.time(camera, btf, 3).median_ms;
-        }
-        renderer.options() = defaults;
-        timing["relief"] = curved.time(camera, relief, 3).median_ms;
+    const Camera camera = makeCamera(b.package.info, b.orbit(theta));
+    for (const Lookup& lookup : kLookups) {
+        b.useLookup(lookup);
+        timing[lookup.name] = b.curved.time(camera, b.btf, 3).median_ms;
     }
+    b.renderer.options() = b.defaults;
+    timing["relief"] = b.curved.time(camera, b.relief, 3).median_ms;
+    return timing;
+}
 
+// The run's settings and geometry, as curved.json has them beside the measurements.
+nlohmann::json settingsJson(const Bench& b) {
+    const Args& a = b.a;
     nlohmann::json out;
     out["scene"] = a.scene.string();
     out["package"] = a.package.string();
@@ -426,18 +457,57 @@ int run(int argc, char** argv) {
     out["phi"] = a.phi;
     out["light"] = a.light;
     out["interp"] = a.interp;
-    out["resolution"] = package.info.resolution;
-    out["height_scale"] = base.heightScale();
-    out["repeat"] = {base.repeat().x, base.repeat().y};
+    out["resolution"] = b.package.info.resolution;
+    out["height_scale"] = b.base.heightScale();
+    out["repeat"] = {b.base.repeat().x, b.base.repeat().y};
     out["blur_block"] = kBlurBlock;
-    out["shell_margin"] = renderer.shellMargin();
-    out["step_texels"] = defaults.step_texels;
-    out["height_steps"] = defaults.height_steps;
-    out["binary_steps"] = relief.binary_steps;
-    out["volume_thickness"] = base.heightScale() * package.info.depth;
-    out["distance"] = distance;
-    out["flat_distance"] = flat_distance;
-    out["flat_repeat"] = flat_repeat;
+    out["shell_margin"] = b.renderer.shellMargin();
+    out["step_texels"] = b.defaults.step_texels;
+    out["height_steps"] = b.defaults.height_steps;
+    out["binary_steps"] = b.relief.binary_steps;
+    out["volume_thickness"] = b.base.heightScale() * b.package.info.depth;
+    out["distance"] = b.distance;
+    out["flat_distance"] = b.flat_distance;
+    out["flat_repeat"] = Bench::kFlatRepeat;
+    return out;
+}
+
+int run(int argc, char** argv) {
+    const Args a = parseArgs(argc, argv);
+    Timer total;
+    const Scene scene = loadScene(a.scene, a.overrides);
+    const BaseSurface base = BaseSurface::fromScene(scene);
+    if (!base.curved()) throw Error(a.scene.string() + ": the scene's base is not curved");
+    const Package package = readCurvedPackage(a.package);
+    const glm::vec3 light = parseLight(a.light);
+    fs::create_directories(a.out / "images");
+
+    Timer setup;
+    const CurvedTracer tracer(scene);
+    HeadlessRenderer curved(package);
+    HeadlessRenderer flat(withPlaneBase(package));
+    const double setup_seconds = setup.seconds();
+    CurvedRenderer& renderer = *curved.curved();
+    Bench b{a,     package, base, tracer, curved, flat, renderer, renderer.options(),
+            light, 0.0f,    0.0f, {},     {}};
+    curved.context().makeCurrent();  // the flat renderer's context was made current last
+    writeMaps(a.out / "images", renderer.maps());
+    placeCameras(b);
+    makeSettings(b);
+
+    nlohmann::json views = nlohmann::json::array();
+    const size_t image_view = a.views.size() / 2;
+    double gt_seconds = 0.0, gl_seconds = 0.0;
+    for (size_t n = 0; n < a.views.size(); ++n) {
+        const ViewImages images = renderView(b, a.views[n], gt_seconds, gl_seconds);
+        views.push_back(compareView(a.views[n], images));
+        logInfo("bench-gl_curved: view " + std::to_string(int(a.views[n])) + " done");
+        if (n == image_view) writeViewImages(a.out / "images", images);
+    }
+    const nlohmann::json strip = renderStrip(b, a.views[image_view]);
+    const nlohmann::json timing = timeLookups(b, a.views[image_view]);
+
+    nlohmann::json out = settingsJson(b);
     out["image_view"] = a.views[image_view];
     out["strip_bias"] = strip;
     out["views"] = views;

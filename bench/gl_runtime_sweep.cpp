@@ -34,8 +34,10 @@
 #include "core/degrees.h"
 #include "core/directions.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/log.h"
 #include "core/math.h"
+#include "core/names.h"
 #include "core/package_surface.h"
 #include "core/scene.h"
 #include "runtime/gl_context.h"
@@ -52,6 +54,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -91,7 +94,7 @@ int setIndex(float theta_deg, float phi_deg) {
 }
 
 struct Config {
-    std::string kind;  // "btf" or "relief"
+    RenderMode mode;  // Btf or Relief; the JSON's "kind" is its name
     Interpolation interpolation = Interpolation::Full;
     std::array<int, 3> components{-1, -1, -1};
     int steps = 0;
@@ -129,7 +132,7 @@ json timingJson(const std::vector<FrameTiming>& rounds) {
 
 RenderSettings renderSettings(const Config& config) {
     RenderSettings settings;
-    if (config.kind == "btf") {
+    if (config.mode == RenderMode::Btf) {
         settings.mode = RenderMode::Btf;
         settings.interpolation = config.interpolation;
         settings.components = config.components;
@@ -142,10 +145,11 @@ RenderSettings renderSettings(const Config& config) {
 }
 
 std::string configName(const Config& config) {
-    if (config.kind == "relief") return "relief " + std::to_string(config.steps) + " steps";
+    if (config.mode == RenderMode::Relief)
+        return "relief " + std::to_string(config.steps) + " steps";
     const auto& c = config.components;
-    return std::string("btf ") + interpolationName(config.interpolation) + " " +
-           std::to_string(c[0]) + "/" + std::to_string(c[1]) + "/" + std::to_string(c[2]);
+    return std::string("btf ") + toString(config.interpolation) + " " + std::to_string(c[0]) + "/" +
+           std::to_string(c[1]) + "/" + std::to_string(c[2]);
 }
 
 // Mean MSE and coverage agreement over a set of pair metrics.
@@ -173,101 +177,117 @@ void usage() {
         "[--threads N] [-o FILE.json]\n");
 }
 
-int run(int argc, char** argv) {
+struct Options {
     std::string scene_name = "stones", out, pair_set = "all";
     int resolution = 64, height_size = 512, width = 1024, height = 768, frames = 2, rounds = 3;
     int threads = 0;
     std::pair<float, float> view{45.0f, 30.0f}, light{30.0f, 45.0f};
     std::vector<std::array<int, 3>> presets = {{16, 4, 4}, {8, 2, 2}, {4, 1, 1}};
     std::vector<int> steps = {16, 32, 64, 128, 256, 1024};
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        const bool has_value = i + 1 < argc;
-        if (arg == "--scene" && has_value)
-            scene_name = argv[++i];
-        else if (arg == "--resolution" && has_value)
-            resolution = parseCount(argv[++i], "--resolution", 8, 4096);
-        else if (arg == "--height-size" && has_value)
-            height_size = parseCount(argv[++i], "--height-size", 2, 16384);
-        else if (arg == "--size" && has_value) {
-            const std::string s = argv[++i];
-            const auto x = s.find('x');
-            if (x == std::string::npos) throw Error("--size: '" + s + "' is not WxH");
-            width = parseCount(s.substr(0, x), "--size", 1, 8192);
-            height = parseCount(s.substr(x + 1), "--size", 1, 8192);
-        } else if (arg == "--frames" && has_value)
-            frames = parseCount(argv[++i], "--frames", 1, 1000);
-        else if (arg == "--rounds" && has_value)
-            rounds = parseCount(argv[++i], "--rounds", 1, 100);
-        else if (arg == "--view" && has_value)
-            view = parseAngles(argv[++i], "--view");
-        else if (arg == "--light" && has_value)
-            light = parseAngles(argv[++i], "--light");
-        else if (arg == "--presets" && has_value) {
-            presets.clear();
-            for (const std::string& p : split(argv[++i], ';'))
-                presets.push_back(parsePreset(p, arg));
-        } else if (arg == "--steps" && has_value) {
-            steps.clear();
-            for (const std::string& s : split(argv[++i], ','))
-                steps.push_back(parseCount(s, "--steps", 1, 65536));
-        } else if (arg == "--pairs" && has_value) {
-            pair_set = argv[++i];
-            if (pair_set != "on" && pair_set != "between" && pair_set != "all")
-                throw Error("--pairs: '" + pair_set + "' (on, between or all)");
-        } else if (arg == "--threads" && has_value)
-            threads = parseCount(argv[++i], "--threads", 1, 1024);
-        else if ((arg == "-o" || arg == "--out") && has_value)
-            out = argv[++i];
-        else {
+};
+
+// --size WxH into `o`.
+void parseSize(const std::string& s, Options& o) {
+    const auto x = s.find('x');
+    if (x == std::string::npos) throw Error("--size: '" + s + "' is not WxH");
+    o.width = parseCount(s.substr(0, x), "--size", 1, 8192);
+    o.height = parseCount(s.substr(x + 1), "--size", 1, 8192);
+}
+
+// Applies the flag at argv[i] (and its value, advancing i); false for an unknown flag or one
+// missing its value.
+bool parseFlag(Options& o, int argc, char** argv, int& i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) return false;
+    const std::string value = argv[++i];
+    if (arg == "--scene")
+        o.scene_name = value;
+    else if (arg == "--resolution")
+        o.resolution = parseCount(value, "--resolution", kResolution);
+    else if (arg == "--height-size")
+        o.height_size = parseCount(value, "--height-size", kHeightSize);
+    else if (arg == "--size")
+        parseSize(value, o);
+    else if (arg == "--frames")
+        o.frames = parseCount(value, "--frames", 1, 1000);
+    else if (arg == "--rounds")
+        o.rounds = parseCount(value, "--rounds", 1, 100);
+    else if (arg == "--view")
+        o.view = parseAngles(value, "--view");
+    else if (arg == "--light")
+        o.light = parseAngles(value, "--light");
+    else if (arg == "--presets") {
+        o.presets.clear();
+        for (const std::string& p : split(value, ';')) o.presets.push_back(parsePreset(p, arg));
+    } else if (arg == "--steps") {
+        o.steps.clear();
+        for (const std::string& n : split(value, ','))
+            o.steps.push_back(parseCount(n, "--steps", 1, 65536));
+    } else if (arg == "--pairs") {
+        o.pair_set = value;
+        if (value != "on" && value != "between" && value != "all")
+            throw Error("--pairs: '" + value + "' (on, between or all)");
+    } else if (arg == "--threads")
+        o.threads = parseCount(value, "--threads", 1, 1024);
+    else if (arg == "-o" || arg == "--out")
+        o.out = value;
+    else
+        return false;
+    return true;
+}
+
+// The flags, or nullopt after printing the usage line.
+std::optional<Options> parseOptions(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i)
+        if (!parseFlag(o, argc, argv, i)) {
             usage();
-            return 2;
+            return std::nullopt;
         }
-    }
-    if (presets.empty()) throw Error("--presets: no preset");
-    std::unique_ptr<tbb::global_control> limit;
-    if (threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(threads));
-    setLogLevel(LogLevel::Quiet);
+    if (o.presets.empty()) throw Error("--presets: no preset");
+    return o;
+}
 
-    // The package holds the most components any preset asks for, per channel.
-    std::array<int, 3> package_components{0, 0, 0};
+// The package holds the most components any preset asks for, per channel.
+std::array<int, 3> packageComponents(const std::vector<std::array<int, 3>>& presets) {
+    std::array<int, 3> most{0, 0, 0};
     for (const auto& p : presets)
-        for (int c = 0; c < 3; ++c) package_components[c] = std::max(package_components[c], p[c]);
-    Scene scene = loadScene(
-        fs::path(BTF_SOURCE_DIR) / "scenes" / (scene_name + ".json"),
-        {"btf.resolution=" + std::to_string(resolution), "btf.spp=1",
-         "height.size=" + std::to_string(height_size), "btf.mean=fit",
-         "btf.components=" + std::to_string(package_components[0]) + "/" +
-             std::to_string(package_components[1]) + "/" + std::to_string(package_components[2])});
+        for (int c = 0; c < 3; ++c) most[c] = std::max(most[c], p[c]);
+    return most;
+}
+
+Scene loadSweepScene(const Options& o, const std::array<int, 3>& components) {
+    Scene scene =
+        loadScene(fs::path(BTF_SOURCE_DIR) / "scenes" / (o.scene_name + ".json"),
+                  {"btf.resolution=" + std::to_string(o.resolution), "btf.spp=1",
+                   "height.size=" + std::to_string(o.height_size), "btf.mean=fit",
+                   "btf.components=" + std::to_string(components[0]) + "/" +
+                       std::to_string(components[1]) + "/" + std::to_string(components[2])});
     scene.bounces = 0;  // the GL relief renderer has no interreflection (check/check.h)
+    return scene;
+}
 
-    Timer timer;
-    const Tracer tracer(scene);
-    const RawBtf raw = tracer.traceBtf({false, {}, nullptr});
-    const double trace_seconds = timer.seconds();
-    timer.reset();
-    const CompressedBtf btf = compressBtf(raw, scene.btf);
-    const double compress_seconds = timer.seconds();
-    const Package package = packBtf(btf, scene);
-    HeadlessRenderer gl(package);
-    const PackageInfo& info = gl.textures().info();
-
+std::vector<Pair> selectPairs(const std::string& pair_set) {
     std::vector<Pair> pairs;
     for (const Pair& p : kPairs)
         if (pair_set == "all" || p.on_set == (pair_set == "on")) pairs.push_back(p);
-    // The Embree references, once per pair.
+    return pairs;
+}
+
+// The Embree references, once per pair.
+std::vector<Image> renderReferences(const Tracer& tracer, const std::vector<Pair>& pairs) {
     std::vector<Image> references;
-    timer.reset();
     for (const Pair& p : pairs)
         references.push_back(tracer.renderImage({radians(p.view_theta), radians(p.view_phi)},
                                                 {radians(p.light_theta), radians(p.light_phi)}));
-    const double reference_seconds = timer.seconds();
+    return references;
+}
 
-    // The floor under every BTF error on the set: the package's own CPU reconstruction
-    // (core/package.h, all its components, direct mean) against the same references, with the
-    // references' coverage (the package does not know which pixels are empty).
+// The floor under every BTF error on the set: the package's own CPU reconstruction
+// (core/package.h, all its components, direct mean) against the same references, with the
+// references' coverage (the package does not know which pixels are empty).
+std::vector<PairMetrics> floorMetrics(const Package& package, const std::vector<Pair>& pairs,
+                                      const std::vector<Image>& references) {
     std::vector<PairMetrics> floor;
     for (size_t i = 0; i < pairs.size(); ++i) {
         const Pair& p = pairs[i];
@@ -282,60 +302,70 @@ int run(int argc, char** argv) {
             }
         floor.push_back(compareRenders(rgba, references[i]));
     }
+    return floor;
+}
 
+// Every interpolation at every preset, then the relief renderer at every step count.
+std::vector<Config> makeConfigs(const Options& o) {
     std::vector<Config> configs;
     for (const Interpolation i :
          {Interpolation::Nearest, Interpolation::Mean, Interpolation::Full, Interpolation::Fit})
-        for (const auto& p : presets) configs.push_back({"btf", i, p, 0});
-    for (const int n : steps) configs.push_back({"relief", Interpolation::Full, {-1, -1, -1}, n});
+        for (const auto& p : o.presets) configs.push_back({RenderMode::Btf, i, p, 0});
+    for (const int n : o.steps)
+        configs.push_back({RenderMode::Relief, Interpolation::Full, {-1, -1, -1}, n});
+    return configs;
+}
 
-    ViewSpec timing_view;
-    timing_view.theta = radians(view.first);
-    timing_view.phi = radians(view.second);
-    timing_view.width = width;
-    timing_view.height = height;
-    const Camera timing_camera = makeCamera(info, timing_view);
-
-    // Errors, one configuration at a time.
-    json results = json::array();
-    for (const Config& config : configs) {
-        RenderSettings settings = renderSettings(config);
-        std::vector<PairMetrics> on, between, all;
-        for (size_t i = 0; i < pairs.size(); ++i) {
-            const Pair& p = pairs[i];
-            ViewSpec spec;
-            spec.theta = radians(p.view_theta);
-            spec.phi = radians(p.view_phi);
-            spec.rectified = true;
-            spec.width = spec.height = resolution;
-            settings.light = Direction{radians(p.light_theta), radians(p.light_phi)}.vector();
-            const PairMetrics m =
-                compareRenders(gl.render(makeCamera(info, spec), settings), references[i]);
-            (p.on_set ? on : between).push_back(m);
-            all.push_back(m);
-        }
-        json entry = {
-            {"kind", config.kind},
-            {"error",
-             {{"on", errorJson(on)}, {"between", errorJson(between)}, {"all", errorJson(all)}}}};
-        if (config.kind == "btf") {
-            entry["interpolation"] = interpolationName(config.interpolation);
-            entry["components"] = config.components;
-        } else {
-            entry["steps"] = config.steps;
-        }
-        results.push_back(entry);
+// One configuration's errors against the references over every pair, rendered in the
+// rectified framing at R x R.
+json measureErrors(const Config& config, HeadlessRenderer& gl, const std::vector<Pair>& pairs,
+                   const std::vector<Image>& references, int resolution) {
+    const PackageInfo& info = gl.textures().info();
+    RenderSettings settings = renderSettings(config);
+    std::vector<PairMetrics> on, between, all;
+    for (size_t i = 0; i < pairs.size(); ++i) {
+        const Pair& p = pairs[i];
+        ViewSpec spec;
+        spec.theta = radians(p.view_theta);
+        spec.phi = radians(p.view_phi);
+        spec.rectified = true;
+        spec.width = spec.height = resolution;
+        settings.light = Direction{radians(p.light_theta), radians(p.light_phi)}.vector();
+        const PairMetrics m =
+            compareRenders(gl.render(makeCamera(info, spec), settings), references[i]);
+        (p.on_set ? on : between).push_back(m);
+        all.push_back(m);
     }
+    json entry = {
+        {"kind", toString(config.mode)},
+        {"error",
+         {{"on", errorJson(on)}, {"between", errorJson(between)}, {"all", errorJson(all)}}}};
+    if (config.mode == RenderMode::Btf) {
+        entry["interpolation"] = toString(config.interpolation);
+        entry["components"] = config.components;
+    } else {
+        entry["steps"] = config.steps;
+    }
+    return entry;
+}
 
-    // Frame times in rounds, every configuration once per round: on a shared machine the
-    // load drifts over seconds, and interleaving spreads it over all configurations alike
-    // instead of favouring whichever ran in a quiet moment.
+// Frame times in rounds, every configuration once per round: on a shared machine the load
+// drifts over seconds, and interleaving spreads it over all configurations alike instead of
+// favouring whichever ran in a quiet moment. Adds "timing" to each of `results`.
+void timeConfigs(const std::vector<Config>& configs, HeadlessRenderer& gl, const Options& o,
+                 json& results) {
+    ViewSpec timing_view;
+    timing_view.theta = radians(o.view.first);
+    timing_view.phi = radians(o.view.second);
+    timing_view.width = o.width;
+    timing_view.height = o.height;
+    const Camera timing_camera = makeCamera(gl.textures().info(), timing_view);
     std::vector<std::vector<FrameTiming>> timings(configs.size());
-    for (int round = 0; round < rounds; ++round)
+    for (int round = 0; round < o.rounds; ++round)
         for (size_t k = 0; k < configs.size(); ++k) {
             RenderSettings settings = renderSettings(configs[k]);
-            settings.light = Direction{radians(light.first), radians(light.second)}.vector();
-            timings[k].push_back(gl.time(timing_camera, settings, frames));
+            settings.light = Direction{radians(o.light.first), radians(o.light.second)}.vector();
+            timings[k].push_back(gl.time(timing_camera, settings, o.frames));
         }
     for (size_t k = 0; k < configs.size(); ++k) {
         results[k]["timing"] = timingJson(timings[k]);
@@ -345,43 +375,84 @@ int run(int argc, char** argv) {
                      results[k]["error"]["between"]["mse"].get<double>(),
                      results[k]["timing"]["median_ms"].get<double>());
     }
+}
 
-    json pair_list = json::array();
+json pairsJson(const std::vector<Pair>& pairs) {
+    json list = json::array();
     for (const Pair& p : pairs)
-        pair_list.push_back({{"view", {p.view_theta, p.view_phi}},
-                             {"light", {p.light_theta, p.light_phi}},
-                             {"set", p.on_set ? "on" : "between"}});
-    const json result = {
-        {"bench", "gl_runtime_sweep"},
-        {"renderer", gl.context().renderer()},
-        {"settings",
-         {{"scene", scene_name},
-          {"resolution", resolution},
-          {"height_size", height_size},
-          {"package_components", package_components},
-          {"size", {width, height}},
-          {"frames", frames},
-          {"rounds", rounds},
-          {"view", {view.first, view.second}},
-          {"light", {light.first, light.second}},
-          {"threads", threads},
-          {"error",
-           "MSE over pixels both renderers cover, RGB, rectified R x R, against "
-           "Embree at 1 spp; mean over the pairs of each set"},
-          {"timing",
-           "orbit camera at view, lod 0 for the BTF, glFinish per frame; rounds x (1 "
-           "untimed + frames timed) per configuration, interleaved"}}},
-        {"seconds",
-         {{"trace", trace_seconds},
-          {"compress", compress_seconds},
-          {"references", reference_seconds},
-          {"upload", gl.uploadSeconds()}}},
-        {"pairs", pair_list},
-        {"package_reconstruction", {{"on", errorJson(floor)}}},
-        {"configs", results},
-        {"textures", textureJson(gl.textures().textures())}};
+        list.push_back({{"view", {p.view_theta, p.view_phi}},
+                        {"light", {p.light_theta, p.light_phi}},
+                        {"set", p.on_set ? "on" : "between"}});
+    return list;
+}
 
-    bench::writeJson(result, out, 1);
+json settingsJson(const Options& o, const std::array<int, 3>& package_components) {
+    return {{"scene", o.scene_name},
+            {"resolution", o.resolution},
+            {"height_size", o.height_size},
+            {"package_components", package_components},
+            {"size", {o.width, o.height}},
+            {"frames", o.frames},
+            {"rounds", o.rounds},
+            {"view", {o.view.first, o.view.second}},
+            {"light", {o.light.first, o.light.second}},
+            {"threads", o.threads},
+            {"error",
+             "MSE over pixels both renderers cover, RGB, rectified R x R, against "
+             "Embree at 1 spp; mean over the pairs of each set"},
+            {"timing",
+             "orbit camera at view, lod 0 for the BTF, glFinish per frame; rounds x (1 "
+             "untimed + frames timed) per configuration, interleaved"}};
+}
+
+int run(int argc, char** argv) {
+    const std::optional<Options> options = parseOptions(argc, argv);
+    if (!options) return 2;
+    const Options& o = *options;
+    std::unique_ptr<tbb::global_control> limit;
+    if (o.threads > 0)
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(o.threads));
+    setLogLevel(LogLevel::Quiet);
+
+    const std::array<int, 3> package_components = packageComponents(o.presets);
+    const Scene scene = loadSweepScene(o, package_components);
+    Timer timer;
+    const Tracer tracer(scene);
+    const RawBtf raw = tracer.traceBtf({false, {}, nullptr});
+    const double trace_seconds = timer.seconds();
+    timer.reset();
+    const CompressedBtf btf = compressBtf(raw, scene.btf);
+    const double compress_seconds = timer.seconds();
+    const Package package = packBtf(btf, scene);
+    HeadlessRenderer gl(package);
+
+    const std::vector<Pair> pairs = selectPairs(o.pair_set);
+    timer.reset();
+    const std::vector<Image> references = renderReferences(tracer, pairs);
+    const double reference_seconds = timer.seconds();
+    const std::vector<PairMetrics> floor = floorMetrics(package, pairs, references);
+
+    // Errors, one configuration at a time; then the frame times.
+    const std::vector<Config> configs = makeConfigs(o);
+    json results = json::array();
+    for (const Config& config : configs)
+        results.push_back(measureErrors(config, gl, pairs, references, o.resolution));
+    timeConfigs(configs, gl, o, results);
+
+    const json result = {{"bench", "gl_runtime_sweep"},
+                         {"renderer", gl.context().renderer()},
+                         {"settings", settingsJson(o, package_components)},
+                         {"seconds",
+                          {{"trace", trace_seconds},
+                           {"compress", compress_seconds},
+                           {"references", reference_seconds},
+                           {"upload", gl.uploadSeconds()}}},
+                         {"pairs", pairsJson(pairs)},
+                         {"package_reconstruction", {{"on", errorJson(floor)}}},
+                         {"configs", results},
+                         {"textures", textureJson(gl.textures().textures())}};
+    bench::writeJson(result, o.out, 1);
     return 0;
 }
 

@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 
 using namespace btf;
@@ -51,72 +52,86 @@ double largestPrincipalAngle(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b)
     return std::asin(std::min(1.0, sine));
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
     int resolution = 64, components = 16, channel = 0, level = 0;
     bool skip_dense = false;
     std::string raw_file;
     double tolerance = PcaOptions{}.tolerance;
+};
+
+// The flags, or nullopt after printing the usage line.
+std::optional<Options> parseOptions(int argc, char** argv) {
+    Options o;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         if (arg == "--resolution" && i + 1 < argc)
-            resolution = std::atoi(argv[++i]);
+            o.resolution = std::atoi(argv[++i]);
         else if (arg == "--components" && i + 1 < argc)
-            components = std::atoi(argv[++i]);
+            o.components = std::atoi(argv[++i]);
         else if (arg == "--channel" && i + 1 < argc)
-            channel = std::atoi(argv[++i]);
+            o.channel = std::atoi(argv[++i]);
         else if (arg == "--skip-dense")
-            skip_dense = true;
+            o.skip_dense = true;
         else if (arg == "--level" && i + 1 < argc)
-            level = std::atoi(argv[++i]);
+            o.level = std::atoi(argv[++i]);
         else if (arg == "--raw" && i + 1 < argc)
-            raw_file = argv[++i];
+            o.raw_file = argv[++i];
         else if (arg == "--tolerance" && i + 1 < argc)
-            tolerance = std::atof(argv[++i]);
+            o.tolerance = std::atof(argv[++i]);
         else {
             std::fprintf(stderr,
                          "usage: bench-pca [--raw RAW.exr | --resolution R] "
                          "[--level K] [--components N] [--channel 0|1|2] [--tolerance T] "
                          "[--skip-dense]\n");
-            return 2;
+            return std::nullopt;
         }
     }
-    setLogLevel(LogLevel::Quiet);
+    return o;
+}
+
+// The level's matrix of the one channel asked for, or nullopt after naming a level the
+// pyramid does not have.
+std::optional<Eigen::MatrixXf> levelMatrix(const Options& o) {
     Timer timer;
     const RawBtf raw =
-        raw_file.empty() ? syntheticSurfaceBtf(resolution, 0.15f, 7) : readRawBtf(raw_file);
+        o.raw_file.empty() ? syntheticSurfaceBtf(o.resolution, 0.15f, 7) : readRawBtf(o.raw_file);
     const PyramidShape shape = pyramidShape(raw.resolution);
     const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
     std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
     std::array<bool, 3> channels{false, false, false};
-    channels[channel] = true;
-    if (level < 0 || level >= shape.levels()) {
-        std::fprintf(stderr, "bench-pca: --level %d: the pyramid has levels 0..%d\n", level,
+    channels[o.channel] = true;
+    if (o.level < 0 || o.level >= shape.levels()) {
+        std::fprintf(stderr, "bench-pca: --level %d: the pyramid has levels 0..%d\n", o.level,
                      shape.levels() - 1);
-        return 2;
+        return std::nullopt;
     }
-    buildLevelMatrices(raw, shape, coverage, BorderMode::Average, level, level, channels, matrices);
-    const Eigen::MatrixXf& x = matrices[0][channel];  // the one level built
+    buildLevelMatrices(raw, shape, coverage, BorderMode::Average, o.level, o.level, channels,
+                       matrices);
+    Eigen::MatrixXf x = std::move(matrices[0][o.channel]);  // the one level built
     std::printf(
         "level-%d matrix: %ld pixels x %ld images (channel %d) of %s, built in %.2f s; "
         "Spectra tolerance %g\n",
-        level, long(x.rows()), long(x.cols()), channel,
-        raw_file.empty() ? "a synthetic BTF" : raw_file.c_str(), timer.seconds(), tolerance);
-    const double energy = x.cast<double>().squaredNorm();
+        o.level, long(x.rows()), long(x.cols()), o.channel,
+        o.raw_file.empty() ? "a synthetic BTF" : o.raw_file.c_str(), timer.seconds(), o.tolerance);
+    return x;
+}
 
-    struct Run {
-        const char* name;
-        PcaResult result;
-        double error;
-    };
+struct Run {
+    const char* name;
+    PcaResult result;
+    double error;
+};
+
+// One PCA per method (matrix-free, Gram with Spectra, then dense unless skipped), each
+// printed as it finishes.
+std::vector<Run> runMethods(const Eigen::MatrixXf& x, const Options& o, double energy) {
     std::vector<Run> runs;
     for (PcaMethod method : {PcaMethod::MatrixFree, PcaMethod::GramSpectra, PcaMethod::Dense}) {
-        if (method == PcaMethod::Dense && skip_dense) continue;
+        if (method == PcaMethod::Dense && o.skip_dense) continue;
         PcaOptions options;
-        options.components = components;
+        options.components = o.components;
         options.method = method;
-        options.tolerance = tolerance;
+        options.tolerance = o.tolerance;
         PcaResult result = truncatedPca(x, options);
         const double error = residual(x, result);
         std::printf("%-13s %8.3f s  %4d components  %5ld products  relative error %.9f\n",
@@ -124,27 +139,42 @@ int main(int argc, char** argv) {
                     result.matrix_products, error / energy);
         runs.push_back({pcaMethodName(method), std::move(result), error});
     }
-    const Run& spectra = runs[0];
+    return runs;
+}
+
+// The dense solver against the matrix-free one: time with and without forming the Gram
+// matrix, reconstruction error and the angle between the two bases.
+void compareWithDense(const Eigen::MatrixXf& x, const Run& spectra, const Run& dense,
+                      double energy) {
+    Timer gram_timer;
+    const Eigen::MatrixXd gram = gramMatrix(x);
+    const double gram_seconds = gram_timer.seconds();
+    std::printf(
+        "dense / matrix-free time: %.1fx faster (issue target at level 0: >= 20x); without "
+        "forming "
+        "the Gram matrix (%.2f s, double) the dense solver alone is %.1fx slower\n",
+        dense.result.seconds / spectra.result.seconds, gram_seconds,
+        (dense.result.seconds - gram_seconds) / spectra.result.seconds);
+    std::printf(
+        "reconstruction error: matrix-free %.9g, dense %.9g (relative difference "
+        "%.2e)\n",
+        spectra.error / energy, dense.error / energy, (spectra.error - dense.error) / dense.error);
+    std::printf("largest principal angle matrix-free vs dense: %.3e rad\n",
+                largestPrincipalAngle(spectra.result.eigen, dense.result.eigen));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::optional<Options> options = parseOptions(argc, argv);
+    if (!options) return 2;
+    setLogLevel(LogLevel::Quiet);
+    const std::optional<Eigen::MatrixXf> x = levelMatrix(*options);
+    if (!x) return 2;
+    const double energy = x->cast<double>().squaredNorm();
+    const std::vector<Run> runs = runMethods(*x, *options, energy);
     std::printf("matrix-free / gram-spectra time: %.2fx faster\n",
-                runs[1].result.seconds / spectra.result.seconds);
-    if (runs.size() == 3) {
-        const Run& dense = runs[2];
-        Timer gram_timer;
-        const Eigen::MatrixXd gram = gramMatrix(x);
-        const double gram_seconds = gram_timer.seconds();
-        std::printf(
-            "dense / matrix-free time: %.1fx faster (issue target at level 0: >= 20x); without "
-            "forming "
-            "the Gram matrix (%.2f s, double) the dense solver alone is %.1fx slower\n",
-            dense.result.seconds / spectra.result.seconds, gram_seconds,
-            (dense.result.seconds - gram_seconds) / spectra.result.seconds);
-        std::printf(
-            "reconstruction error: matrix-free %.9g, dense %.9g (relative difference "
-            "%.2e)\n",
-            spectra.error / energy, dense.error / energy,
-            (spectra.error - dense.error) / dense.error);
-        std::printf("largest principal angle matrix-free vs dense: %.3e rad\n",
-                    largestPrincipalAngle(spectra.result.eigen, dense.result.eigen));
-    }
+                runs[1].result.seconds / runs[0].result.seconds);
+    if (runs.size() == 3) compareWithDense(*x, runs[0], runs[2], energy);
     return 0;
 }

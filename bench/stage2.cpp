@@ -9,6 +9,7 @@
 // tracer, so the peak is stage 2's own (plus reading the raw file).
 #include "synth/stage2.h"
 #include "core/log.h"
+#include "core/names.h"
 #include "core/scene.h"
 #include "synth/raw_io.h"
 #include "synth/trace.h"
@@ -20,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,101 +42,126 @@ double currentRssMiB() {
     return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
     std::string scene_file = std::string(BTF_SOURCE_DIR) + "/scenes/stones.json";
     std::vector<std::string> sets = {"btf.spp=1"};
     std::string from_raw, raw_out, output;
-    Stage2Options options;
+    Stage2Options stage2;
+};
+
+// The flags, or nullopt after printing the usage line.
+std::optional<Options> parseOptions(int argc, char** argv) {
+    Options o;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         if (arg == "--set" && i + 1 < argc)
-            sets.push_back(argv[++i]);
+            o.sets.push_back(argv[++i]);
         else if (arg == "--from-raw" && i + 1 < argc)
-            from_raw = argv[++i];
+            o.from_raw = argv[++i];
         else if (arg == "--raw-out" && i + 1 < argc)
-            raw_out = argv[++i];
+            o.raw_out = argv[++i];
         else if (arg == "-o" && i + 1 < argc)
-            output = argv[++i];
+            o.output = argv[++i];
         else if (arg == "--no-errors")
-            options.measure_errors = false;
+            o.stage2.measure_errors = false;
         else if (!arg.empty() && arg[0] != '-')
-            scene_file = arg;
+            o.scene_file = arg;
         else {
             std::fprintf(stderr,
                          "usage: bench-stage2 [SCENE.json] [--set KEY=VALUE ...] "
                          "[--from-raw RAW.exr] [--raw-out RAW.exr] [-o OUT.btf.exr] "
                          "[--no-errors]\n");
-            return 2;
+            return std::nullopt;
         }
     }
+    return o;
+}
+
+void printScene(const Scene& scene) {
+    std::printf(
+        "scene %s: height %d x %d, R %d, spp %d, components %d/%d/%d, border %s, "
+        "mean %s\n",
+        scene.name.c_str(), scene.height.width, scene.height.height, scene.btf.resolution,
+        scene.btf.spp, scene.btf.components[0], scene.btf.components[1], scene.btf.components[2],
+        borderName(scene.btf.border, scene.btf.impute_passes).c_str(), toString(scene.btf.mean));
+}
+
+// Traces the scene, frees the tracer and its heap, then runs stage 2 on the raw BTF.
+nlohmann::json traceThenStage2(const Scene& scene, const Options& o) {
+    RawBtf raw;
+    Timer trace_timer;
+    {
+        const Tracer tracer(scene);
+        raw = tracer.traceBtf({false, {}, nullptr});
+    }
+    std::printf("trace:   %.2f s, RSS now %.0f MiB, peak %.0f MiB\n", trace_timer.seconds(),
+                currentRssMiB(), peakRssMiB());
+    // Hand the tracer's freed heap back to the system, as btf-synth should before
+    // stage 2 (glibc keeps freed small blocks in its arenas otherwise).
+    malloc_trim(0);
+    std::printf("         after malloc_trim: RSS %.0f MiB\n", currentRssMiB());
+    if (!o.raw_out.empty()) writeRawBtf(o.raw_out, raw, {scene.json.dump(), scene.btf.seed});
+    return runStage2(raw, scene, o.output, o.stage2);
+}
+
+void printStats(const nlohmann::json& stats, const Timer& total) {
+    const double raw_mib = stats["raw_bytes"].get<double>() / (1024.0 * 1024.0);
+    const auto& s = stats["seconds"];
+    std::printf("stage 2: %.2f s (compress %.2f, pack %.2f, write %.2f)\n",
+                s["total"].get<double>(), s["compress"].get<double>(), s["pack"].get<double>(),
+                s["write"].get<double>());
+    if (stats.contains("compress")) {
+        const auto& c = stats["compress"];
+        std::printf("         filter %.2f s, pca %.2f s, fit %.2f s, error pass %.2f s\n",
+                    c["seconds"]["filter"].get<double>(), c["seconds"]["pca"].get<double>(),
+                    c["seconds"]["fit"].get<double>(), c["seconds"]["error"].get<double>());
+        std::printf("         MSE Y %.6f Cb %.6f Cr %.6f, RGB %.6f\n",
+                    c["image_mse"]["Y"].get<double>(), c["image_mse"]["Cb"].get<double>(),
+                    c["image_mse"]["Cr"].get<double>(), c["rgb_mse"].get<double>());
+    }
+    std::printf("total:   %.2f s\n", total.seconds());
+    std::printf(
+        "memory:  raw BTF %.0f MiB, peak RSS %.0f MiB = %.2fx the raw BTF "
+        "(target <= 1.5x)\n",
+        raw_mib, peakRssMiB(), peakRssMiB() / raw_mib);
+    std::printf("package: %.0f KiB of textures, file %.0f KiB\n",
+                stats["texture_bytes"]["total"].get<double>() / 1024.0,
+                stats["package_file_bytes"].get<double>() / 1024.0);
+    std::printf("stats:   %s\n", stats.dump().c_str());
+}
+
+void measure(const Options& o) {
+    Timer total;
+    const double rss_start = currentRssMiB();
+    const Scene scene = loadScene(o.scene_file, o.sets);
+    std::printf("RSS at start %.0f MiB, after loading the scene %.0f MiB\n", rss_start,
+                currentRssMiB());
+    printScene(scene);
+    const nlohmann::json stats = o.from_raw.empty()
+                                     ? traceThenStage2(scene, o)
+                                     : runStage2FromRaw(o.from_raw, scene, o.output, o.stage2);
+    printStats(stats, total);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::optional<Options> options = parseOptions(argc, argv);
+    if (!options) return 2;
     setLogLevel(LogLevel::Quiet);
-    const bool temporary_output = output.empty();
+    // Without -o the package goes to a temporary file, removed whatever happens.
+    const bool temporary_output = options->output.empty();
     if (temporary_output)
-        output = (std::filesystem::temp_directory_path() /
-                  ("bench-stage2-" + std::to_string(getpid()) + ".btf.exr"))
-                     .string();
+        options->output = (std::filesystem::temp_directory_path() /
+                           ("bench-stage2-" + std::to_string(getpid()) + ".btf.exr"))
+                              .string();
+    int status = 0;
     try {
-        Timer total;
-        const double rss_start = currentRssMiB();
-        const Scene scene = loadScene(scene_file, sets);
-        std::printf("RSS at start %.0f MiB, after loading the scene %.0f MiB\n", rss_start,
-                    currentRssMiB());
-        std::printf(
-            "scene %s: height %d x %d, R %d, spp %d, components %d/%d/%d, border %d, "
-            "mean %s\n",
-            scene.name.c_str(), scene.height.width, scene.height.height, scene.btf.resolution,
-            scene.btf.spp, scene.btf.components[0], scene.btf.components[1],
-            scene.btf.components[2], int(scene.btf.border),
-            scene.btf.mean == MeanMode::Fit ? "fit" : "direct");
-        RawBtf raw;
-        nlohmann::json stats;
-        if (!from_raw.empty()) {
-            stats = runStage2FromRaw(from_raw, scene, output, options);
-        } else {
-            Timer trace_timer;
-            {
-                const Tracer tracer(scene);
-                raw = tracer.traceBtf({false, {}, nullptr});
-            }
-            std::printf("trace:   %.2f s, RSS now %.0f MiB, peak %.0f MiB\n", trace_timer.seconds(),
-                        currentRssMiB(), peakRssMiB());
-            // Hand the tracer's freed heap back to the system, as btf-synth should before
-            // stage 2 (glibc keeps freed small blocks in its arenas otherwise).
-            malloc_trim(0);
-            std::printf("         after malloc_trim: RSS %.0f MiB\n", currentRssMiB());
-            if (!raw_out.empty()) writeRawBtf(raw_out, raw, {scene.json.dump(), scene.btf.seed});
-            stats = runStage2(raw, scene, output, options);
-        }
-        const double raw_mib = stats["raw_bytes"].get<double>() / (1024.0 * 1024.0);
-        const auto& s = stats["seconds"];
-        std::printf("stage 2: %.2f s (compress %.2f, pack %.2f, write %.2f)\n",
-                    s["total"].get<double>(), s["compress"].get<double>(), s["pack"].get<double>(),
-                    s["write"].get<double>());
-        if (stats.contains("compress")) {
-            const auto& c = stats["compress"];
-            std::printf("         filter %.2f s, pca %.2f s, fit %.2f s, error pass %.2f s\n",
-                        c["seconds"]["filter"].get<double>(), c["seconds"]["pca"].get<double>(),
-                        c["seconds"]["fit"].get<double>(), c["seconds"]["error"].get<double>());
-            std::printf("         MSE Y %.6f Cb %.6f Cr %.6f, RGB %.6f\n",
-                        c["image_mse"]["Y"].get<double>(), c["image_mse"]["Cb"].get<double>(),
-                        c["image_mse"]["Cr"].get<double>(), c["rgb_mse"].get<double>());
-        }
-        std::printf("total:   %.2f s\n", total.seconds());
-        std::printf(
-            "memory:  raw BTF %.0f MiB, peak RSS %.0f MiB = %.2fx the raw BTF "
-            "(target <= 1.5x)\n",
-            raw_mib, peakRssMiB(), peakRssMiB() / raw_mib);
-        std::printf("package: %.0f KiB of textures, file %.0f KiB\n",
-                    stats["texture_bytes"]["total"].get<double>() / 1024.0,
-                    stats["package_file_bytes"].get<double>() / 1024.0);
-        std::printf("stats:   %s\n", stats.dump().c_str());
+        measure(*options);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench-stage2: %s\n", e.what());
-        if (temporary_output) std::filesystem::remove(output);
-        return 1;
+        status = 1;
     }
-    if (temporary_output) std::filesystem::remove(output);
-    return 0;
+    if (temporary_output) std::filesystem::remove(options->output);
+    return status;
 }

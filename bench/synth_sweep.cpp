@@ -73,6 +73,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace btf;
@@ -490,66 +491,69 @@ const char* kUsage =
     "         [--ir-reference-bounces N] [--repeats N] [--threads N] [--json "
     "OUT.json]\n";
 
+// The flags that take one integer, and those that take a list, by the field they set.
+const std::pair<const char*, int Options::*> kNumberFlags[] = {
+    {"--resolution", &Options::resolution},
+    {"--ir-resolution", &Options::ir_resolution},
+    {"--views", &Options::views},
+    {"--reference-spp", &Options::reference_spp},
+    {"--height-spp", &Options::height_spp},
+    {"--ir-reference-samples", &Options::ir_reference_samples},
+    {"--ir-reference-bounces", &Options::ir_reference_bounces},
+    {"--repeats", &Options::repeats},
+    {"--threads", &Options::threads},
+    {"--ir-spp", &Options::ir_spp}};
+const std::pair<const char*, std::vector<int> Options::*> kListFlags[] = {
+    {"--spps", &Options::spps},
+    {"--heights", &Options::heights},
+    {"--bounces", &Options::bounces},
+    {"--samples", &Options::samples}};
+
+// Applies the flag at argv[i] (and its value, advancing i); false for an unknown flag or one
+// missing its value.
+bool parseFlag(Options& o, int argc, char** argv, int& i) {
+    const std::string arg = argv[i];
+    if (arg == "--small") return true;  // applied before the other flags
+    if (i + 1 >= argc) return false;
+    for (const auto& [flag, field] : kNumberFlags)
+        if (arg == flag) {
+            const std::vector<int> list = parseList(argv[++i], arg);
+            if (list.size() != 1) throw Error(arg + ": expected one integer");
+            o.*field = list[0];
+            return true;
+        }
+    for (const auto& [flag, field] : kListFlags)
+        if (arg == flag) {
+            o.*field = parseList(argv[++i], arg);
+            return true;
+        }
+    if (arg == "--scene")
+        o.scene = argv[++i];
+    else if (arg == "--ir-scene")
+        o.ir_scene = argv[++i];
+    else if (arg == "--set")
+        o.sets.push_back(argv[++i]);
+    else if (arg == "--ir-set")
+        o.ir_sets.push_back(argv[++i]);
+    else if (arg == "--json")
+        o.json_out = argv[++i];
+    else if (arg == "--groups")
+        o.groups = bench::split(argv[++i], ',');
+    else
+        return false;
+    return true;
+}
+
 int parseAndRun(int argc, char** argv) {
     Options o;
     // --small first, so flags after it still override its choices whatever their order.
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--small") useSmall(o);
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        const bool value = i + 1 < argc;
-        auto number = [&](int& target) {
-            const std::vector<int> list = parseList(argv[++i], arg);
-            if (list.size() != 1) throw Error(arg + ": expected one integer");
-            target = list[0];
-        };
-        if (arg == "--small")
-            continue;
-        else if (arg == "--scene" && value)
-            o.scene = argv[++i];
-        else if (arg == "--ir-scene" && value)
-            o.ir_scene = argv[++i];
-        else if (arg == "--set" && value)
-            o.sets.push_back(argv[++i]);
-        else if (arg == "--ir-set" && value)
-            o.ir_sets.push_back(argv[++i]);
-        else if (arg == "--resolution" && value)
-            number(o.resolution);
-        else if (arg == "--ir-resolution" && value)
-            number(o.ir_resolution);
-        else if (arg == "--views" && value)
-            number(o.views);
-        else if (arg == "--reference-spp" && value)
-            number(o.reference_spp);
-        else if (arg == "--height-spp" && value)
-            number(o.height_spp);
-        else if (arg == "--ir-reference-samples" && value)
-            number(o.ir_reference_samples);
-        else if (arg == "--ir-reference-bounces" && value)
-            number(o.ir_reference_bounces);
-        else if (arg == "--repeats" && value)
-            number(o.repeats);
-        else if (arg == "--threads" && value)
-            number(o.threads);
-        else if (arg == "--spps" && value)
-            o.spps = parseList(argv[++i], arg);
-        else if (arg == "--heights" && value)
-            o.heights = parseList(argv[++i], arg);
-        else if (arg == "--bounces" && value)
-            o.bounces = parseList(argv[++i], arg);
-        else if (arg == "--samples" && value)
-            o.samples = parseList(argv[++i], arg);
-        else if (arg == "--ir-spp" && value)
-            number(o.ir_spp);
-        else if (arg == "--json" && value)
-            o.json_out = argv[++i];
-        else if (arg == "--groups" && value) {
-            o.groups = bench::split(argv[++i], ',');
-        } else {
+    for (int i = 1; i < argc; ++i)
+        if (!parseFlag(o, argc, argv, i)) {
             std::fprintf(stderr, "%s", kUsage);
             return 2;
         }
-    }
     setLogLevel(LogLevel::Quiet);
     return run(o);
 }
