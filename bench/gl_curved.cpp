@@ -488,6 +488,7 @@ int run(int argc, char** argv) {
     HeadlessRenderer flat(withPlaneBase(package));
     const double setup_seconds = setup.seconds();
     CurvedRenderer& renderer = *curved.curved();
+    // Distances and render settings follow from placeCameras and makeSettings below.
     Bench b{a,     package, base, tracer, curved, flat, renderer, renderer.options(),
             light, 0.0f,    0.0f, {},     {}};
     curved.context().makeCurrent();  // the flat renderer's context was made current last
