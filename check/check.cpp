@@ -6,6 +6,7 @@
 #include "core/degrees.h"
 #include "core/directions.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/log.h"
 #include "core/math.h"
 #include "core/names.h"
@@ -226,19 +227,21 @@ CheckPlan validate(const Scene& scene, const std::vector<ViewLightPair>& pairs,
     plan.size = options.size > 0 ? options.size
                 : plan.curved    ? kCurvedCheckSize
                                  : scene.btf.resolution;
-    if (plan.size < 1 || plan.size > 4096)
-        throw Error("--size must be in [1, 4096], got " + std::to_string(plan.size));
-    if (options.spp < 1 || options.spp > 256)
-        throw Error("--spp must be in [1, 256], got " + std::to_string(options.spp));
+    if (!kCheckSize.admits(plan.size))
+        throw Error("--size must be in " + rangeText(kCheckSize) + ", got " +
+                    std::to_string(plan.size));
+    if (!kCheckSpp.admits(options.spp))
+        throw Error("--spp must be in " + rangeText(kCheckSpp) + ", got " +
+                    std::to_string(options.spp));
     for (const ViewLightPair& p : pairs)
         if (!p.inHemisphere()) throw Error("pair " + p.text() + " outside the hemisphere");
     plan.k = sampleGridSide(options.spp);
     if (plan.k == 0)
         throw Error("--spp must be a square number (k x k samples per pixel), got " +
                     std::to_string(options.spp));
-    if (plan.size * plan.k > 8192)
-        throw Error("--size x sqrt(--spp) must be at most 8192, got " +
-                    std::to_string(plan.size * plan.k));
+    if (!kCheckDrawnSide.admits(plan.size * plan.k))
+        throw Error("--size x sqrt(--spp) must be at most " + std::to_string(kCheckDrawnSide.max) +
+                    ", got " + std::to_string(plan.size * plan.k));
     return plan;
 }
 

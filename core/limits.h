@@ -44,6 +44,23 @@ inline constexpr Limit kLimits[] = {kResolution,   kSpp,        kComponents,
                                     kImputePasses, kBounces,    kBounceSamples,
                                     kTextureSize,  kHeightSize, kBaseRepeat};
 
+// Ranges of command-line values (not scene keys, so not in kLimits, which the scene tests
+// walk), checked where the command line is read.
+// A rendered or traced image's side (btf-view --size, the window, btf-check's Embree images,
+// the curved tracer): OpenGL 4.5 guarantees textures and framebuffers up to 16384.
+inline constexpr Limit kImageSide{"image side", 1, 16384};
+// btf-check: --size (image side per pair), --spp (k x k samples per pixel, each a full image),
+// and the side both renderers then draw, k x size: at 8192 one RGBA float image is 1 GiB.
+inline constexpr Limit kCheckSize{"--size", 1, 4096};
+inline constexpr Limit kCheckSpp{"--spp", 1, 256};
+inline constexpr Limit kCheckDrawnSide{"--size x sqrt(--spp)", 1, 8192};
+// Curved ground truth: samples per pixel and axis (16 x 16 = 256, as btf-check's --spp).
+inline constexpr Limit kCurvedSamplesPerAxis{"samples per axis", 1, 16};
+static_assert(kCheckSize.max <= kCheckDrawnSide.max && kCheckDrawnSide.max <= kImageSide.max,
+              "btf-check's images are traced and rendered images");
+static_assert(kCurvedSamplesPerAxis.max * kCurvedSamplesPerAxis.max == kCheckSpp.max,
+              "btf-check's curved side takes every --spp it admits");
+
 constexpr bool isPowerOfTwo(int64_t x) {
     return x > 0 && (x & (x - 1)) == 0;
 }

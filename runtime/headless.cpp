@@ -1,6 +1,7 @@
 #include "runtime/headless.h"
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/log.h"
 #include "core/relief_map.h"
 #include "runtime/base_maps.h"
@@ -44,9 +45,10 @@ OrbitView orbitFor(const PackageInfo& info, const std::optional<BaseSurface>& ba
 
 Camera cameraFor(const PackageInfo& info, const std::optional<BaseSurface>& base,
                  const ViewSpec& view, int repeat) {
-    if (view.width < 1 || view.height < 1 || view.width > 16384 || view.height > 16384)
+    if (!kImageSide.admits(view.width) || !kImageSide.admits(view.height))
         throw Error("image size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
-                    " outside 1x1 .. 16384x16384");
+                    " outside 1x1 .. " + std::to_string(kImageSide.max) + "x" +
+                    std::to_string(kImageSide.max));
     if (!std::isfinite(view.theta) || !std::isfinite(view.phi) || view.theta < 0.0f ||
         view.theta >= 0.5f * kPi)
         throw Error("view theta must be in [0, 90) degrees");

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/lighting.h"
+#include "core/limits.h"
 #include "core/shared_glsl.h"
 #include "synth/embree_device.h"
 #include "synth/shading_normals.h"
@@ -262,12 +263,14 @@ glm::vec3 CurvedTracer::radiance(const CurvedHit& hit, const glm::vec3& wo, cons
 
 Image CurvedTracer::render(const CurvedCamera& camera, const glm::vec3& light_in,
                            const CurvedTraceOptions& options) const {
-    if (camera.width < 1 || camera.height < 1 || camera.width > 16384 || camera.height > 16384)
+    if (!kImageSide.admits(camera.width) || !kImageSide.admits(camera.height))
         throw Error("curved trace: image size " + std::to_string(camera.width) + " x " +
-                    std::to_string(camera.height) + " outside 1..16384");
+                    std::to_string(camera.height) + " outside 1.." +
+                    std::to_string(kImageSide.max));
     const int k = options.samples_per_axis;
-    if (k < 1 || k > 16)
-        throw Error("curved trace: samples per axis must be in [1, 16], got " + std::to_string(k));
+    if (!kCurvedSamplesPerAxis.admits(k))
+        throw Error("curved trace: samples per axis must be in " +
+                    rangeText(kCurvedSamplesPerAxis) + ", got " + std::to_string(k));
     const float light_length = glm::length(light_in);
     if (!std::isfinite(light_length) || light_length <= 0.0f)
         throw Error("curved trace: the light direction must be finite and non-zero");

@@ -298,7 +298,8 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
       diffuse(s.diffuse, s.tiled, "diffuse"),
       specular(s.specular, s.tiled, "specular") {
     // Within core/limits.h: the scene reader checks them.
-    assert(kResolution.admits(resolution) && kSpp.admits(spp));
+    // btf-check traces images of any side (its --size x sqrt(--spp)), not only BTF resolutions.
+    assert(kImageSide.admits(resolution) && kSpp.admits(spp));
     assert(kBounces.admits(bounces) && kBounceSamples.admits(bounce_samples));
     if (!std::isfinite(s.light_intensity)) throw Error("light.intensity must be finite");
     if (!mesh.flat() && (s.height.width < 2 || s.height.height < 2))

@@ -7,6 +7,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/limits.h"
 #include "core/log.h"
 #include "core/math.h"
 #include "core/package.h"
@@ -189,10 +190,11 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
 
 void validate(const ViewerOptions& options) {
     if (options.frames < 0) throw Error("--frames must be >= 0");
-    if (options.view.width < 1 || options.view.height < 1 || options.view.width > 16384 ||
-        options.view.height > 16384)
+    // Before a window opens (makeCamera checks the same range for every frame).
+    if (!kImageSide.admits(options.view.width) || !kImageSide.admits(options.view.height))
         throw Error("window size " + std::to_string(options.view.width) + "x" +
-                    std::to_string(options.view.height) + " outside 1x1 .. 16384x16384");
+                    std::to_string(options.view.height) + " outside 1x1 .. " +
+                    std::to_string(kImageSide.max) + "x" + std::to_string(kImageSide.max));
     if (!options.screenshot.empty()) requireOutputFolder(options.screenshot, "--screenshot");
 }
 
