@@ -92,29 +92,25 @@ float referenceConeRatio(const Image& height, bool tiled, ConeAlgorithm algorith
     return relief::plainConeRatio(g, algorithm, i, g.rowOf(j));  // rowOf is its own inverse
 }
 
-ReliefMap buildReliefMap(const Image& height, float depth, bool tiled, ConeAlgorithm algorithm) {
-    validate(height, true);
-    if (!(std::isfinite(depth) && depth > 0.0f))
-        throw Error("relief map: depth must be finite and > 0, got " + std::to_string(depth));
-    ReliefMap map;
-    map.width = height.width;
-    map.height = height.height;
-    map.tiled = tiled;
-    map.depth = depth;
-    map.texels = Image(height.width, height.height, kReliefChannels);
-    const Grid g = relief::heightGrid(height, tiled);
-    const int w = g.w;
-    const int h = g.h;
-    const float du = map.spacingU(), dv = map.spacingV();
+namespace {
 
-    // Slopes of the volume height per unit u and v: central differences, one-sided at the
-    // border of a non-tiled map, wrapped when tiled (README, "Surface").
+// Heights and slopes of every texel, cone channel 0. Slopes of the volume height per unit u and
+// v: central differences, one-sided at the border of a non-tiled map, wrapped when tiled
+// (README, "Surface").
+ReliefMap surfaceOf(const Grid& g, float depth) {
+    ReliefMap map;
+    map.width = g.w;
+    map.height = g.h;
+    map.tiled = g.tiled;
+    map.depth = depth;
+    map.texels = Image(g.w, g.h, kReliefChannels);
+    const float du = map.spacingU(), dv = map.spacingV();
     const auto slope = [&](int i, int k, bool along_u) {
-        const int n = along_u ? w : h;
+        const int n = along_u ? g.w : g.h;
         const int c = along_u ? i : k;
         int lo = c - 1;
         int hi = c + 1;
-        if (!tiled) {
+        if (!g.tiled) {
             lo = std::max(lo, 0);
             hi = std::min(hi, n - 1);
         }
@@ -122,19 +118,37 @@ ReliefMap buildReliefMap(const Image& height, float depth, bool tiled, ConeAlgor
         const float b = along_u ? g.atAny(hi, k) : g.atAny(i, hi);
         return depth * (b - a) / (float(hi - lo) * (along_u ? du : dv));  // hi > lo
     };
-
-    const std::vector<float> ratios = relief::coneRatios(g, algorithm);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, g.h), [&](const tbb::blocked_range<int>& rows) {
         for (int k = rows.begin(); k != rows.end(); ++k) {
-            for (int i = 0; i < w; ++i) {
+            for (int i = 0; i < g.w; ++i) {
                 float* texel = map.texels.texel(i, g.rowOf(k));
                 texel[kReliefHeight] = g.at(i, k);
-                texel[kReliefCone] = ratios[size_t(k) * w + i];
+                texel[kReliefCone] = 0.0f;
                 texel[kReliefSlopeU] = slope(i, k, true);
                 texel[kReliefSlopeV] = slope(i, k, false);
             }
         }
     });
+    return map;
+}
+
+}  // namespace
+
+ReliefMap buildReliefSurface(const Image& height, float depth, bool tiled) {
+    validate(height, false);
+    return surfaceOf(relief::heightGrid(height, tiled), depth);
+}
+
+ReliefMap buildReliefMap(const Image& height, float depth, bool tiled, ConeAlgorithm algorithm) {
+    validate(height, true);
+    if (!(std::isfinite(depth) && depth > 0.0f))
+        throw Error("relief map: depth must be finite and > 0, got " + std::to_string(depth));
+    const Grid g = relief::heightGrid(height, tiled);
+    ReliefMap map = surfaceOf(g, depth);
+    const std::vector<float> ratios = relief::coneRatios(g, algorithm);
+    for (int k = 0; k < g.h; ++k)
+        for (int i = 0; i < g.w; ++i)
+            map.texels.texel(i, g.rowOf(k))[kReliefCone] = ratios[size_t(k) * g.w + i];
     return map;
 }
 

@@ -130,6 +130,13 @@ struct ReliefMap {
 ReliefMap buildReliefMap(const Image& height, float depth, bool tiled,
                          ConeAlgorithm algorithm = ConeAlgorithm::Corrected);
 
+// The relief map without its cone ratios (cone channel 0): the same heights and slopes as
+// buildReliefMap, so heightAt and normalAt give the same bits, without the cone search that
+// costs seconds at 512^2 samples. For shading only: never step through it (traceRelief).
+// Throws Error when the image is not 1 channel or smaller than 2 x 2; heights are not checked.
+// depth: finite (0 allowed: every normal is then +z).
+ReliefMap buildReliefSurface(const Image& height, float depth, bool tiled);
+
 // The cone ratio of one sample (column i, row j) computed by the plain algorithm, without the
 // pruning buildReliefMap uses (for Corrected: every ring up to the thesis's loop bound, every
 // texel on it). buildReliefMap must give the same values; tests check that it does. Same

@@ -4,14 +4,15 @@
 #include "core/error.h"
 #include "core/lighting.h"
 #include "core/limits.h"
+#include "core/relief_map.h"
 #include "core/shared_glsl.h"
 #include "synth/embree_device.h"
-#include "synth/shading_normals.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -71,12 +72,13 @@ CurvedTracer::CurvedTracer(const Scene& scene)
     : scene_(scene), base_(BaseSurface::fromScene(scene)) {
     if (!base_.curved())
         throw Error("curved trace: the scene's base is a plane (use the flat tracer)");
-    if (scene.height.channels != 1 || scene.height.width < 2 || scene.height.height < 2)
-        throw Error("curved trace: the height map must be 1 channel and at least 2 x 2");
+    // Every caller passes a loaded scene, whose height slot is 1 channel and at least 2 x 2.
+    assert(scene.height.channels == 1 && scene.height.width >= 2 && scene.height.height >= 2);
+    // Kept: the loader admits values up to 1e300, which overflow to inf as floats.
     if (!std::isfinite(scene.depth) || !std::isfinite(scene.light_intensity))
         throw Error("curved trace: depth and light.intensity must be finite");
-    // Heights and central-difference slopes exactly as the relief map has them (tiled).
-    slopes_ = shadingNormalMap(scene.height, scene.depth, true);
+    // The relief map's heights and slopes (tiled); its cone ratios are not needed here.
+    slopes_ = buildReliefSurface(scene.height, scene.depth, true);
     samples_u_ = scene.height.width;
     samples_v_ = scene.height.height;
     const glm::ivec2 repeat(base_.repeat());

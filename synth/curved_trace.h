@@ -127,7 +127,7 @@ private:
 
     Scene scene_;
     BaseSurface base_;
-    ReliefMap slopes_;  // heights and slopes, no cone ratios (synth/shading_normals.h)
+    ReliefMap slopes_;                   // heights and slopes, no cone ratios (buildReliefSurface)
     int samples_u_ = 0, samples_v_ = 0;  // height map W x H
     int columns_ = 0, rows_ = 0;         // vertex grid; cells: columns_ x cell_rows_
     int cell_rows_ = 0;

@@ -10,7 +10,6 @@
 #include "core/shared_glsl.h"
 #include "synth/rng.h"
 #include "synth/sampling.h"
-#include "synth/shading_normals.h"
 
 #include <sys/mman.h>
 #include <tbb/blocked_range.h>
@@ -301,6 +300,8 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
     // btf-check traces images of any side (its --size x sqrt(--spp)), not only BTF resolutions.
     assert(kImageSide.admits(resolution) && kSpp.admits(spp));
     assert(kBounces.admits(bounces) && kBounceSamples.admits(bounce_samples));
+    // Checked, not asserted: tests and bench hand-build Scenes, and the loader admits
+    // intensities up to 1e300, which overflow to inf as floats.
     if (!std::isfinite(s.light_intensity)) throw Error("light.intensity must be finite");
     if (!mesh.flat() && (s.height.width < 2 || s.height.height < 2))
         throw Error("height map of " + std::to_string(s.height.width) + " x " +
@@ -314,7 +315,7 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
     } else if (!mesh.flat()) {
         // A flat field's normals are all +z (its slopes are 0): no map needed; that also
         // covers depth 0, which buildReliefMap refuses.
-        relief = shadingNormalMap(s.height, s.depth, s.tiled);
+        relief = buildReliefSurface(s.height, s.depth, s.tiled);
     }
     ray_offset = glsl::rayLift(depth);  // the shaders' shadow-ray lift
     origin_height = mesh.maxHeight() + 1e-4f * (1.0f + depth);
