@@ -105,6 +105,14 @@ std::string nameList(const char* last = ", ") {
     return out;
 }
 
+// "none, black, average, impute-N" (or with last = " or ", "... average or impute-N"): for
+// error messages listing the border modes; impute comes last in the table so its N can follow.
+inline std::string borderNameList(const char* last = ", ") {
+    constexpr auto& table = Names<BorderMode>::table;
+    static_assert(table[std::size(table) - 1].value == BorderMode::Impute);
+    return nameList<BorderMode>(last) + "-N";
+}
+
 // "none", "black", "average" or "impute-N".
 inline std::string borderName(BorderMode mode, int impute_passes) {
     if (mode == BorderMode::Impute) return "impute-" + std::to_string(impute_passes);

@@ -42,4 +42,9 @@ std::vector<std::pair<std::string, const Image*>> partsOf(const Package& p, cons
 
 MeanFit meanFitFromImage(const Image& image);
 
+// Throws unless `version` is kPackageFormatVersion. readPackage checks it first, before reading
+// attributes laid out by that version; validatePackage again, since writePackage validates
+// in-memory packages with it.
+void checkFormatVersion(int version, const std::string& where);
+
 }  // namespace btf

@@ -181,8 +181,8 @@ uint64_t seedAttribute(const OIIO::ImageSpec& head, const std::string& where) {
     return seed;
 }
 
-// Packages written before btf:base_shape existed: the base of their btf:scene, where the
-// runtime used to look for it ("plane" when the scene has none).
+// Packages without btf:base_shape carry their base only in btf:scene: read it from there
+// ("plane" when the scene has none) so such packages still load.
 void legacyBase(PackageInfo& info, const std::string& where) {
     const nlohmann::json scene = nlohmann::json::parse(info.scene_json, nullptr, false);
     if (scene.is_discarded()) throw Error(where + ": btf:scene is not valid JSON");
@@ -202,8 +202,8 @@ void readSettings(const OIIO::ImageSpec& head, PackageInfo& info, const std::str
     const std::string border = stringAttribute(head, "btf:border", where);
     const auto parsed = parseBorder(border);
     if (!parsed)
-        throw Error(where + ": btf:border is \"" + border +
-                    "\", expected none, black, average or impute-N");
+        throw Error(where + ": btf:border is \"" + border + "\", expected " +
+                    borderNameList(" or "));
     std::tie(info.border, info.impute_passes) = *parsed;
     info.mean = enumAttribute<MeanMode>(head, "btf:mean", where);
     info.scene_json = stringAttribute(head, "btf:scene", where);
@@ -225,9 +225,7 @@ void readSettings(const OIIO::ImageSpec& head, PackageInfo& info, const std::str
 PackageInfo readHeader(const OIIO::ImageSpec& head, const std::string& where) {
     PackageInfo info;
     info.format_version = intAttribute(head, "btf:format_version", where);
-    if (info.format_version != kPackageFormatVersion)
-        throw Error(where + ": btf:format_version is " + std::to_string(info.format_version) +
-                    ", this build reads " + std::to_string(kPackageFormatVersion));
+    checkFormatVersion(info.format_version, where);
     info.direction_set = stringAttribute(head, "btf:directions", where);
     info.color_space = stringAttribute(head, "btf:color", where);
     info.resolution = intAttribute(head, "btf:resolution", where);

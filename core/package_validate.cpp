@@ -12,6 +12,13 @@
 namespace btf {
 namespace {
 
+void checkFinite(const Image& image, const std::string& where, const std::string& name) {
+    const long bad = findNonFinite(image);
+    if (bad >= 0)
+        throw Error(where + ": part '" + name + "' holds a non-finite value at texel " +
+                    std::to_string(bad / image.channels));
+}
+
 void checkPart(const Image& image, const std::string& where, const std::string& name, int width,
                int height, int channels) {
     if (image.width != width || image.height != height || image.channels != channels)
@@ -22,10 +29,7 @@ void checkPart(const Image& image, const std::string& where, const std::string& 
     if (image.data.size() != size_t(width) * height * channels)
         throw Error(where + ": part '" + name + "' holds " + std::to_string(image.data.size()) +
                     " values, expected " + std::to_string(size_t(width) * height * channels));
-    const long bad = findNonFinite(image);
-    if (bad >= 0)
-        throw Error(where + ": part '" + name + "' holds a non-finite value at texel " +
-                    std::to_string(bad / channels));
+    checkFinite(image, where, name);
 }
 
 // A texture part: 1 x 1 or the relief map's size.
@@ -38,9 +42,7 @@ void checkTexturePart(const Image& image, const Image& relief, const std::string
 }
 
 void checkIdentity(const PackageInfo& info, const std::string& where) {
-    if (info.format_version != kPackageFormatVersion)
-        throw Error(where + ": btf:format_version is " + std::to_string(info.format_version) +
-                    ", this build reads " + std::to_string(kPackageFormatVersion));
+    checkFormatVersion(info.format_version, where);
     if (info.direction_set != kPackageDirectionSet)
         throw Error(where + ": btf:directions is \"" + info.direction_set + "\", expected \"" +
                     kPackageDirectionSet + "\"");
@@ -116,7 +118,8 @@ void checkMeanParts(const Package& p, const std::string& where) {
         throw Error(where + (p.mean_fit ? ": part 'mean_fit' is present but btf:mean is direct"
                                         : ": btf:mean is fit but part 'mean_fit' is missing"));
     if (!p.mean_fit) return;
-    checkPart(meanFitImage(*p.mean_fit), where, "mean_fit", 4, 1, 3);
+    // meanFitImage is always 4 x 1 x 3: only its values can be wrong.
+    checkFinite(meanFitImage(*p.mean_fit), where, "mean_fit");
     const float s = p.mean_fit->shininess;
     if (!(s >= kMinFitShininess && s <= kMaxFitShininess))
         throw Error(where + ": part 'mean_fit' has shininess " + std::to_string(s) +
@@ -155,6 +158,12 @@ void checkSurfaceParts(const Package& p, const std::string& where) {
 }
 
 }  // namespace
+
+void checkFormatVersion(int version, const std::string& where) {
+    if (version != kPackageFormatVersion)
+        throw Error(where + ": btf:format_version is " + std::to_string(version) +
+                    ", this build reads " + std::to_string(kPackageFormatVersion));
+}
 
 void validatePackage(const Package& p, const std::string& where) {
     checkIdentity(p.info, where);

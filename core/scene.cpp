@@ -1,4 +1,4 @@
-// Scene file loading and validation (DESIGN.md, "Scene file", version 1). Texture slots live
+// Scene file loading and validation (README, "Scenes"; version 1). Texture slots live
 // in core/scene_slots.cpp, --set overrides in core/scene_override.cpp, sampling in texture.cpp.
 //
 // Keys and defaults (a key not given takes its default; Scene::json holds the result):
@@ -99,9 +99,9 @@ void readBorder(Reader& r, BtfSettings& btf) {
     const std::string border = r.text("border", toString(BorderMode::Average));
     const auto parsed = parseBorder(border);
     if (!parsed || (parsed->first == BorderMode::Impute && !kImputePasses.admits(parsed->second)))
-        throw Error(
-            "btf.border: '" + border + "' is not one of none, black, average, impute-N (N in " +
-            std::to_string(kImputePasses.min) + ".." + std::to_string(kImputePasses.max) + ")");
+        throw Error("btf.border: '" + border + "' is not one of " + borderNameList() + " (N in " +
+                    std::to_string(kImputePasses.min) + ".." + std::to_string(kImputePasses.max) +
+                    ")");
     std::tie(btf.border, btf.impute_passes) = *parsed;
     r.out("border") = borderName(btf.border, btf.impute_passes);
 }

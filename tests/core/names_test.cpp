@@ -42,6 +42,9 @@ TEST(Names, EveryTableIsComplete) {
 TEST(Names, ListsReadAsMessages) {
     EXPECT_EQ(nameList<RenderMode>(" or "), "relief, btf or mixed");
     EXPECT_EQ(nameList<DiffuseModel>(), "none, lambert, oren-nayar");
+    // The scene and package readers' border messages quote these exactly.
+    EXPECT_EQ(borderNameList(), "none, black, average, impute-N");
+    EXPECT_EQ(borderNameList(" or "), "none, black, average or impute-N");
 }
 
 TEST(Names, BorderCarriesTheImputeCount) {
