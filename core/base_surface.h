@@ -13,7 +13,7 @@
 // unit square, so the field repeats repeat.x times along u and repeat.y times along v.
 //
 // Shapes (scene key "base", parameters "base.params", defaults in brackets):
-//   plane   the unit tile itself, P = (u - 1/2, v - 1/2, 0): the flat volume of DESIGN.md
+//   plane   the unit tile itself, P = (u - 1/2, v - 1/2, 0): the flat volume of the README's "Surface"
 //           (no parameters; repeat is 1 x 1, heightScale 1).
 //   torus   "major_radius" R [1.0], "minor_radius" r [0.4] (0 < r < R), "repeat" [[8, 3]]:
 //           u runs around the big circle (toroidal angle 2 pi u / repeat.x from +x towards
@@ -26,7 +26,7 @@
 // "repeat" is [integer >= 1, integer >= 1]: whole tiles, so the height field joins itself at
 // the seams (thesis 4.3.1). Curved shapes therefore need a tiled scene ("tiled": true).
 //
-// Height: a volume height h (= depth * height, in tile units, DESIGN.md "Surface volume")
+// Height: a volume height h (= depth * height, in tile units, README, "Surface")
 // lifts the point by heightScale() * h along the normal. heightScale is the side of a square
 // tile of the mean tile area (sqrt(area / tiles)), so depth keeps its flat meaning
 // "thickness relative to the tile's side" on average; where the map stretches (the torus's

@@ -1,6 +1,6 @@
 // The command-line parse every tool ends its flag list with (CLI11, header-only): --help
 // prints the help and exits 0; a malformed command line is one line on stderr naming the
-// tool and exit 2 (DESIGN.md: one clear line on failure).
+// tool and exit 2 (README, "Commands").
 #pragma once
 
 #include <CLI/CLI.hpp>

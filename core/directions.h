@@ -1,7 +1,7 @@
 // The thesis's 81-direction set (table 3.2a) and lookups into it (thesis 4.1.1, 4.1.4).
 //
 // theta = 0, 17, 34, 51, 68, 85 degrees with 1, 6, 12, 18, 20, 24 phi steps, indexed
-// theta-major with phi ascending from 0 (DESIGN.md). Used for views and lights alike.
+// theta-major with phi ascending from 0 (README, "Directions"). Used for views and lights alike.
 #pragma once
 
 #include "core/image.h"

@@ -26,7 +26,7 @@ enum class Interpolation { Nearest, Mean, Full, Fit };
 // How the weight map is read between its texels. Nearest: each level's texel holding the
 // pixel, which is how the pyramid's levels add up (coarser levels nearest-upsampled,
 // core/package.h reconstructImage). Linear: bilinear within each level's tile (smoother
-// close-ups; no longer the package's own reconstruction).
+// close-ups; not the package's own reconstruction, so only for viewing).
 enum class WeightFilter { Nearest, Linear };
 
 // How the relief renderer reads Ta / Td / Ts. None: bilinear at the hit from the finest

@@ -1,4 +1,4 @@
-// The package file NAME.btf.exr (DESIGN.md, "Package file"): one multi-part OpenEXR file
+// The package file NAME.btf.exr (README, "Package file"): one multi-part OpenEXR file
 // holding every texture the runtime uploads, exactly as it uploads them, and the header
 // attributes that say how to read them. writePackage / readPackage are the only way in and
 // out; readPackage validates every size against the attributes and refuses anything else

@@ -11,7 +11,7 @@
 // d / b = depth tan(theta) cos(phi) and c / a = depth tan(theta) sin(phi) (from eq. 3.6-3.8:
 // tan(alpha) + tan(beta) = cos(theta) (tan(phi) + cot(phi))), so the thesis's
 // x = (b u + d (1 - z)) / (b + d) is our sx (u - tx h) + ox. For other quadrants the thesis
-// rotates the image to keep a fixed corner at the lower left; we do not (DESIGN.md: x follows
+// rotates the image to keep a fixed corner at the lower left; we do not (README, "Rectified images": x follows
 // u in every view), so only 0 <= phi <= 90 degrees is compared.
 #include "core/projection.h"
 

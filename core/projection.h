@@ -1,4 +1,4 @@
-// The rectifying projection (thesis 3.2, eq. 3.6-3.9; DESIGN.md "Rectified images").
+// The rectifying projection (thesis 3.2, eq. 3.6-3.9; README, "Rectified images").
 //
 // A volume point (u, v, h), h = height * depth, seen from view (theta, phi) maps to image
 // coordinates (x, y) in [0, 1]^2:
@@ -52,7 +52,7 @@ RectifyingProjection rectifyingProjection(float theta, float phi, float depth);
 RectifyingProjection tiledProjection(float theta, float phi, float depth);
 
 // The projection a scene's BTF images use: tiledProjection for a tiled surface, else
-// rectifyingProjection (the projected volume's bounding box; DESIGN.md "Rectified images").
+// rectifyingProjection (the projected volume's bounding box; README, "Rectified images").
 RectifyingProjection viewProjection(float theta, float phi, float depth, bool tiled);
 
 // The thesis's eq. 3.9 homogeneous 4 x 4 matrix (row vector times matrix, as printed) for

@@ -1,5 +1,5 @@
 // Scene: the height field, the Ta/Td/Ts textures, the lighting models and the effects to
-// simulate, loaded from a version-1 scene file (DESIGN.md, "Scene file").
+// simulate, loaded from a version-1 scene file (README, "Scenes").
 #pragma once
 
 #include "core/image.h"

@@ -143,8 +143,8 @@ void HeightFieldMesh::buildBvh() {
     checkEmbree("rtcNewScene");
     // Robust traversal and intersection: primary rays at pixel centres run exactly along
     // mesh edges (e.g. 32 pixels over 9 samples), and the non-robust path lets such rays
-    // slip between two triangles (trace_test's coverage test fails without it). It costs
-    // about 10% of the bare ray rate here.
+    // slip between two triangles (trace_test's coverage test fails without it); correct
+    // coverage is worth its slower traversal.
     rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     surface_geometry_ =

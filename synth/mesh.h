@@ -1,7 +1,7 @@
 // The height field as an Embree 3 triangle scene: exactly the triangulation of the README's
 // "Surface" section (two triangles per cell, diagonal from corner (0,0) to (1,1), heights
 // scaled by depth) plus, for a non-tiled surface, the four side walls of the solid block
-// (DESIGN.md "Conventions").
+// (README, "Surface").
 //
 // Coordinates are tangent space: x = u, y = v, z = h = height * depth, so the surface fills
 // the unit square. A tiled surface repeats with period 1 in u and v: the mesh holds one tile

@@ -3,7 +3,7 @@
 // Every value is a pure function of a key and a counter: the key hashes (scene seed, view,
 // pixel, sample, pass), the counter counts the values drawn from that stream. No state is
 // shared between pixels, so an image does not depend on how many threads render it or in
-// which order (DESIGN.md, "Numerics"). The hash is the 64-bit finalizer of SplitMix64
+// which order (README, "btf-synth", --threads). The hash is the 64-bit finalizer of SplitMix64
 // (Steele, Lea & Flood 2014, "Fast Splittable Pseudorandom Number Generators", OOPSLA),
 // applied to key + counter * golden-ratio increment, as SplitMix64 itself does.
 #pragma once

@@ -28,7 +28,7 @@
 //   and the GL relief renderer adds it once per pixel too. A bounce that leaves below the
 //   hit triangle's plane (possible with interpolated normals) ends its path.
 //
-// Only what the scene calls for is simulated (DESIGN.md): no shadow rays when shadows are
+// Only what the scene calls for is simulated: no shadow rays when shadows are
 // off, the field is flat (no light above the horizon can be occluded), the hit lies at the
 // field's top height or on a side wall (nothing can lie toward any light there) or the
 // reflectance toward that light is 0 (n.l <= 0); no bounce rays at 0 bounces, on a flat

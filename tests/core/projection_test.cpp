@@ -152,7 +152,7 @@ TEST(Projection, EqualsThesisEq39ForFirstQuadrant) {
                 EXPECT_NEAR(thesis.y, ours.y, 1e-5f) << d.theta << " " << d.phi << " " << depth;
                 EXPECT_EQ(thesis.w, 1.0f);
             }
-            // DESIGN.md's ratios: d / b = depth tan(theta) cos(phi), c / a = depth tan(theta) sin(phi)
+            // The README's ratios ("Rectified images"): d / b = depth tan(theta) cos(phi), c / a = depth tan(theta) sin(phi)
             // (m[3][0] / m[0][0] = d / b, m[3][1] / m[1][1] = c / a).
             const float tan_theta = std::min(std::tan(d.theta), 1000.0f);  // the documented clamp
             const float scale = std::max(1.0f, depth * tan_theta);  // relative tolerance base

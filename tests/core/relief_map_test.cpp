@@ -1,4 +1,4 @@
-// Relief map: the triangulated surface and its normals (surface.md), relaxed cone ratios
+// Relief map: the triangulated surface and its normals (README, "Surface"), relaxed cone ratios
 // (thesis algorithms 1 and 2, fig. 3.4), and relaxed cone stepping (thesis fig. 3.3) against a
 // dense linear search.
 #include "core/relief_map.h"
@@ -59,7 +59,7 @@ glm::vec2 sampleUv(const ReliefMap& m, int i, int j) {
     return {float(i) * m.spacingU(), 1.0f - float(j) * m.spacingV()};
 }
 
-// The surface.md formula, written independently of the library: cell (i, k) of a non-tiled
+// The README's "Surface" formula, written independently of the library: cell (i, k) of a non-tiled
 // map, local (fu, fv).
 float surfaceFormula(const Image& h, int i, int k, float fu, float fv) {
     const int j0 = h.height - 1 - k, j1 = j0 - 1;
@@ -162,7 +162,7 @@ void expectConeMatchesLinear(float min_elev, float max_elev, unsigned seed) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
-// Surface reconstruction (surface.md)
+// Surface reconstruction (README, "Surface")
 
 TEST(ReliefSurface, ExactAtSamples) {
     const Image hf = noiseField(9, 7, 1);

@@ -1,4 +1,4 @@
-// Scene files (core/scene.h, DESIGN.md "Scene file"): every shipped scene loads, defaults,
+// Scene files (core/scene.h, README, "Scenes"): every shipped scene loads, defaults,
 // --set overrides, strict validation with one-line errors naming the key or file, texture
 // files in 8/16-bit PNG and EXR, the effective-JSON round trip and bilinear sampling on
 // the height-sample grid.

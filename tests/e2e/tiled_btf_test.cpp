@@ -51,7 +51,7 @@ TEST(TiledBtf, ProjectionMapsTheTopOfEveryViewToItsTextureCoordinates) {
                  p.projection.at(1, view, 1), p.projection.at(1, view, 2)});
             const Direction d = direction(view);
             if (!tiled) {
-                // the projected volume's box, as before (DESIGN.md "Rectified images")
+                // non-tiled keeps the projected volume's box (README, "Rectified images")
                 EXPECT_EQ(q.sx, rectifyingProjection(d.theta, d.phi, o.depth).sx);
                 continue;
             }
@@ -166,8 +166,7 @@ TEST_F(TiledBtfGl, RenderIsTheSameOneTileOver) {
             for (const glm::vec3 offset : {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)}) {
                 const Image b = renderer_->render(moved(camera, offset), s);
                 // the same texels summed in the same order: identical but for rounding
-                EXPECT_LT(maxDifference(a, b), 1e-5f)
-                    << interpolationName(interpolation) << " lod " << lod;
+                EXPECT_LT(maxDifference(a, b), 1e-5f) << toString(interpolation) << " lod " << lod;
             }
         }
 }

@@ -36,7 +36,7 @@ struct Tri {
     WallFace wall;
 };
 
-// The solid of surface.md, triangle by triangle, for tile offset (du, dv).
+// The solid of the README's "Surface", triangle by triangle, for tile offset (du, dv).
 std::vector<Tri> bruteTriangles(const Image& height, double depth, bool tiled, int du = 0,
                                 int dv = 0) {
     const int w = height.width, h = height.height;
@@ -212,7 +212,7 @@ TEST(Mesh, SamplesSitWhereTheGridSays) {
     const HeightFieldMesh tile(field, depth, true);
     for (int j = 0; j < 4; ++j) {
         for (int i = 0; i < 5; ++i) {
-            // Row 0 of the image is the v = 1 edge (surface.md). 1e-6: v = 1 - j / 3 is not
+            // Row 0 of the image is the v = 1 edge (README, "Surface"). 1e-6: v = 1 - j / 3 is not
             // exact in float, and the rounding lands 2e-7 of a cell away from the vertex.
             EXPECT_NEAR(block.surfaceHeight(float(i) / 4.0f, 1.0f - float(j) / 3.0f),
                         field.at(i, j) * depth, 1e-6f);
@@ -226,7 +226,7 @@ TEST(Mesh, SamplesSitWhereTheGridSays) {
 }
 
 TEST(Mesh, AgreesWithTheReliefMapSurface) {
-    // Two implementations of the one triangulation (surface.md): the mesh and core/relief_map.
+    // Two implementations of the one triangulation (README, "Surface"): the mesh and core/relief_map.
     for (bool tiled : {false, true}) {
         const Image field = randomField(9, 7, 7);
         const float depth = 0.3f;

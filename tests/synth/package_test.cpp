@@ -435,7 +435,7 @@ TEST(Package, PackagesWithoutBaseAttributesReadWithTheirSceneBase) {
     ASSERT_FALSE(plane.error) << *plane.error;
     EXPECT_EQ(readPackage(plane.file).info.base_shape, BaseShape::Plane);
     EXPECT_EQ(readPackage(plane.file).info.base_params, "{}");
-    // The same with a torus in its btf:scene, where the runtime used to find it.
+    // The same with a torus in its btf:scene: the base is read from the scene.
     const Edited torus = readEdited(dir, "torus", [](auto& parts) {
         parts[0].spec.erase_attribute("btf:base_shape");
         parts[0].spec.erase_attribute("btf:base_params");
