@@ -8,9 +8,9 @@
 // machine with the same one.
 #include "test_util.h"
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <OpenImageIO/imageio.h>
 
 #include <cstdint>
 #include <cstdlib>
@@ -78,20 +78,24 @@ std::string vectorWidth() {
 }
 
 struct Case {
-    std::string name;      // output key
-    std::string scene;     // scenes/NAME.json
-    std::string settings;  // --set flags
+    std::string name;                 // output key
+    std::string scene;                // scenes/NAME.json
+    std::string settings;             // --set flags
     std::vector<std::string> images;  // btf-synth --image pairs
     std::vector<std::string> views;   // btf-view --headless flag sets
 };
 
 const std::vector<Case>& cases() {
     static const std::vector<Case> all = {
-        {"plane", "plane", "",
+        {"plane",
+         "plane",
+         "",
          {"0,0:30,45", "51,120:68,300"},
          {"--mode relief --view 30,45 --light 40,0", "--mode btf --view 30,45 --light 40,0",
           "--rectified --view 34,60 --light 17,0"}},
-        {"stones", "stones", "--set btf.resolution=16 --set btf.spp=1",
+        {"stones",
+         "stones",
+         "--set btf.resolution=16 --set btf.spp=1",
          {"0,0:30,45", "68,200:51,20", "85,10:0,0"},
          {"--mode relief --view 40,30 --light 30,200", "--mode btf --view 40,30 --light 30,200",
           "--mode mixed --view 60,10 --light 50,90 --distance 2",
@@ -99,10 +103,14 @@ const std::vector<Case>& cases() {
           "--mode btf --interp mean --filter nearest --view 20,70 --light 60,10",
           "--mode relief --texture-filter mipmap --view 40,30 --light 30,200 --distance 3",
           "--rectified --view 51,40 --light 34,100"}},
-        {"stones_fit", "stones", "--set btf.resolution=16 --set btf.spp=1 --set btf.mean=fit",
+        {"stones_fit",
+         "stones",
+         "--set btf.resolution=16 --set btf.spp=1 --set btf.mean=fit",
          {},
          {"--mode btf --interp fit --view 40,30 --light 30,200"}},
-        {"torus", "torus", "--set btf.resolution=8",
+        {"torus",
+         "torus",
+         "--set btf.resolution=8",
          {"30,20:40,10"},
          {"--mode relief --view 30,20 --light 40,10", "--mode btf --view 30,20 --light 40,10",
           "--mode mixed --view 60,120 --light 20,250"}},
@@ -119,7 +127,8 @@ json runCases(const fs::path& dir) {
         const std::string scene = test::sourcePath("scenes/" + c.scene + ".json").string();
         const fs::path package = dir / (c.name + ".btf.exr");
         std::string log;
-        const std::string cmd = synth + " " + scene + " " + c.settings + " -q -o " + package.string();
+        const std::string cmd =
+            synth + " " + scene + " " + c.settings + " -q -o " + package.string();
         EXPECT_EQ(test::runCommand(cmd, &log), 0) << cmd << "\n" << log;
         out[c.name]["package"] = hashParts(package);
         for (size_t i = 0; i < c.images.size(); ++i) {
@@ -131,8 +140,9 @@ json runCases(const fs::path& dir) {
         }
         for (size_t i = 0; i < c.views.size(); ++i) {
             const fs::path image = dir / (c.name + "_view" + std::to_string(i) + ".exr");
-            const std::string vcmd = view + " " + package.string() + " --headless -q --size 64x64 " +
-                                     c.views[i] + " -o " + image.string();
+            const std::string vcmd = view + " " + package.string() +
+                                     " --headless -q --size 64x64 " + c.views[i] + " -o " +
+                                     image.string();
             EXPECT_EQ(test::runCommand(vcmd, &log), 0) << vcmd << "\n" << log;
             out[c.name]["view " + c.views[i]] = hashParts(image);
         }
@@ -152,8 +162,8 @@ TEST(GoldenOutputs, PixelsMatchTheRecordedHashes) {
     ASSERT_TRUE(in) << "missing fixture " << fixture;
     const json want = json::parse(in);
     if (want.at("vector_width") != vectorWidth())
-        GTEST_SKIP() << "fixture recorded on a " << want.at("vector_width")
-                     << " CPU, this one is " << vectorWidth() << ": bit-identity is not defined";
+        GTEST_SKIP() << "fixture recorded on a " << want.at("vector_width") << " CPU, this one is "
+                     << vectorWidth() << ": bit-identity is not defined";
     for (const auto& [name, outputs] : want.at("outputs").items())
         for (const auto& [output, parts] : outputs.items())
             for (const auto& [part, hash] : parts.items()) {
