@@ -17,14 +17,12 @@
 #include "shared_constants.glsl"
 #include "ycbcr.glsl"
 
-#define MAX_LEVELS 16
-
 // Mirrors runtime/btf_renderer.h's BtfUniforms (std140).
-layout(std140, binding = 1) uniform Btf {
-    ivec4 btf_shape;               // x levels L, y groups G, z resolution R
-    ivec4 first_group;             // xyz: first texel group of Y, Cb, Cr
-    ivec4 group_count;             // xyz: groups of Y, Cb, Cr
-    ivec4 level_tile[MAX_LEVELS];  // xy origin of the level's group-0 weight tile, z size s_k
+layout(std140, binding = kBtfBlockBinding) uniform Btf {
+    ivec4 btf_shape;                  // x levels L, y groups G, z resolution R
+    ivec4 first_group;                // xyz: first texel group of Y, Cb, Cr
+    ivec4 group_count;                // xyz: groups of Y, Cb, Cr
+    ivec4 level_tile[kMaxBtfLevels];  // xy origin of the level's group-0 weight tile, z size s_k
 };
 
 layout(binding = TEX_EIGEN) uniform sampler2D eigen_map;

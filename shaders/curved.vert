@@ -2,9 +2,11 @@
 // the volume, pushed out by the tessellation's chord error, with their texture coordinates.
 // Each fragment marches its own ray from there (curved.frag).
 
-// The first member of relief_common.glsl's Frame block (binding 0); a block of its own name,
-// because the vertex stage cannot include relief_common.glsl (gl_FragCoord).
-layout(std140, binding = 0) uniform FrameHead {
+#include "shared_constants.glsl"
+
+// The first member of relief_common.glsl's Frame block; a block of its own name, because the
+// vertex stage cannot include relief_common.glsl (gl_FragCoord).
+layout(std140, binding = kFrameBlockBinding) uniform FrameHead {
     mat4 view_proj;  // world -> clip
 }
 frame_head;

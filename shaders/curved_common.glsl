@@ -15,7 +15,7 @@
 #include "relief_common.glsl"
 
 // Mirrors runtime/curved_renderer.h's CurvedUniforms (std140).
-layout(std140, binding = 2) uniform Curved {
+layout(std140, binding = kCurvedBlockBinding) uniform Curved {
     vec4 curved_base;      // xy repeat, z height scale k (world per volume unit), w shell height
     vec4 curved_march;     // x step (relief texels along u or v), y steps per volume depth
     ivec4 curved_options;  // x 1: v ends at poles (sphere), y 1: BTF frame at the hit,

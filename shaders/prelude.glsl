@@ -1,5 +1,5 @@
 // The GLSL/C++ bridge: lets a shader file compile both as GLSL 4.50 core and as C++17 with
-// GLM, so the lighting models exist once (DESIGN.md, "Shared lighting code"). In the manner
+// GLM, so the lighting models exist once (README, "Code the GPU and the CPU share"). In the manner
 // of nvpro-samples' nvvkhl/shaders/func.h and Falcor's HostDeviceShared.slangh.
 //
 // C++ use: include <glm/glm.hpp> first, then include the .glsl file inside a namespace

@@ -28,7 +28,7 @@
 #include "shared_constants.glsl"
 
 // Mirrors runtime/surface_pass.h's FrameUniforms (std140).
-layout(std140, binding = 0) uniform Frame {
+layout(std140, binding = kFrameBlockBinding) uniform Frame {
     mat4 view_proj;      // volume (u, v, h) -> clip
     mat4 inv_view_proj;  // clip -> volume
     vec4 eye;            // xyz the eye point (perspective; the lod's distance), w = 1 perspective

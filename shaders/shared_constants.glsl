@@ -20,6 +20,16 @@ BTF_CONST int kFlagShowLod = 16;
 BTF_CONST int kFlagLinearWeights = 32;
 BTF_CONST int kFlagMipmap = 64;  // TextureFilter::Mipmap
 
+// Uniform-block bindings: the Frame block of relief_common.glsl (FrameUniforms,
+// runtime/surface_pass.h), Btf of btf_common.glsl (BtfUniforms, runtime/btf_renderer.h),
+// Curved of curved_common.glsl (CurvedUniforms, runtime/curved_renderer.h).
+BTF_CONST int kFrameBlockBinding = 0;
+BTF_CONST int kBtfBlockBinding = 1;
+BTF_CONST int kCurvedBlockBinding = 2;
+
+// Most pyramid levels a package's BTF may have: the length of the Btf block's level_tile.
+BTF_CONST int kMaxBtfLevels = 16;
+
 // How far a secondary ray starts off its surface point, in volume units, for a volume of
 // thickness `depth` (relative to the side of the unit square). Hit points carry float
 // rounding of coordinates up to 1 + depth (about 1e-7 relative): 2e-5 (1 + depth) clears

@@ -1,4 +1,4 @@
-// The windowed viewer's display pass (runtime/viewer.cpp): shows the renderers' float image
+// The windowed viewer's display pass (runtime/viewer/viewer.cpp): shows the renderers' float image
 // (linear radiance, A = coverage) with an exposure and sRGB encoding, over a grey background
 // where no surface was hit. Drawn with relief.vert's full-viewport triangle; the image is the
 // window's size times `scale` (the render scale, <= 1), shown nearest-neighbour. Define:

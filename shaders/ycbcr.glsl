@@ -11,7 +11,7 @@
 // The formulas are arranged so that a gray input (R = G = B) gives Cb = Cr = 0 exactly in
 // float arithmetic (Y is G plus weighted differences that are exactly 0), and Cb = Cr = 0
 // gives R = G = B = Y exactly on the way back. Grayscale surfaces therefore have chroma
-// channels of exact zeros, which the PCA detects as "no variance" (DESIGN.md, Numerics).
+// channels of exact zeros, which the PCA detects as "no variance" (README, "Conventions").
 #ifndef BTF_YCBCR_GLSL
 #define BTF_YCBCR_GLSL
 
