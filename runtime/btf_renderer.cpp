@@ -38,16 +38,7 @@ BtfRenderer::~BtfRenderer() {
 void BtfRenderer::draw(const Camera& camera, const RenderSettings& settings) {
     if (settings.mode == RenderMode::Relief)
         throw Error("BTF renderer: relief mode is the relief renderer's");
-    if (settings.interpolation == Interpolation::Fit && !textures_.hasMeanFit())
-        throw Error(
-            "--interp fit needs a package with a fitted mean (btf:mean = fit), this one "
-            "has btf:mean = " +
-            std::string(toString(textures_.info().mean)));
-    std::vector<std::string> defines = {
-        std::string("INTERP_") + (settings.interpolation == Interpolation::Nearest ? "NEAREST"
-                                  : settings.interpolation == Interpolation::Mean  ? "MEAN"
-                                  : settings.interpolation == Interpolation::Full  ? "FULL"
-                                                                                   : "FIT")};
+    std::vector<std::string> defines = {interpolationDefine(settings.interpolation)};
     if (settings.mode == RenderMode::Mixed) defines.push_back("MIXED");
     const GlProgram& program = pass_.program("btf.frag", defines);
     const FrameUniforms frame = frameUniforms(textures_, camera, settings);

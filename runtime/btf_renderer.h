@@ -15,9 +15,10 @@
 
 namespace btf {
 
-inline constexpr int kMaxBtfLevels = 16;  // MAX_LEVELS of btf_common.glsl
+// The length of the Btf block's level_tile (shaders/shared_constants.glsl).
+using glsl::kMaxBtfLevels;
 
-// Uniform block `Btf` (binding 1) of shaders/btf_common.glsl, std140.
+// Uniform block `Btf` (binding kBtfBlockBinding) of shaders/btf_common.glsl, std140.
 struct alignas(16) BtfUniforms {
     glm::ivec4 shape;                      // levels L, groups G, resolution R, 0
     glm::ivec4 first_group;                // Y, Cb, Cr, 0
@@ -42,7 +43,7 @@ public:
 
     // Draws settings.mode Btf or Mixed into the bound framebuffer, like ReliefRenderer::draw.
     // Compiles the program of a mode/interpolation pair on first use. Throws Error for
-    // Interpolation::Fit on a package without a fitted mean, or for RenderMode::Relief.
+    // RenderMode::Relief; SurfaceRenderers::draw checks the interpolation against the package.
     void draw(const Camera& camera, const RenderSettings& settings);
 
 private:

@@ -107,22 +107,10 @@ void CurvedRenderer::draw(const Camera& camera, const RenderSettings& settings) 
     if (settings.mode == RenderMode::Relief) {
         defines.push_back("CURVED_RELIEF");
     } else {
-        if (!textures_.hasBtf())
-            throw Error(std::string("--mode ") + modeName(settings.mode) +
-                        ": the package has no BTF parts");
-        if (settings.interpolation == Interpolation::Fit && !textures_.hasMeanFit())
-            throw Error(
-                "--interp fit needs a package with a fitted mean (btf:mean = fit), this one has "
-                "btf:mean = " +
-                std::string(toString(textures_.info().mean)));
         defines.push_back(settings.mode == RenderMode::Mixed ? "CURVED_MIXED" : "CURVED_BTF");
         if (settings.mode == RenderMode::Btf && options_.flat_reference)
             defines.push_back("CURVED_FLAT_REFERENCE");
-        defines.push_back(std::string("INTERP_") +
-                          (settings.interpolation == Interpolation::Nearest ? "NEAREST"
-                           : settings.interpolation == Interpolation::Mean  ? "MEAN"
-                           : settings.interpolation == Interpolation::Full  ? "FULL"
-                                                                            : "FIT"));
+        defines.push_back(interpolationDefine(settings.interpolation));
     }
     if (!(options_.step_texels > 0.0f) || !std::isfinite(options_.step_texels) ||
         options_.height_steps < 1)

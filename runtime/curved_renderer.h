@@ -25,6 +25,7 @@
 #pragma once
 
 #include "core/base_surface.h"
+#include "core/shared_glsl.h"
 #include "runtime/base_maps.h"
 #include "runtime/camera.h"
 #include "runtime/gl_program.h"
@@ -75,7 +76,7 @@ struct CurvedOptions {
     int height_steps = 32;
 };
 
-// Uniform block `Curved` (binding 2) of shaders/curved_common.glsl, std140.
+// Uniform block `Curved` (binding kCurvedBlockBinding) of shaders/curved_common.glsl, std140.
 struct alignas(16) CurvedUniforms {
     glm::vec4 base;      // repeat u, repeat v, height scale k, shell height (volume units)
     glm::vec4 march;     // step texels, height steps, 0, 0
@@ -83,7 +84,8 @@ struct alignas(16) CurvedUniforms {
 };
 static_assert(sizeof(CurvedUniforms) == 3 * 16, "std140 layout of the Curved block");
 
-inline constexpr GLuint kCurvedBlockBinding = 2;
+// The Curved block's binding (shaders/shared_constants.glsl).
+using glsl::kCurvedBlockBinding;
 
 // Shell tessellation: quads per tile and axis. 16 keeps the shell's outward margin (1.5 x the
 // chord error) a small fraction of the volume's thickness on the bundled curved scenes, so
@@ -102,9 +104,8 @@ public:
 
     // Draws settings.mode into the bound framebuffer (viewport camera.width x camera.height,
     // camera in world space, outside the volume: rays enter through the shell's front faces):
-    // RGB radiance, A = 1 where a ray meets the surface, depth of the hit. Throws Error for
-    // BTF / mixed modes without BTF parts, Interpolation::Fit without a fitted mean, or bad
-    // settings.
+    // RGB radiance, A = 1 where a ray meets the surface, depth of the hit. Throws Error for bad
+    // settings; SurfaceRenderers::draw checks BTF / mixed modes against the package first.
     void draw(const Camera& camera, const RenderSettings& settings);
 
     CurvedOptions& options() { return options_; }

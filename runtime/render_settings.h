@@ -40,19 +40,12 @@ struct RenderSettings {
     std::array<int, 3> components{-1, -1, -1};
 };
 
-// The names of core/names.h, with the command-line errors for unknown ones.
-inline const char* modeName(RenderMode m) {
-    return toString(m);
-}
-
+// core/names.h toString under the name bench/eval/filtering.cpp calls it by.
 inline const char* interpolationName(Interpolation i) {
     return toString(i);
 }
 
-inline const char* textureFilterName(TextureFilter f) {
-    return toString(f);
-}
-
+// The parsers of core/names.h's names, with the command-line errors for unknown ones.
 inline RenderMode parseMode(const std::string& s) {
     if (const auto m = parseName<RenderMode>(s)) return *m;
     throw Error("--mode: unknown mode '" + s + "' (" + nameList<RenderMode>(" or ") + ")");

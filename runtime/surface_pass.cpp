@@ -6,6 +6,21 @@
 #include <cmath>
 
 namespace btf {
+
+std::string interpolationDefine(Interpolation interpolation) {
+    switch (interpolation) {
+        case Interpolation::Nearest:
+            return "INTERP_NEAREST";
+        case Interpolation::Mean:
+            return "INTERP_MEAN";
+        case Interpolation::Full:
+            return "INTERP_FULL";
+        case Interpolation::Fit:
+            return "INTERP_FIT";
+    }
+    throw Error("interpolationDefine: unknown interpolation");
+}
+
 FrameUniforms frameUniforms(const PackageTextures& textures, const Camera& camera,
                             const RenderSettings& s) {
     const PackageInfo& info = textures.info();

@@ -27,7 +27,7 @@ using glsl::kFlagShadows;
 using glsl::kFlagShowLod;
 using glsl::kFlagTiled;
 
-// Uniform block `Frame` (binding 0) of shaders/relief_common.glsl, std140.
+// Uniform block `Frame` (binding kFrameBlockBinding) of shaders/relief_common.glsl, std140.
 struct alignas(16) FrameUniforms {
     glm::mat4 view_proj;
     glm::mat4 inv_view_proj;
@@ -42,8 +42,13 @@ struct alignas(16) FrameUniforms {
 };
 static_assert(sizeof(FrameUniforms) == 2 * 64 + 8 * 16, "std140 layout of the Frame block");
 
-inline constexpr GLuint kFrameBlockBinding = 0;
-inline constexpr GLuint kBtfBlockBinding = 1;
+// Uniform-block bindings of the Frame and Btf blocks (shaders/shared_constants.glsl).
+using glsl::kBtfBlockBinding;
+using glsl::kFrameBlockBinding;
+
+// The shaders' define for an interpolation: INTERP_NEAREST, INTERP_MEAN, INTERP_FULL or
+// INTERP_FIT (btf_common.glsl).
+std::string interpolationDefine(Interpolation interpolation);
 
 // The frame block for a package, camera and settings. Throws Error for settings out of range
 // (steps < 1, repeat < 1, a non-unit or non-finite light).

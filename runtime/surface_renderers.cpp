@@ -10,10 +10,26 @@
 #include <string>
 
 namespace btf {
+namespace {
+
+// What BTF and mixed modes need of the package, checked here for the flat and the curved
+// renderers alike.
+void checkBtfSettings(const PackageTextures& textures, const RenderSettings& settings) {
+    if (!textures.hasBtf())
+        throw Error(std::string("--mode ") + toString(settings.mode) +
+                    ": the package has no BTF parts");
+    if (settings.interpolation == Interpolation::Fit && !textures.hasMeanFit())
+        throw Error(
+            "--interp fit needs a package with a fitted mean (btf:mean = fit), this one has "
+            "btf:mean = " +
+            std::string(toString(textures.info().mean)));
+}
+
+}  // namespace
 
 SurfaceRenderers::SurfaceRenderers(const PackageTextures& textures,
                                    const std::optional<BaseSurface>& base)
-    : base_(base) {
+    : textures_(textures), base_(base) {
     if (base_) {
         curved_ = std::make_unique<CurvedRenderer>(textures, *base_);
     } else {
@@ -37,16 +53,13 @@ const FloatFramebuffer& SurfaceRenderers::draw(const Camera& camera,
     glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    if (curved_) {
+    if (settings.mode != RenderMode::Relief) checkBtfSettings(textures_, settings);
+    if (curved_)
         curved_->draw(camera, settings);
-    } else if (settings.mode == RenderMode::Relief) {
+    else if (settings.mode == RenderMode::Relief)
         relief_->draw(camera, settings);
-    } else {
-        if (!btf_)
-            throw Error(std::string("--mode ") + modeName(settings.mode) +
-                        ": the package has no BTF parts");
+    else
         btf_->draw(camera, settings);
-    }
     return *framebuffer_;
 }
 

@@ -31,7 +31,8 @@ public:
 
     // Resizes the framebuffer to the camera's image, binds and clears it (RGBA 0, depth 1),
     // and draws settings.mode with the renderer for it. Throws Error "--mode M: the package
-    // has no BTF parts" for BTF / mixed modes without them, and the renderers' errors for bad
+    // has no BTF parts" for BTF / mixed modes without them, "--interp fit needs a package with
+    // a fitted mean ..." for Interpolation::Fit without one, and the renderers' errors for bad
     // settings.
     const FloatFramebuffer& draw(const Camera& camera, const RenderSettings& settings);
     // The framebuffer of the last draw (nullptr before the first).
@@ -45,6 +46,7 @@ public:
     float lodDistanceUnit() const;
 
 private:
+    const PackageTextures& textures_;
     std::optional<BaseSurface> base_;
     std::unique_ptr<ReliefRenderer> relief_;
     std::unique_ptr<BtfRenderer> btf_;

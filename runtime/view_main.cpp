@@ -165,9 +165,9 @@ int runWindow(const Arguments& a, const RenderSettings& settings) {
     return runViewer(a.package, o);
 }
 
-// The headless camera: --view, --distance, --rectified and --size (default: the
-// synthesizer's R x R when rectified).
-Camera headlessCamera(const Arguments& a, const PackageInfo& info) {
+// The headless view: --view, --distance, --rectified and --size (default: the synthesizer's
+// R x R when rectified), checked with --repeat before the GL context is made.
+ViewSpec headlessView(const Arguments& a, const PackageInfo& info) {
     ViewSpec view;
     std::tie(view.theta, view.phi) = parseDirection(a.view, "--view", 89.0f);
     view.distance = a.distance;
@@ -179,7 +179,7 @@ Camera headlessCamera(const Arguments& a, const PackageInfo& info) {
     }
     if (info.tiled ? a.repeat < 1 : a.repeat != 1)
         throw Error("--repeat: a non-tiled surface is one block (1); tiled ones take N >= 1");
-    return makeCamera(info, view, a.repeat);
+    return view;
 }
 
 // Wall times of the headless run's steps, seconds.
@@ -198,8 +198,8 @@ json statsJson(const Arguments& a, const RenderSettings& settings, const Camera&
         {"renderer", renderer.context().renderer()},
         {"gl_version", renderer.context().version()},
         {"egl_platform", renderer.context().platform()},
-        {"mode", modeName(settings.mode)},
-        {"interp", interpolationName(settings.interpolation)},
+        {"mode", toString(settings.mode)},
+        {"interp", toString(settings.interpolation)},
         {"components", {settings.components[0], settings.components[1], settings.components[2]}},
         {"filter", a.filter},
         {"texture_filter", a.texture_filter},
@@ -230,11 +230,12 @@ int runHeadless(const Arguments& a, const RenderSettings& settings) {
     HeadlessSeconds seconds;
     const Package package = readPackage(a.package);
     seconds.read_package = total.seconds();
-    const Camera camera = headlessCamera(a, package.info);
+    const ViewSpec view = headlessView(a, package.info);
 
     Timer setup;
     HeadlessRenderer renderer(package, a.debug);
     seconds.setup = setup.seconds();
+    const Camera camera = renderer.camera(view, a.repeat);  // the renderer's parsed base
     logVerbose("btf-view: " + renderer.context().renderer() + ", " + renderer.context().version());
     logVerbose(textureTable(renderer.textures().textures()));
 

@@ -114,7 +114,7 @@ ViewerState initialState(const ViewerOptions& options, const PackageTextures& te
     s.settings = options.settings;
     if (s.settings.mode != RenderMode::Relief && !textures.hasBtf()) {
         logInfo(std::string("btf-view: the package has no BTF parts; relief mode instead of ") +
-                modeName(s.settings.mode));
+                toString(s.settings.mode));
         s.settings.mode = RenderMode::Relief;
     }
     if (!textures.info().tiled) s.settings.repeat = 1;

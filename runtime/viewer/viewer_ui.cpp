@@ -45,10 +45,10 @@ constexpr std::array<ComponentPreset, 6> kPresets{{{"all", {-1, -1, -1}},
 
 void modeCombo(ViewerState& s, const PackageTextures& textures) {
     const RenderMode modes[] = {RenderMode::Relief, RenderMode::Btf, RenderMode::Mixed};
-    if (ImGui::BeginCombo("mode", modeName(s.settings.mode))) {
+    if (ImGui::BeginCombo("mode", toString(s.settings.mode))) {
         for (RenderMode m : modes) {
             ImGui::BeginDisabled(m != RenderMode::Relief && !textures.hasBtf());
-            if (ImGui::Selectable(modeName(m), s.settings.mode == m)) s.settings.mode = m;
+            if (ImGui::Selectable(toString(m), s.settings.mode == m)) s.settings.mode = m;
             ImGui::EndDisabled();
         }
         ImGui::EndCombo();

@@ -1,6 +1,7 @@
 // The windowed viewer's interactive state and its ImGui side: the control panel and the mouse
-// and keyboard mapping (runtime/viewer.h lists the controls). Internal to runtime/viewer.cpp;
-// kept apart so the window/GL shell and the widgets can change on their own.
+// and keyboard mapping (runtime/viewer/viewer.h lists the controls). Internal to
+// runtime/viewer/viewer.cpp; kept apart so the window/GL shell and the widgets can change on
+// their own.
 #pragma once
 
 #include "runtime/camera.h"

@@ -5,6 +5,7 @@
 #include "core/math.h"
 #include "core/package.h"
 #include "core/projection.h"
+#include "core/shared_glsl.h"
 #include "core/ycbcr.h"
 #include "runtime/headless.h"
 #include "runtime/textures.h"
@@ -160,12 +161,8 @@ Image algorithm4(const Package& p, const Direction& view, const Direction& light
         const RectifyingProjection q = RectifyingProjection::fromParameters(
             {p.projection.at(0, vi, 0), p.projection.at(0, vi, 1), p.projection.at(0, vi, 2),
              p.projection.at(1, vi, 0), p.projection.at(1, vi, 1), p.projection.at(1, vi, 2)});
-        glm::vec2 xy = q.apply(point);
-        // the tiled BTF's lattice reduction of btf_common.glsl imagePoint
-        const glm::vec2 s(q.sx, q.sy);
-        for (int axis = 0; axis < 2; ++axis)
-            if (xy[axis] < 0.0f || xy[axis] > 1.0f)
-                xy[axis] -= s[axis] * std::floor((xy[axis] - 0.5f) / s[axis] + 0.5f);
+        // the tiled BTF's lattice reduction, the one btf_common.glsl imagePoint applies
+        const glm::vec2 xy = glsl::periodImagePoint(q.apply(point), {q.sx, q.sy});
         const int px = std::clamp(int(std::floor(xy.x * float(r))), 0, r - 1);
         const int py = std::clamp(int(std::floor((1.0f - xy.y) * float(r))), 0, r - 1);
         glm::vec3 ycc(0.0f);
@@ -218,7 +215,7 @@ TEST_F(BtfRenderer, InterpolationsFollowAlgorithm4) {
         const Image cpu = algorithm4(package(fit), view, light, interpolation);
         // The GL view direction comes from unprojecting the camera (float matrices), the CPU
         // one from the projection: a ~1e-7 difference, which moves no index-map texel here.
-        EXPECT_LT(maxDifference(gl, cpu), kSumTolerance) << interpolationName(interpolation);
+        EXPECT_LT(maxDifference(gl, cpu), kSumTolerance) << toString(interpolation);
     }
 }
 
@@ -277,8 +274,7 @@ TEST_F(BtfRenderer, EveryModeAndInterpolationRendersFiniteNonEmptyImages) {
                         }
                         SCOPED_TRACE(testing::Message()
                                      << (tiled ? "tiled" : "block") << " distance " << distance
-                                     << " " << modeName(mode) << " "
-                                     << interpolationName(interpolation));
+                                     << " " << toString(mode) << " " << toString(interpolation));
                         EXPECT_TRUE(finite);
                         EXPECT_GT(covered, 0);
                         EXPECT_NE(sum, 0.0);

@@ -179,9 +179,9 @@ TEST_F(CurvedTorus, RendersFiniteImagesInEveryMode) {
         for (Interpolation interp :
              {Interpolation::Nearest, Interpolation::Mean, Interpolation::Full}) {
             const Image btf = render(RenderMode::Btf, theta, interp, 0.5f);
-            expectFinite(btf, std::string("btf ") + interpolationName(interp) + at);
+            expectFinite(btf, std::string("btf ") + toString(interp) + at);
             // the marching decides the silhouette in both modes
-            EXPECT_EQ(coverage(btf), coverage(relief)) << interpolationName(interp) << at;
+            EXPECT_EQ(coverage(btf), coverage(relief)) << toString(interp) << at;
         }
         for (std::optional<float> lod :
              {std::optional<float>(-0.5f), std::optional<float>(), std::optional<float>(2.0f)}) {
@@ -234,8 +234,8 @@ TEST(CurvedSphere, RendersFiniteImagesAcrossThePoles) {
             s.mode = mode;
             s.lod = -0.5f;
             const Image image = renderer.render(camera, s);
-            expectFinite(image, std::string("sphere ") + modeName(mode));
-            EXPECT_EQ(coverage(image), coverage(relief)) << modeName(mode);
+            expectFinite(image, std::string("sphere ") + toString(mode));
+            EXPECT_EQ(coverage(image), coverage(relief)) << toString(mode);
         }
     }
 }

@@ -111,7 +111,7 @@ INSTANTIATE_TEST_SUITE_P(TiledAndNot, ReliefMipmap, ::testing::Values(false, tru
 TEST(ReliefMipmapSettings, ParseAndName) {
     EXPECT_EQ(parseTextureFilter("none"), TextureFilter::None);
     EXPECT_EQ(parseTextureFilter("mipmap"), TextureFilter::Mipmap);
-    EXPECT_STREQ(textureFilterName(TextureFilter::Mipmap), "mipmap");
+    EXPECT_STREQ(toString(TextureFilter::Mipmap), "mipmap");
     EXPECT_THROW(parseTextureFilter("linear"), Error);
 }
 

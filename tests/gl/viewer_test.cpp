@@ -1,4 +1,4 @@
-// btf-view's window (runtime/viewer.h) under Xvfb: a screenshot after a few frames has the
+// btf-view's window (runtime/viewer/viewer.h) under Xvfb: a screenshot after a few frames has the
 // window's size, shows the surface, and is the same image btf-view --headless renders for the
 // same flags; and the one-line errors without a display, for a missing package and for too
 // old a GL version.
