@@ -240,6 +240,20 @@ TEST(CurvedSphere, RendersFiniteImagesAcrossThePoles) {
     }
 }
 
+// The curved path refuses --interp fit for a package with btf:mean = direct (the torus's),
+// with the flat renderer's message.
+TEST_F(CurvedTorus, FitNeedsAFittedMean) {
+    ASSERT_FALSE(renderer_->textures().hasMeanFit());
+    try {
+        render(RenderMode::Btf, 0.0f, Interpolation::Fit, 0.5f);
+        ADD_FAILURE() << "--interp fit rendered a package without a fitted mean";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("--interp fit needs a package with a fitted mean"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST_F(CurvedTorus, HasNoRectifiedFraming) {
     ViewSpec view;
     view.rectified = true;
