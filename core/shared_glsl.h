@@ -1,6 +1,7 @@
 // The code and constants the GPU and the CPU both need, compiled as C++ from the shader
 // files (the one source; shaders/prelude.glsl says how such code is written):
-//   shaders/shared_constants.glsl  kDirectionCount, the frame flag bits kFlag*, rayLift
+//   shaders/shared_constants.glsl  kDirectionCount, the frame flag bits kFlag*, rayLift, the
+//                                  uniform-block bindings, kMaxBtfLevels
 //   shaders/directions.glsl        the direction set's rings, nearestDirection
 //   shaders/grid.glsl              bilinear sampling on the height grid (Texture::sample)
 //   shaders/mean_fit.glsl          the fitted mean ABRDF (evalMeanFit)

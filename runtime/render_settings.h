@@ -40,11 +40,6 @@ struct RenderSettings {
     std::array<int, 3> components{-1, -1, -1};
 };
 
-// core/names.h toString under the name bench/eval/filtering.cpp calls it by.
-inline const char* interpolationName(Interpolation i) {
-    return toString(i);
-}
-
 // The parsers of core/names.h's names, with the command-line errors for unknown ones.
 inline RenderMode parseMode(const std::string& s) {
     if (const auto m = parseName<RenderMode>(s)) return *m;

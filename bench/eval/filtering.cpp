@@ -445,7 +445,7 @@ json setupJson(const Scene& scene, const PackageInfo& info, const FilteringOptio
                       {{"size", info.resolution * options.truth_scale},
                        {"spp", options.truth_spp},
                        {"filter", "coverage-weighted box (the pyramid's), down to N"}}},
-                     {"btf_interpolation", interpolationName(options.interpolation)},
+                     {"btf_interpolation", toString(options.interpolation)},
                      {"cone_steps", options.gl.cone_steps},
                      {"binary_steps", options.gl.binary_steps},
                      {"shadow_steps", options.gl.shadow_steps},
