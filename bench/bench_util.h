@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/limits.h"
 
+#include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -16,6 +17,7 @@
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -82,6 +84,14 @@ int guardedMain(const char* name, Run run, int argc, char** argv) {
         std::fprintf(stderr, "%s: %s\n", name, e.what());
         return 1;
     }
+}
+
+// --threads N: caps TBB (and so Embree) at N workers while the returned value lives; 0 or
+// less leaves every core.
+inline std::unique_ptr<tbb::global_control> limitThreads(int threads) {
+    if (threads <= 0) return nullptr;
+    return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                 size_t(threads));
 }
 
 }  // namespace btf::bench

@@ -319,10 +319,7 @@ int run(int argc, char** argv) {
     const std::optional<Options> options = parseOptions(argc, argv);
     if (!options) return 2;
     const Options& o = *options;
-    std::unique_ptr<tbb::global_control> limit;
-    if (o.threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(o.threads));
+    const auto limit = bench::limitThreads(o.threads);
     setLogLevel(LogLevel::Quiet);
     const Scratch scratch;
     json result = {

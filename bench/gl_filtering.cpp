@@ -142,10 +142,7 @@ void printTable(const Scene& scene, const Package& package, const Arguments& a,
 int run(int argc, char** argv) {
     Arguments a = parseArguments(argc, argv);
     if (a.quiet) setLogLevel(LogLevel::Quiet);
-    std::unique_ptr<tbb::global_control> limit;
-    if (a.threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(a.threads));
+    const auto limit = bench::limitThreads(a.threads);
 
     const Scene scene = loadScene(a.scene_file, a.overrides);
     FilteringOptions& options = a.options;

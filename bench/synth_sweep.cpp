@@ -458,10 +458,7 @@ void writeJson(const Options& o, const Sweep& sweep, const Output& out) {
 }
 
 int run(const Options& o) {
-    std::unique_ptr<tbb::global_control> limit;
-    if (o.threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      size_t(o.threads));
+    const auto limit = bench::limitThreads(o.threads);
     for (const std::string& g : o.groups)
         if (g != "spp" && g != "height" && g != "interreflection")
             throw Error("--groups: unknown group '" + g + "' (spp, height, interreflection)");

@@ -14,11 +14,6 @@ bool covered(const Image& image, int x, int y) {
     return image.at(x, y, 3) > kCoverageThreshold;
 }
 
-void requireRgba(const Image& image, const char* what) {
-    if (image.channels != 4 || image.width < 1 || image.height < 1)
-        throw Error(std::string("the ") + what + " image is not a non-empty RGBA image");
-}
-
 // Grey of empty pixels and of the gaps between panels.
 constexpr std::array<float, 3> kEmptyGrey{0.15f, 0.15f, 0.15f};
 constexpr std::array<float, 3> kGapGrey{0.5f, 0.5f, 0.5f};
@@ -58,8 +53,8 @@ double PairMetrics::coverageAgreement() const {
 }
 
 PairMetrics compareRenders(const Image& gl, const Image& embree) {
-    requireRgba(gl, "GL");
-    requireRgba(embree, "Embree");
+    requireRgba(gl, "the GL");
+    requireRgba(embree, "the Embree");
     if (gl.width != embree.width || gl.height != embree.height)
         throw Error("the GL and Embree images differ in size");
     PairMetrics m;
@@ -86,7 +81,7 @@ PairMetrics compareRenders(const Image& gl, const Image& embree) {
 }
 
 Image resolveSamples(const Image& fine, int fx, int fy) {
-    requireRgba(fine, "supersampled GL");
+    requireRgba(fine, "the supersampled GL");
     if (fx < 1 || fy < 1 || fine.width % fx != 0 || fine.height % fy != 0)
         throw Error("supersampled image does not divide into the sample grid");
     if (fx == 1 && fy == 1) return fine;
@@ -112,8 +107,8 @@ Image resolveSamples(const Image& fine, int fx, int fy) {
 }
 
 Image differenceImage(const Image& gl, const Image& embree) {
-    requireRgba(gl, "GL");
-    requireRgba(embree, "Embree");
+    requireRgba(gl, "the GL");
+    requireRgba(embree, "the Embree");
     Image out(gl.width, gl.height, 3);
     const float log_low = std::log10(kDiffScaleLow), log_high = std::log10(kDiffScaleHigh);
     for (int y = 0; y < gl.height; ++y)

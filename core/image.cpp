@@ -76,4 +76,9 @@ long findNonFinite(const Image& image) {
     return -1;
 }
 
+void requireRgba(const Image& image, const std::string& what) {
+    if (image.channels != 4 || image.width < 1 || image.height < 1)
+        throw Error(what + " image is not a non-empty RGBA image");
+}
+
 }  // namespace btf

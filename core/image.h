@@ -42,4 +42,7 @@ void writeImage(const std::filesystem::path& path, const Image& image);
 // refuse NaN/Inf texels with a clear message.
 long findNonFinite(const Image& image);
 
+// Throws Error "WHAT image is not a non-empty RGBA image" unless `image` is one.
+void requireRgba(const Image& image, const std::string& what);
+
 }  // namespace btf

@@ -28,11 +28,6 @@ constexpr FilterMethod kMethods[kFilterMethodCount] = {
 constexpr float kEmpty[3] = {0.35f, 0.0f, 0.35f};
 constexpr float kGapGrey = 0.5f;
 
-void requireRgba(const Image& image, const char* what) {
-    if (image.channels != 4 || image.width < 1 || image.height < 1)
-        throw Error(std::string("filtering: the ") + what + " image is not a non-empty RGBA image");
-}
-
 // Linear to sRGB, for display only.
 float srgb(float linear) {
     if (!(linear > 0.0f)) return 0.0f;  // negative, zero or NaN: black
@@ -140,7 +135,7 @@ std::vector<ViewLightPair> filteringPairs() {
 }
 
 Image boxFilterByCoverage(const Image& image, int factor) {
-    requireRgba(image, "input");
+    requireRgba(image, "filtering: the input");
     if (factor < 1 || image.width % factor || image.height % factor)
         throw Error("filtering: " + std::to_string(image.width) + "x" +
                     std::to_string(image.height) + " is not a multiple of " +
@@ -165,8 +160,8 @@ Image boxFilterByCoverage(const Image& image, int factor) {
 }
 
 FilterError filterError(const Image& method, const Image& truth) {
-    requireRgba(method, "method");
-    requireRgba(truth, "truth");
+    requireRgba(method, "filtering: the method");
+    requireRgba(truth, "filtering: the truth");
     if (method.width != truth.width || method.height != truth.height)
         throw Error("filtering: method and truth images differ in size");
     FilterError e;

@@ -158,5 +158,13 @@ TEST(Image, WritesAreAtomicAndFailuresLeaveNothing) {
     EXPECT_FALSE(fs::exists(dir / "c.exr"));
 }
 
+TEST(Image, RequireRgbaNamesTheImage) {
+    EXPECT_EQ(test::errorOf([] { requireRgba(Image(2, 3, 4), "the GL"); }), "");
+    EXPECT_EQ(test::errorOf([] { requireRgba(Image(2, 3, 3), "the GL"); }),
+              "the GL image is not a non-empty RGBA image");
+    EXPECT_EQ(test::errorOf([] { requireRgba(Image(), "the truth"); }),
+              "the truth image is not a non-empty RGBA image");
+}
+
 }  // namespace
 }  // namespace btf
