@@ -230,12 +230,12 @@ int runHeadless(const Arguments& a, const RenderSettings& settings) {
     HeadlessSeconds seconds;
     const Package package = readPackage(a.package);
     seconds.read_package = total.seconds();
-    const ViewSpec view = headlessView(a, package.info);
+    // The camera checks the view (size, theta, --distance) before any GL work is done.
+    const Camera camera = makeCamera(package.info, headlessView(a, package.info), a.repeat);
 
     Timer setup;
     HeadlessRenderer renderer(package, a.debug);
     seconds.setup = setup.seconds();
-    const Camera camera = renderer.camera(view, a.repeat);  // the renderer's parsed base
     logVerbose("btf-view: " + renderer.context().renderer() + ", " + renderer.context().version());
     logVerbose(textureTable(renderer.textures().textures()));
 
