@@ -1,0 +1,52 @@
+#include "synth/memory_model.h"
+
+#include "core/directions.h"
+#include "core/package.h"
+
+#include <algorithm>
+
+namespace btf {
+namespace {
+
+constexpr uint64_t kMiB = uint64_t(1) << 20;
+constexpr uint64_t kImages = uint64_t(kDirectionCount) * kDirectionCount;
+
+// Resident before the scene is read (btf-synth on stones, measured by getrusage with an
+// empty run): code, the C++ and TBB runtimes, Embree's device.
+constexpr uint64_t kLibraries = 122 * kMiB;
+// Per height sample while tracing: our vertex copy and Embree's (12 + 16 bytes), two
+// triangles' indices twice (24 + 24), the BVH (Embree's high-quality build, about 64 bytes
+// per triangle) and the shading normals / slopes of the relief surface (about 32 bytes).
+constexpr uint64_t kTraceBytesPerSample = 12 + 16 + 48 + 128 + 32;
+
+uint64_t textureBytes(const Texture& t) {
+    return t.isConstant() ? 0 : uint64_t(t.image.data.size()) * sizeof(float);
+}
+
+}  // namespace
+
+MemoryEstimate estimatePeakMemory(const Scene& scene) {
+    MemoryEstimate m;
+    const uint64_t r = uint64_t(scene.btf.resolution), pixels = r * r;
+    const uint64_t samples = uint64_t(scene.height.width) * uint64_t(scene.height.height);
+    m.libraries = kLibraries;
+    m.scene = uint64_t(scene.height.data.size()) * sizeof(float) + textureBytes(scene.ambient) +
+              textureBytes(scene.diffuse) + textureBytes(scene.specular);
+    m.raw_btf = (kImages * pixels * 3 + uint64_t(kDirectionCount) * pixels) * sizeof(float);
+    m.trace = samples * kTraceBytesPerSample;
+    // Stage 2 at its peak (synth/compress.h, "Memory"): level 0's and level 1's matrices of
+    // one channel (R^2 + R^2 / 4 rows of 6561 floats) and the package's relief map (4
+    // floats per height sample, built beside the PCA).
+    const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);
+    const uint64_t level1 = sizes.size() > 1 ? uint64_t(sizes[1]) * uint64_t(sizes[1]) : 0;
+    m.stage2 = (pixels + level1) * kImages * sizeof(float) + samples * 4 * sizeof(float);
+    m.peak = m.libraries + m.scene + m.raw_btf + std::max(m.trace, m.stage2);
+    return m;
+}
+
+nlohmann::json MemoryEstimate::toJson() const {
+    return {{"libraries", libraries}, {"scene", scene},   {"raw_btf", raw_btf},
+            {"trace", trace},         {"stage2", stage2}, {"peak", peak}};
+}
+
+}  // namespace btf

@@ -1,0 +1,40 @@
+// Peak resident memory of `btf-synth SCENE -o NAME.btf.exr` as a function of the scene's
+// btf.resolution R, btf.spp and the height map's W x H samples, before any work: for
+// --dry-run, --max-memory and a batch job's memory request. README, "Measurements", gives
+// the formula and checks it against getrusage at R = 32, 64 and 128.
+//
+// Terms (bytes):
+//   libraries   what the process holds before it reads the scene (code, TBB and Embree
+//               arenas): a constant measured on stones;
+//   scene       the height map and the non-constant Ta / Td / Ts textures as floats;
+//   raw_btf     6561 R^2 RGB floats + 81 R^2 coverage floats;
+//   trace       the tracer's mesh, Embree BVH and shading normals, per height sample;
+//   stage2      what stage 2 holds beside the raw BTF at its peak (level matrices, PCA
+//               workspaces, the package's relief map);
+//   peak        libraries + scene + max(raw_btf + trace, raw_btf + stage2).
+#pragma once
+
+#include "core/scene.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+
+namespace btf {
+
+struct MemoryEstimate {
+    uint64_t libraries = 0;
+    uint64_t scene = 0;
+    uint64_t raw_btf = 0;
+    uint64_t trace = 0;
+    uint64_t stage2 = 0;
+    uint64_t peak = 0;
+
+    operator uint64_t() const { return peak; }  // the bytes a caller budgets for
+    nlohmann::json toJson() const;
+};
+
+// The estimate for the package run (-o) without --raw-out, --from-raw or --image.
+MemoryEstimate estimatePeakMemory(const Scene& scene);
+
+}  // namespace btf
