@@ -82,6 +82,9 @@
 //   btf:base_shape      string  plane | torus | sphere (the scene's base.shape)
 //   btf:base_params     string  the scene's effective base.params as a JSON object, every
 //                               default filled in (core/base_surface.h), "{}" for the plane
+//   btf:content_hash    string  optional: what the package was made from (effective scene,
+//                               inputs and program version, synth/content_hash.h), so a
+//                               batch can skip a finished package; absent when empty
 // Names are those of core/names.h. A package written before btf:base_shape existed reads with
 // the base of its btf:scene ("plane" when that has none).
 #pragma once
@@ -160,6 +163,7 @@ struct PackageInfo {
     SpecularModel specular_model = SpecularModel::None;
     BaseShape base_shape = BaseShape::Plane;
     std::string base_params = "{}";  // JSON object, as btf:base_params
+    std::string content_hash;        // btf:content_hash, "" = not recorded
 
     int levels() const { return int(level_sizes.size()); }
 };

@@ -71,6 +71,7 @@ void writeHeader(OIIO::ImageSpec& head, const PackageInfo& info) {
     head.attribute("btf:specular_model", toString(info.specular_model));
     head.attribute("btf:base_shape", toString(info.base_shape));
     head.attribute("btf:base_params", info.base_params);
+    if (!info.content_hash.empty()) head.attribute("btf:content_hash", info.content_hash);
 }
 
 }  // namespace
@@ -220,6 +221,8 @@ void readSettings(const OIIO::ImageSpec& head, PackageInfo& info, const std::str
     } else {
         legacyBase(info, where);
     }
+    if (head.find_attribute("btf:content_hash"))
+        info.content_hash = stringAttribute(head, "btf:content_hash", where);
 }
 
 PackageInfo readHeader(const OIIO::ImageSpec& head, const std::string& where) {
