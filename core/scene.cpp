@@ -12,6 +12,9 @@
 //   specular.model           "none"       (blinn-phong | cook-torrance | none)
 //   specular.map             {"value": [0.04, 0.04, 0.04, A]}, A = 32 for blinn-phong, else 0.3
 //   light.intensity          1.0          (>= 0; E0)
+//   light.environment        none         (core/environment.h makeEnvironment: file, value
+//                                         or generator "sky"); with it light.rotation 0
+//                                         (degrees about +z) and light.samples 64
 //   shadows                  true
 //   interreflection.bounces  0
 //   interreflection.samples  16
@@ -43,6 +46,7 @@
 #include "core/error.h"
 #include "core/json_reader.h"
 #include "core/limits.h"
+#include "core/math.h"
 #include "core/names.h"
 #include "core/scene_slots.h"
 #include "core/ycbcr.h"
@@ -138,10 +142,27 @@ void readVersion(const Reader& top, json& eff) {
     eff["version"] = 1;
 }
 
-void readLight(Reader& top, Scene& scene) {
+// The environment and its rotation and samples are recorded only when given, so a scene
+// without one keeps its effective JSON (and its packages) as they were.
+void readEnvironment(Reader& light, Scene& scene, const fs::path& base_dir) {
+    const json* slot = light.find("environment");
+    if (!slot) {
+        for (const char* key : {"rotation", "samples"})
+            if (light.find(key)) throw Error(light.name(key) + ": needs light.environment");
+        return;
+    }
+    const float rotation = radians(float(light.number("rotation", 0.0, -1e6, 1e6)));
+    scene.environment_samples = int(light.integer("samples", 64, kEnvironmentSamples));
+    scene.environment = std::make_shared<const Environment>(
+        makeEnvironment(*slot, base_dir, rotation, &light.out("environment")));
+}
+
+void readLight(Reader& top, Scene& scene, const fs::path& base_dir) {
     {
-        Reader light(top.find("light"), "light", top.out("light"), {"intensity"});
+        Reader light(top.find("light"), "light", top.out("light"),
+                     {"intensity", "environment", "rotation", "samples"});
         scene.light_intensity = float(light.number("intensity", 1.0, 0.0, 1e300));
+        readEnvironment(light, scene, base_dir);
     }
     Reader ir(top.find("interreflection"), "interreflection", top.out("interreflection"),
               {"bounces", "samples"});
@@ -198,7 +219,7 @@ Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::stri
     scene.depth = float(top.number("depth", 0.1, 0.0, 1e300));
     scene.shadows = top.boolean("shadows", true);
     scene.tiled = top.boolean("tiled", false);
-    readLight(top, scene);
+    readLight(top, scene, base_dir);
     readBase(top, scene);
     readBtf(top, scene.btf);
     readSurface(top, scene, base_dir);

@@ -2,6 +2,7 @@
 // simulate, loaded from a version-1 scene file (README, "Scenes").
 #pragma once
 
+#include "core/environment.h"
 #include "core/image.h"
 #include "core/modes.h"
 
@@ -10,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,10 @@ struct Scene {
     SpecularModel specular_model = SpecularModel::None;
 
     float light_intensity = 1.0f;  // E0
+    // light.environment (core/environment.h), with light.rotation applied; null without one.
+    // light.samples: environment samples per primary hit in the Embree ground truth.
+    std::shared_ptr<const Environment> environment;
+    int environment_samples = 64;
     bool shadows = true;
     int bounces = 0;          // interreflection bounces (0 = direct light only)
     int bounce_samples = 16;  // interreflection samples per hit

@@ -1,6 +1,7 @@
 #include "runtime/btf_renderer.h"
 
 #include "core/error.h"
+#include "runtime/environment.h"
 
 #include <string>
 
@@ -40,6 +41,8 @@ void BtfRenderer::draw(const Camera& camera, const RenderSettings& settings) {
         throw Error("BTF renderer: relief mode is the relief renderer's");
     std::vector<std::string> defines = {interpolationDefine(settings.interpolation)};
     if (settings.mode == RenderMode::Mixed) defines.push_back("MIXED");
+    if (settings.environment)
+        for (const std::string& d : environmentDefines()) defines.push_back(d);
     const GlProgram& program = pass_.program("btf.frag", defines);
     const FrameUniforms frame = frameUniforms(textures_, camera, settings);
     glBindBufferBase(GL_UNIFORM_BUFFER, kBtfBlockBinding, btf_buffer_);

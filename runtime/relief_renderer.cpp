@@ -1,5 +1,7 @@
 #include "runtime/relief_renderer.h"
 
+#include "runtime/environment.h"
+
 namespace btf {
 
 ReliefRenderer::ReliefRenderer(const PackageTextures& textures) : textures_(textures) {
@@ -8,7 +10,9 @@ ReliefRenderer::ReliefRenderer(const PackageTextures& textures) : textures_(text
 
 void ReliefRenderer::draw(const Camera& camera, const RenderSettings& settings) {
     const FrameUniforms frame = frameUniforms(textures_, camera, settings);
-    pass_.draw(pass_.program("relief.frag", {}), textures_, frame);
+    const std::vector<std::string> defines =
+        settings.environment ? environmentDefines() : std::vector<std::string>{};
+    pass_.draw(pass_.program("relief.frag", defines), textures_, frame);
 }
 
 }  // namespace btf

@@ -2,6 +2,7 @@
 // counts. Shared by the renderers, btf-view (headless and windowed) and btf-check.
 #pragma once
 
+#include "core/environment.h"
 #include "core/error.h"
 #include "core/modes.h"
 #include "core/names.h"
@@ -9,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -22,9 +24,13 @@ struct RenderSettings {
     glm::vec3 light{0.0f, 0.0f, 1.0f};  // toward the light, tangent space, unit
     float light_intensity = -1.0f;      // E0; < 0: the package's btf:light_intensity
     bool shadows = true;                // and only if the package's scene had them
-    std::optional<float> lod;           // forced lod everywhere (else from the distance)
-    float lod_bias = 0.0f;              // added to the distance-based lod
-    bool show_lod = false;              // false-colour lod instead of radiance
+    // The sky (core/environment.h, its rotation included), on the set's 81 light directions
+    // (runtime/environment.h); null: none. `directional`: the light above stays on too.
+    std::shared_ptr<const Environment> environment;
+    bool directional = true;
+    std::optional<float> lod;  // forced lod everywhere (else from the distance)
+    float lod_bias = 0.0f;     // added to the distance-based lod
+    bool show_lod = false;     // false-colour lod instead of radiance
     // Relief stepping (core/relief_map.h traceRelief): relaxed cone steps and halvings for
     // primary rays, cone steps for shadow rays. A ray still above the surface after
     // cone_steps counts as a miss (primary) or as lit (shadow).

@@ -36,7 +36,7 @@ FrameUniforms frameUniforms(const PackageTextures& textures, const Camera& camer
     f.inv_view_proj = camera.inv_view_proj;
     f.eye = glm::vec4(camera.eye, camera.perspective ? 1.0f : 0.0f);
     const float e0 = s.light_intensity >= 0.0f ? s.light_intensity : info.light_intensity;
-    f.light = glm::vec4(glm::normalize(s.light), std::max(e0, 0.0f));
+    f.light = glm::vec4(glm::normalize(s.light), s.directional ? std::max(e0, 0.0f) : 0.0f);
     // A tiled surface in the rectified framing is unbounded, as the synthesizer traces it;
     // otherwise a patch of `repeat` tiles; a non-tiled one is its unit block.
     const float side = info.tiled ? (camera.rectified ? 0.0f : float(s.repeat)) : 1.0f;

@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "runtime/btf_renderer.h"
 #include "runtime/curved_renderer.h"
+#include "runtime/environment.h"
 #include "runtime/gl_context.h"
 #include "runtime/relief_renderer.h"
 #include "runtime/textures.h"
@@ -54,6 +55,13 @@ const FloatFramebuffer& SurfaceRenderers::draw(const Camera& camera,
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     if (settings.mode != RenderMode::Relief) checkBtfSettings(textures_, settings);
+    if (settings.environment) {
+        if (curved_)
+            throw Error("--environment: curved bases are lit by the directional light only");
+        if (!environment_) environment_ = std::make_unique<EnvironmentLighting>(textures_);
+        environment_->update(settings.environment);
+        environment_->bind(settings.directional);
+    }
     if (curved_)
         curved_->draw(camera, settings);
     else if (settings.mode == RenderMode::Relief)

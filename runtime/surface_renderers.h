@@ -18,6 +18,7 @@ class ReliefRenderer;
 class BtfRenderer;
 class CurvedRenderer;
 class FloatFramebuffer;
+class EnvironmentLighting;
 
 class SurfaceRenderers {
 public:
@@ -41,6 +42,8 @@ public:
     // The curved renderer of a curved package (its options can be changed), else nullptr.
     CurvedRenderer* curved() { return curved_.get(); }
     const std::optional<BaseSurface>& base() const { return base_; }
+    // The environment of the last draw that had one (its fold time), else nullptr.
+    const EnvironmentLighting* environment() const { return environment_.get(); }
     // The length the lod's distance is counted in: a curved base's tiles of the mean size
     // (BaseSurface::heightScale, curved_common.glsl curvedLod), else the unit square.
     float lodDistanceUnit() const;
@@ -52,6 +55,7 @@ private:
     std::unique_ptr<BtfRenderer> btf_;
     std::unique_ptr<CurvedRenderer> curved_;
     std::unique_ptr<FloatFramebuffer> framebuffer_;
+    std::unique_ptr<EnvironmentLighting> environment_;
 };
 
 }  // namespace btf

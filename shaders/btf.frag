@@ -8,6 +8,13 @@
 // The BTF's values are the synthesizer's, at the package's light intensity E0 (ambient
 // included, so they cannot be rescaled to another E0).
 #include "btf_common.glsl"
+#if defined(ENVIRONMENT)
+// the sky folded onto the light directions, and the directional light when on
+#include "btf_environment.glsl"
+#define BTF_RADIANCE btfLitRadiance
+#else
+#define BTF_RADIANCE btfRadiance
+#endif
 
 layout(location = 0) out vec4 frag_colour;
 
@@ -27,13 +34,13 @@ void main() {
     if (lod <= -1.0f) {
         colour = reliefRadiance(hit, v);
     } else if (lod >= 0.0f) {
-        colour = btfRadiance(hit.entry, v, light.xyz, lod);
+        colour = BTF_RADIANCE(hit.entry, v, light.xyz, lod);
     } else {
         colour = -lod * reliefRadiance(hit, v) +
-                 (lod + 1.0f) * btfRadiance(hit.entry, v, light.xyz, 0.0f);
+                 (lod + 1.0f) * BTF_RADIANCE(hit.entry, v, light.xyz, 0.0f);
     }
 #else
-    colour = btfRadiance(hit.entry, v, light.xyz, lod);
+    colour = BTF_RADIANCE(hit.entry, v, light.xyz, lod);
 #endif
     if (hasFlag(kFlagShowLod)) colour = lodColour(lod);
     frag_colour = vec4(colour, 1.0f);

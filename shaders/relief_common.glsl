@@ -26,6 +26,9 @@
 #include "relief_cell.glsl"
 #include "relief_step.glsl"
 #include "shared_constants.glsl"
+#if defined(ENVIRONMENT)
+#include "environment_block.glsl"
+#endif
 
 // Mirrors runtime/surface_pass.h's FrameUniforms (std140).
 layout(std140, binding = kFrameBlockBinding) uniform Frame {
@@ -367,6 +370,25 @@ float lightVisibility(SurfaceHit hit, vec3 l) {
     return traceRelief(q, dir, kHuge, steps.z, 0, t, lo, hi) ? 0.0f : 1.0f;
 }
 
+#if defined(ENVIRONMENT)
+// The environment on the BTF's discretization (runtime/environment.h): each light direction
+// of the set with its share E_i of the sky, one shadow ray each, as the synthesizer's
+// discretized image sums them (synth/env_trace.h).
+vec3 environmentReflection(SurfaceHit hit, vec3 view, vec4 td, vec4 ts) {
+    vec3 sum = vec3(0.0f);
+    for (int i = 0; i < kDirectionCount; ++i) {
+        vec3 e = env_irradiance[i].xyz;
+        vec3 l = env_direction[i].xyz;
+        // no light from this share, or the unlit side: no shadow ray
+        if (e == vec3(0.0f) || dot(hit.ns, l) <= 0.0f) continue;
+        if (lightVisibility(hit, l) == 0.0f) continue;
+        sum += e * (diffuseReflectance(models.x, hit.ns, l, view, td) +
+                    specularReflectance(models.y, hit.ns, l, view, ts));
+    }
+    return sum;
+}
+#endif
+
 // Radiance toward `view` (unit, toward the viewer) of a surface hit: thesis eq. 3.5.
 vec3 reliefRadiance(SurfaceHit hit, vec3 view) {
     vec2 uv = hit.position.xy;
@@ -387,8 +409,12 @@ vec3 reliefRadiance(SurfaceHit hit, vec3 view) {
     vec3 l = light.xyz;
     float e0 = light.w;
     // every reflectance carries max(n.l, 0): no light, no shadow ray
-    if (dot(hit.ns, l) > 0.0f) e0 *= lightVisibility(hit, l);
-    return shade(models.x, models.y, hit.ns, l, view, ta, td, ts, e0);
+    if (e0 > 0.0f && dot(hit.ns, l) > 0.0f) e0 *= lightVisibility(hit, l);
+    vec3 colour = shade(models.x, models.y, hit.ns, l, view, ta, td, ts, e0);
+#if defined(ENVIRONMENT)
+    colour += environmentReflection(hit, view, td, ts);
+#endif
+    return colour;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -26,6 +26,9 @@ BTF_CONST int kFlagMipmap = 64;  // TextureFilter::Mipmap
 BTF_CONST int kFrameBlockBinding = 0;
 BTF_CONST int kBtfBlockBinding = 1;
 BTF_CONST int kCurvedBlockBinding = 2;
+// The EnvironmentLight block of environment_block.glsl (EnvironmentUniforms,
+// runtime/environment.h).
+BTF_CONST int kEnvironmentBlockBinding = 3;
 
 // Most pyramid levels a package's BTF may have: the length of the Btf block's level_tile.
 BTF_CONST int kMaxBtfLevels = 16;

@@ -7,6 +7,7 @@
 #include "core/log.h"
 #include "core/math.h"
 #include "core/scene.h"
+#include "synth/env_trace.h"
 #include "synth/raw_io.h"
 #include "synth/stage2.h"
 #include "synth/trace.h"
@@ -87,6 +88,7 @@ struct Plan {
     bool from_raw = false;    // --from-raw: stage 2 only
     bool package = false;     // -o NAME.btf.exr
     std::optional<std::pair<Direction, Direction>> pair;
+    bool environment = false;  // --image VT,VP:env: lit by the scene's light.environment
 };
 
 Plan planRun(const Arguments& a) {
@@ -107,7 +109,12 @@ Plan planRun(const Arguments& a) {
     if (!a.output.empty() && a.output == a.raw_out)
         throw Error("-o and --raw-out name the same file");
     plan.package = !plan.image_mode && !a.output.empty();
-    if (plan.image_mode) plan.pair = parseImagePair(a.image);
+    // "VT,VP:env": the view under the scene's environment (synth/env_trace.h)
+    plan.environment = plan.image_mode && a.image.size() > 4 &&
+                       a.image.compare(a.image.size() - 4, 4, ":env") == 0;
+    if (plan.image_mode)
+        plan.pair = parseImagePair(plan.environment ? a.image.substr(0, a.image.size() - 3) + "0,0"
+                                                    : a.image);
     if (!a.output.empty()) requireOutputFolder(a.output, "-o");
     if (!a.raw_out.empty()) requireOutputFolder(a.raw_out, "--raw-out");
     if (!a.stats.empty()) requireOutputFolder(a.stats, "--stats");
@@ -178,7 +185,9 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
     const Tracer tracer(scene, &trace_stats);
     if (plan.image_mode) {
         stats["mode"] = "image";
-        const Image image = tracer.renderImage(plan.pair->first, plan.pair->second, &trace_stats);
+        const Image image =
+            plan.environment ? renderEnvironmentImage(scene, plan.pair->first, &trace_stats)
+                             : tracer.renderImage(plan.pair->first, plan.pair->second, &trace_stats);
         Timer stage;
         writeImage(a.output, image);
         stats["seconds"]["write_image"] = stage.seconds();
@@ -252,7 +261,8 @@ int runSynth(int argc, char** argv) {
     app.add_option("--from-raw", a.from_raw,
                    "filter + compress the raw BTF RAW.exr instead of tracing");
     app.add_option("--image", a.image,
-                   "render one rectified image for view VT,VP and light LT,LP (degrees)")
+                   "render one rectified image for view VT,VP and light LT,LP (degrees), or "
+                   "VT,VP:env under the scene's light.environment")
         ->type_name("VT,VP:LT,LP");
     app.add_option("--set", a.sets, "override a scene key, e.g. --set btf.spp=16 (repeatable)")
         ->type_name("KEY=VALUE")
