@@ -11,6 +11,10 @@ enum class SpecularModel { None = 0, BlinnPhong = 1, CookTorrance = 2 };
 enum class BorderMode { None, Black, Average, Impute };
 enum class MeanMode { Direct, Fit };
 
+// How a package stores its parts (core/package.h): 32-bit float throughout, or compact
+// (16-bit eigen-ABRDFs, weights and heights, 8-bit colour maps where they are LDR).
+enum class PackageStorage { Float, Compact };
+
 // Which base surface the height field is laid on (core/base_surface.h).
 enum class BaseShape { Plane, Torus, Sphere };
 

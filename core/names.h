@@ -51,6 +51,11 @@ struct Names<MeanMode> {
                                                     {MeanMode::Fit, "fit"}};
 };
 template <>
+struct Names<PackageStorage> {
+    static constexpr NameEntry<PackageStorage> table[] = {{PackageStorage::Float, "float"},
+                                                          {PackageStorage::Compact, "compact"}};
+};
+template <>
 struct Names<BaseShape> {
     static constexpr NameEntry<BaseShape> table[] = {
         {BaseShape::Plane, "plane"}, {BaseShape::Torus, "torus"}, {BaseShape::Sphere, "sphere"}};

@@ -92,6 +92,7 @@
 #include "core/directions.h"
 #include "core/image.h"
 #include "core/modes.h"
+#include "core/package_storage.h"
 
 #include <glm/glm.hpp>
 
@@ -105,7 +106,10 @@
 
 namespace btf {
 
-inline constexpr int kPackageFormatVersion = 1;
+// Version 2 added btf:storage and the compact encodings; version 1 packages (all float) read
+// as float storage.
+inline constexpr int kPackageFormatVersion = 2;
+inline constexpr int kOldestPackageFormatVersion = 1;
 inline constexpr const char* kPackageDirectionSet =
     "ecke2012-81: theta 0,17,34,51,68,85 deg with 1,6,12,18,20,24 phi steps, theta-major, phi "
     "ascending from 0";
@@ -162,8 +166,12 @@ struct PackageInfo {
     DiffuseModel diffuse_model = DiffuseModel::Lambert;
     SpecularModel specular_model = SpecularModel::None;
     BaseShape base_shape = BaseShape::Plane;
-    std::string base_params = "{}";  // JSON object, as btf:base_params
-    std::string content_hash;        // btf:content_hash, "" = not recorded
+    std::string base_params = "{}";                  // JSON object, as btf:base_params
+    PackageStorage storage = PackageStorage::Float;  // btf:storage
+    // How the ambient, diffuse and specular parts are stored (float unless compact).
+    std::array<PartEncoding, 3> colour_encoding{PartEncoding::Float, PartEncoding::Float,
+                                                PartEncoding::Float};
+    std::string content_hash;  // btf:content_hash, "" = not recorded
 
     int levels() const { return int(level_sizes.size()); }
 };
@@ -235,9 +243,19 @@ void validatePackage(const Package& package, const std::string& where);
 // partial file on failure). Throws Error on failure.
 void writePackage(const std::filesystem::path& path, const Package& package);
 
+// Which parts readPackage reads: every part, or only the surface (relief map, Ta, Td, Ts and
+// the header: what relief rendering needs), leaving the BTF parts empty and unread. The file
+// is read part by part, so the BTF parts' data is never decompressed for Surface.
+enum class PackageParts { All, Surface };
+
 // Reads and validates. Throws Error with one line naming the file and the problem: not an
 // EXR / truncated, a missing or unexpected part, a missing attribute or one of the wrong type
-// or value, a part whose size or channels disagree with the attributes.
-Package readPackage(const std::filesystem::path& path);
+// or value, a part whose size or channels disagree with the attributes. Reads format versions
+// kOldestPackageFormatVersion..kPackageFormatVersion; a compact package is decoded to the
+// exact values it stores (core/package_storage.h), its index maps computed.
+Package readPackage(const std::filesystem::path& path, PackageParts parts = PackageParts::All);
+
+// Validates the header and the surface parts only (a package read with PackageParts::Surface).
+void validateSurfacePackage(const Package& package, const std::string& where);
 
 }  // namespace btf

@@ -42,7 +42,8 @@ std::vector<std::pair<std::string, const Image*>> partsOf(const Package& p, cons
 
 MeanFit meanFitFromImage(const Image& image);
 
-// Throws unless `version` is kPackageFormatVersion. readPackage checks it first, before reading
+// Throws unless `version` is one this build reads (kOldestPackageFormatVersion..
+// kPackageFormatVersion). readPackage checks it first, before reading
 // attributes laid out by that version; validatePackage again, since writePackage validates
 // in-memory packages with it.
 void checkFormatVersion(int version, const std::string& where);

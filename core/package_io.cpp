@@ -4,12 +4,15 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/names.h"
+#include "core/relief_map.h"
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <memory>
 #include <optional>
@@ -19,24 +22,63 @@
 namespace btf {
 namespace {
 
-// One spec per part; they share one display window, the union of the data windows.
-std::vector<OIIO::ImageSpec> partSpecs(
-    const std::vector<std::pair<std::string, const Image*>>& parts) {
-    int full_w = 1, full_h = 1;
-    for (const auto& part : parts) {
-        full_w = std::max(full_w, part.second->width);
-        full_h = std::max(full_h, part.second->height);
+OIIO::TypeDesc storedType(PartEncoding encoding) {
+    switch (encoding) {
+        case PartEncoding::Half:
+        case PartEncoding::Srgb8:  // codes 0..255 are exact halves
+        case PartEncoding::Unorm8:
+            return OIIO::TypeDesc::HALF;
+        case PartEncoding::Unorm16:
+            return OIIO::TypeDesc::UINT;
+        default:
+            return OIIO::TypeDesc::FLOAT;
     }
+}
+
+// How the package's storage keeps part `name` (README, "Package file").
+PartEncoding partEncoding(const PackageInfo& info, const std::string& name) {
+    if (info.storage == PackageStorage::Float) return PartEncoding::Float;
+    if (name == "eigen" || name == "weight") return PartEncoding::Half;
+    if (name == "relief") return PartEncoding::Unorm16;
+    if (name == "ambient") return info.colour_encoding[0];
+    if (name == "diffuse") return info.colour_encoding[1];
+    if (name == "specular") return info.colour_encoding[2];
+    return PartEncoding::Float;
+}
+
+// Compact packages compute their index maps (compactIndexMaps) instead of storing them.
+bool storedInFile(const PackageInfo& info, const std::string& name) {
+    return info.storage == PackageStorage::Float || (name != "index" && name != "index_weight");
+}
+
+// A part as the file stores it: its encoding, channels and the values in the writer's type
+// (float, or the integer codes of srgb8 / unorm16, core/package_storage.h).
+struct StoredPart {
+    std::string name;
+    PartEncoding encoding = PartEncoding::Float;
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> floats;    // float, half, srgb8 (codes as floats)
+    std::vector<uint32_t> codes;  // unorm16
+};
+
+// One spec per part; they share one display window, the union of the data windows.
+std::vector<OIIO::ImageSpec> partSpecs(const std::vector<StoredPart>& parts) {
+    int full_w = 1, full_h = 1;
+    for (const StoredPart& part : parts) {
+        full_w = std::max(full_w, part.width);
+        full_h = std::max(full_h, part.height);
+    }
+    static const std::vector<std::string> kRgba{"R", "G", "B", "A"};
     std::vector<OIIO::ImageSpec> specs;
-    for (const auto& [name, image] : parts) {
-        OIIO::ImageSpec spec(image->width, image->height, image->channels, OIIO::TypeDesc::FLOAT);
-        spec.channelnames = image->channels == 4 ? std::vector<std::string>{"R", "G", "B", "A"}
-                                                 : std::vector<std::string>{"R", "G", "B"};
+    for (const StoredPart& part : parts) {
+        OIIO::ImageSpec spec(part.width, part.height, part.channels, storedType(part.encoding));
+        spec.channelnames.assign(kRgba.begin(), kRgba.begin() + part.channels);
         spec.alpha_channel = -1;  // A is data, never an opacity to premultiply by
         spec.full_x = spec.full_y = 0;
         spec.full_width = full_w;
         spec.full_height = full_h;
-        spec.attribute("oiio:subimagename", name);
+        spec.attribute("oiio:subimagename", part.name);
+        spec.attribute("btf:encoding", encodingName(part.encoding));
         // Lossless, so the round trip is bit-exact.
         spec.attribute("compression", "zip");
         specs.push_back(spec);
@@ -44,8 +86,68 @@ std::vector<OIIO::ImageSpec> partSpecs(
     return specs;
 }
 
+[[noreturn]] void notExact(const std::string& where, const std::string& name, float value,
+                           PartEncoding encoding) {
+    throw Error(where + ": part '" + name + "' holds " + std::to_string(value) + ", which " +
+                encodingName(encoding) +
+                " storage does not keep exactly (core/package_storage.h rounds before packing)");
+}
+
+// The stored form of one part; every value must be one the encoding keeps exactly, so the
+// round trip is lossless. A compact relief map keeps height and cone ratio (slopes derived).
+StoredPart encodePart(const std::string& name, const Image& image, PartEncoding encoding,
+                      const std::string& where) {
+    StoredPart part{name, encoding, image.width, image.height, image.channels, {}, {}};
+    const bool relief = encoding == PartEncoding::Unorm16 && name == "relief";
+    if (relief) part.channels = 2;
+    const size_t count = image.texelCount() * size_t(part.channels);
+    for (size_t i = 0; i < count; ++i) {
+        const size_t t = i / size_t(part.channels);
+        const int c = int(i % size_t(part.channels));
+        const float v = image.data[t * size_t(image.channels) + size_t(c)];
+        switch (encoding) {
+            case PartEncoding::Float:
+                part.floats.push_back(v);
+                break;
+            case PartEncoding::Half:
+                if (!(std::abs(v) <= kHalfMax) || roundToHalf(v) != v)
+                    notExact(where, name, v, encoding);
+                part.floats.push_back(v);
+                break;
+            case PartEncoding::Srgb8:
+            case PartEncoding::Unorm8: {
+                const bool linear =
+                    encoding == PartEncoding::Unorm8 || (image.channels == 4 && c == 3);
+                const int code = linear ? int(unorm8Code(v)) : int(srgb8Code(v));
+                if ((linear ? unorm8Value(code) : srgb8Value(code)) != v)
+                    notExact(where, name, v, encoding);
+                part.floats.push_back(float(code));
+                break;
+            }
+            case PartEncoding::Unorm16: {
+                const uint16_t code = unorm16Code(v);
+                if (unorm16Value(code) != v) notExact(where, name, v, encoding);
+                part.codes.push_back(code);
+                break;
+            }
+        }
+    }
+    return part;
+}
+
+std::vector<StoredPart> storedParts(const Package& package, const std::string& where) {
+    Image fit_image;
+    if (package.mean_fit) fit_image = meanFitImage(*package.mean_fit);
+    std::vector<StoredPart> parts;
+    for (const auto& [name, image] : partsOf(package, &fit_image))
+        if (storedInFile(package.info, name))
+            parts.push_back(encodePart(name, *image, partEncoding(package.info, name), where));
+    return parts;
+}
+
 void writeHeader(OIIO::ImageSpec& head, const PackageInfo& info) {
-    head.attribute("btf:format_version", info.format_version);
+    head.attribute("btf:format_version", kPackageFormatVersion);
+    head.attribute("btf:storage", toString(info.storage));
     head.attribute("btf:directions", info.direction_set);
     head.attribute("btf:color", info.color_space);
     head.attribute("btf:resolution", info.resolution);
@@ -79,9 +181,7 @@ void writeHeader(OIIO::ImageSpec& head, const PackageInfo& info) {
 void writePackage(const std::filesystem::path& path, const Package& package) {
     const std::string where = "package " + path.string();
     validatePackage(package, where);
-    Image fit_image;
-    if (package.mean_fit) fit_image = meanFitImage(*package.mean_fit);
-    const auto parts = partsOf(package, &fit_image);
+    const std::vector<StoredPart> parts = storedParts(package, where);
     std::vector<OIIO::ImageSpec> specs = partSpecs(parts);
     writeHeader(specs.front(), package.info);
 
@@ -94,10 +194,13 @@ void writePackage(const std::filesystem::path& path, const Package& package) {
     if (!out->open(temp, int(specs.size()), specs.data()))
         throw Error(where + ": cannot open for writing: " + out->geterror());
     for (size_t i = 0; i < parts.size(); ++i) {
+        const StoredPart& part = parts[i];
         if (i > 0 && !out->open(temp, specs[i], OIIO::ImageOutput::AppendSubimage))
-            throw Error(where + ": cannot start part '" + parts[i].first + "': " + out->geterror());
-        if (!out->write_image(OIIO::TypeDesc::FLOAT, parts[i].second->data.data()))
-            throw Error(where + ": cannot write part '" + parts[i].first + "': " + out->geterror());
+            throw Error(where + ": cannot start part '" + part.name + "': " + out->geterror());
+        const bool ok = part.encoding == PartEncoding::Unorm16
+                            ? out->write_image(OIIO::TypeDesc::UINT, part.codes.data())
+                            : out->write_image(OIIO::TypeDesc::FLOAT, part.floats.data());
+        if (!ok) throw Error(where + ": cannot write part '" + part.name + "': " + out->geterror());
     }
     if (!out->close()) throw Error(where + ": cannot finish writing: " + out->geterror());
     out.reset();
@@ -229,6 +332,9 @@ PackageInfo readHeader(const OIIO::ImageSpec& head, const std::string& where) {
     PackageInfo info;
     info.format_version = intAttribute(head, "btf:format_version", where);
     checkFormatVersion(info.format_version, where);
+    // version 1 has no storage attribute: every part is float
+    if (info.format_version >= 2)
+        info.storage = enumAttribute<PackageStorage>(head, "btf:storage", where);
     info.direction_set = stringAttribute(head, "btf:directions", where);
     info.color_space = stringAttribute(head, "btf:color", where);
     info.resolution = intAttribute(head, "btf:resolution", where);
@@ -260,29 +366,111 @@ std::unique_ptr<OIIO::ImageInput> openPackage(const std::filesystem::path& path,
     return in;
 }
 
-// A part's storage as core/package.h lays it out: data window at (0, 0), 32-bit float,
-// channels R, G, B[, A], the display window shared with the first part.
-void checkPartSpec(const OIIO::ImageSpec& spec, const std::string& name, const OIIO::ROI& display,
-                   const std::string& where) {
+// The encoding part `name` declares (version 1: float), which must be the one the package's
+// storage gives it; a compact colour map may be stored float, half or srgb8.
+PartEncoding declaredEncoding(const OIIO::ImageSpec& spec, const std::string& name,
+                              PackageInfo& info, const std::string& where) {
+    if (info.format_version < 2) return PartEncoding::Float;
+    const std::string text = spec.get_string_attribute("btf:encoding");
+    const std::optional<PartEncoding> encoding = parseEncoding(text);
+    if (!encoding)
+        throw Error(where + ": part '" + name + "' has btf:encoding \"" + text +
+                    "\", expected float, half, srgb8, unorm16 or unorm8");
+    const int colour = name == "ambient" ? 0 : name == "diffuse" ? 1 : name == "specular" ? 2 : -1;
+    if (colour >= 0 && info.storage == PackageStorage::Compact &&
+        *encoding != PartEncoding::Unorm16) {
+        // a compact colour map is stored float, half, srgb8 or unorm8 (colourMapEncoding)
+        info.colour_encoding[size_t(colour)] = *encoding;
+        return *encoding;
+    }
+    if (*encoding != partEncoding(info, name))
+        throw Error(where + ": part '" + name + "' is stored " + text + ", btf:storage " +
+                    toString(info.storage) + " stores it " +
+                    encodingName(partEncoding(info, name)));
+    return *encoding;
+}
+
+// A part's storage as core/package.h lays it out: data window at (0, 0), the pixel type of
+// its encoding, channels R, G, B[, A] (a compact relief map R, G), the display window shared
+// with the first part.
+void checkPartSpec(const OIIO::ImageSpec& spec, const std::string& name, PartEncoding encoding,
+                   const OIIO::ROI& display, const std::string& where) {
     const OIIO::ROI full(spec.full_x, spec.full_x + spec.full_width, spec.full_y,
                          spec.full_y + spec.full_height);
     if (full != display) throw Error(where + ": part '" + name + "' has its own display window");
     if (spec.x != 0 || spec.y != 0)
         throw Error(where + ": part '" + name + "' has a data window that does not start " +
                     "at (0, 0)");
-    if (spec.format != OIIO::TypeDesc::FLOAT)
+    if (spec.format != storedType(encoding))
         throw Error(where + ": part '" + name + "' is stored as " + spec.format.c_str() +
-                    ", expected 32-bit float");
+                    ", expected " +
+                    (encoding == PartEncoding::Float ? std::string("32-bit float")
+                                                     : std::string(storedType(encoding).c_str())));
     const std::vector<std::string> rgba{"R", "G", "B", "A"};
     for (int c = 0; c < spec.nchannels; ++c)
         if (c >= 4 || spec.channelnames[c] != rgba[c])
             throw Error(where + ": part '" + name + "' has channel '" + spec.channelnames[c] +
                         "' where " + (c < 4 ? rgba[c] : std::string("no channel")) + " belongs");
+    if (encoding == PartEncoding::Unorm16 && spec.nchannels != 2)
+        throw Error(where + ": part '" + name + "' has " + std::to_string(spec.nchannels) +
+                    " channels, a unorm16 relief map has 2 (height, cone ratio)");
 }
 
-// Reads every part into `package` (mean_fit into `fit_image`); returns the names seen.
+[[noreturn]] void unreadable(OIIO::ImageInput& in, const std::string& name,
+                             const std::string& where) {
+    std::string message = in.geterror();
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    throw Error(where + ": part '" + name + "' cannot be read (truncated or corrupt?): " + message);
+}
+
+// Part s decoded to the values it stores (core/package_storage.h). A compact relief map's
+// slopes are derived from its heights as the synthesizer derives them.
+Image readPart(OIIO::ImageInput& in, int s, const std::string& name, PartEncoding encoding,
+               const PackageInfo& info, const std::string& where) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const int channels = spec.nchannels;
+    Image raw(spec.width, spec.height, channels);
+    if (encoding == PartEncoding::Unorm16) {
+        std::vector<uint32_t> codes(raw.data.size());
+        if (!in.read_image(s, 0, 0, channels, OIIO::TypeDesc::UINT, codes.data()))
+            unreadable(in, name, where);
+        for (size_t i = 0; i < codes.size(); ++i) {
+            if (codes[i] > 65535)
+                throw Error(where + ": part '" + name + "' holds code " + std::to_string(codes[i]) +
+                            ", outside unorm16");
+            raw.data[i] = unorm16Value(uint16_t(codes[i]));
+        }
+        Image height(raw.width, raw.height, 1);
+        for (size_t t = 0; t < raw.texelCount(); ++t) height.data[t] = raw.data[t * 2];
+        if (raw.width < 2 || raw.height < 2)
+            throw Error(where + ": part 'relief' is smaller than 2x2");
+        Image relief = buildReliefSurface(height, info.depth, info.tiled).texels;
+        for (size_t t = 0; t < raw.texelCount(); ++t)
+            relief.data[t * kReliefChannels + kReliefCone] = raw.data[t * 2 + 1];
+        return relief;
+    }
+    if (!in.read_image(s, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data.data()))
+        unreadable(in, name, where);
+    if (encoding != PartEncoding::Srgb8 && encoding != PartEncoding::Unorm8) return raw;
+    for (size_t i = 0; i < raw.data.size(); ++i) {
+        const float code = raw.data[i];
+        if (!(code >= 0.0f && code <= 255.0f && code == std::floor(code)))
+            throw Error(where + ": part '" + name + "' holds " + std::to_string(code) +
+                        ", not an " + encodingName(encoding) + " code");
+        const bool linear = encoding == PartEncoding::Unorm8 || (channels == 4 && i % 4 == 3);
+        raw.data[i] = linear ? unorm8Value(int(code)) : srgb8Value(int(code));
+    }
+    return raw;
+}
+
+bool surfacePart(const std::string& name) {
+    return name == "relief" || name == "ambient" || name == "diffuse" || name == "specular";
+}
+
+// Reads the wanted parts into `package` (mean_fit into `fit_image`), each decoded as it
+// comes; returns the names seen (all of them, read or not).
 std::vector<std::string> readParts(OIIO::ImageInput& in, Package& package, Image& fit_image,
-                                   const std::string& where) {
+                                   PackageParts wanted, const std::string& where) {
     std::vector<std::string> seen;
     OIIO::ROI display;
     for (int s = 0; in.seek_subimage(s, 0); ++s) {
@@ -290,7 +478,7 @@ std::vector<std::string> readParts(OIIO::ImageInput& in, Package& package, Image
         const std::string name = spec.get_string_attribute("oiio:subimagename");
         const auto entry = std::find_if(std::begin(kParts), std::end(kParts),
                                         [&](const PartEntry& p) { return name == p.name; });
-        if (entry == std::end(kParts))
+        if (entry == std::end(kParts) || !storedInFile(package.info, name))
             throw Error(where + ": unexpected part " + std::to_string(s) + " '" + name + "'");
         if (std::find(seen.begin(), seen.end(), name) != seen.end())
             throw Error(where + ": part '" + name + "' appears twice");
@@ -298,38 +486,41 @@ std::vector<std::string> readParts(OIIO::ImageInput& in, Package& package, Image
         if (s == 0)
             display = OIIO::ROI(spec.full_x, spec.full_x + spec.full_width, spec.full_y,
                                 spec.full_y + spec.full_height);
-        checkPartSpec(spec, name, display, where);
+        const PartEncoding encoding = declaredEncoding(spec, name, package.info, where);
+        checkPartSpec(spec, name, encoding, display, where);
+        if (wanted == PackageParts::Surface && !surfacePart(name)) continue;
         Image& image = entry->image ? package.*(entry->image) : fit_image;
-        image = Image(spec.width, spec.height, spec.nchannels);
-        if (!in.read_image(s, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.data.data())) {
-            std::string message = in.geterror();
-            std::replace(message.begin(), message.end(), '\n', ' ');
-            throw Error(where + ": part '" + name +
-                        "' cannot be read (truncated or corrupt?): " + message);
-        }
+        image = readPart(in, s, name, encoding, package.info, where);
     }
     return seen;
 }
 
 }  // namespace
 
-Package readPackage(const std::filesystem::path& path) {
+Package readPackage(const std::filesystem::path& path, PackageParts parts) {
     const std::string where = "package " + path.string();
     const auto in = openPackage(path, where);
     Package package;
     package.info = readHeader(in->spec(0, 0), where);
     Image fit_image;
-    const std::vector<std::string> seen = readParts(*in, package, fit_image, where);
+    const std::vector<std::string> seen = readParts(*in, package, fit_image, parts, where);
     for (const PartEntry& part : kParts) {
         const bool present = std::find(seen.begin(), seen.end(), part.name) != seen.end();
-        if (!present && part.image) throw Error(where + ": missing part '" + part.name + "'");
-        if (!present || part.image) continue;
+        if (!present && part.image && storedInFile(package.info, part.name))
+            throw Error(where + ": missing part '" + part.name + "'");
+        if (!present || part.image || parts == PackageParts::Surface) continue;
         if (fit_image.width != 4 || fit_image.height != 1 || fit_image.channels != 3)
             throw Error(where + ": part 'mean_fit' is " + std::to_string(fit_image.width) + "x" +
                         std::to_string(fit_image.height) + " with " +
                         std::to_string(fit_image.channels) + " channels, expected 4x1 with 3");
         package.mean_fit = meanFitFromImage(fit_image);
     }
+    if (parts == PackageParts::Surface) {
+        validateSurfacePackage(package, where);
+        return package;
+    }
+    if (package.info.storage == PackageStorage::Compact)
+        compactIndexMaps(package.index, package.index_weight);
     validatePackage(package, where);
     return package;
 }

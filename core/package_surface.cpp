@@ -71,6 +71,7 @@ Package surfacePackage(const Scene& scene, const Image* relief) {
     p.ambient = packageTexture(scene.ambient.image, 3, "ambient");
     p.diffuse = packageTexture(scene.diffuse.image, 4, "diffuse");
     p.specular = packageTexture(scene.specular.image, 4, "specular");
+    if (scene.btf.storage == PackageStorage::Compact) compactSurfaceParts(p);
     return p;
 }
 

@@ -43,6 +43,8 @@ void checkTexturePart(const Image& image, const Image& relief, const std::string
 
 void checkIdentity(const PackageInfo& info, const std::string& where) {
     checkFormatVersion(info.format_version, where);
+    if (info.format_version < 2 && info.storage != PackageStorage::Float)
+        throw Error(where + ": btf:format_version 1 stores every part as float");
     if (info.direction_set != kPackageDirectionSet)
         throw Error(where + ": btf:directions is \"" + info.direction_set + "\", expected \"" +
                     kPackageDirectionSet + "\"");
@@ -160,22 +162,27 @@ void checkSurfaceParts(const Package& p, const std::string& where) {
 }  // namespace
 
 void checkFormatVersion(int version, const std::string& where) {
-    if (version != kPackageFormatVersion)
+    if (version < kOldestPackageFormatVersion || version > kPackageFormatVersion)
         throw Error(where + ": btf:format_version is " + std::to_string(version) +
-                    ", this build reads " + std::to_string(kPackageFormatVersion));
+                    ", this build reads " + std::to_string(kOldestPackageFormatVersion) + " to " +
+                    std::to_string(kPackageFormatVersion));
 }
 
-void validatePackage(const Package& p, const std::string& where) {
+void validateSurfacePackage(const Package& p, const std::string& where) {
     checkIdentity(p.info, where);
     checkLevels(p.info, where);
     checkComponents(p.info, where);
     checkSettings(p.info, where);
+    checkSurfaceParts(p, where);
+}
+
+void validatePackage(const Package& p, const std::string& where) {
+    validateSurfacePackage(p, where);
     const PackageLayout layout = packageLayout(p.info.level_sizes, p.info.components);
     checkPart(p.eigen, where, "eigen", layout.eigen_size.x, layout.eigen_size.y, 4);
     checkPart(p.weight, where, "weight", layout.weight_size.x, layout.weight_size.y, 4);
     checkMeanParts(p, where);
     checkDirectionParts(p, where);
-    checkSurfaceParts(p, where);
 }
 
 }  // namespace btf

@@ -106,17 +106,11 @@ ReliefMap surfaceOf(const Grid& g, float depth) {
     map.texels = Image(g.w, g.h, kReliefChannels);
     const float du = map.spacingU(), dv = map.spacingV();
     const auto slope = [&](int i, int k, bool along_u) {
-        const int n = along_u ? g.w : g.h;
-        const int c = along_u ? i : k;
-        int lo = c - 1;
-        int hi = c + 1;
-        if (!g.tiled) {
-            lo = std::max(lo, 0);
-            hi = std::min(hi, n - 1);
-        }
+        int lo = 0, hi = 0;
+        glsl::slopeSamples(along_u ? i : k, along_u ? g.w : g.h, g.tiled, lo, hi);
         const float a = along_u ? g.atAny(lo, k) : g.atAny(i, lo);
         const float b = along_u ? g.atAny(hi, k) : g.atAny(i, hi);
-        return depth * (b - a) / (float(hi - lo) * (along_u ? du : dv));  // hi > lo
+        return glsl::sampleSlope(a, b, lo, hi, along_u ? du : dv, depth);
     };
     tbb::parallel_for(tbb::blocked_range<int>(0, g.h), [&](const tbb::blocked_range<int>& rows) {
         for (int k = rows.begin(); k != rows.end(); ++k) {

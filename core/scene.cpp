@@ -30,6 +30,8 @@
 //   btf.border               "average"    (none | black | average | impute-N)
 //   btf.mean                 "direct"     (direct | fit)
 //   btf.seed                 0            (integer >= 0)
+//   btf.storage              "compact"    (compact | float; compact quantizes the height and
+//                                         colour maps here, core/package_storage.h)
 // Integer ranges (resolution, spp, components, impute-N, bounces, samples, sizes): core/limits.h.
 // Texture slots: {"file": PATH} (relative to the scene file; stored absolute in Scene::json),
 // {"value": [...]} (1 x 1: height 1 number is refused, ambient 1 or 3, maps 1, 3 or 4), or
@@ -48,6 +50,7 @@
 #include "core/limits.h"
 #include "core/math.h"
 #include "core/names.h"
+#include "core/package_storage.h"
 #include "core/scene_slots.h"
 #include "core/ycbcr.h"
 
@@ -123,7 +126,7 @@ uint64_t readSeed(Reader& r) {
 
 void readBtf(Reader& top, BtfSettings& btf) {
     Reader r(top.find("btf"), "btf", top.out("btf"),
-             {"resolution", "spp", "components", "border", "mean", "seed"});
+             {"resolution", "spp", "components", "border", "mean", "seed", "storage"});
     btf.resolution = int(r.integer("resolution", 64, kResolution));
     if (!isPowerOfTwo(btf.resolution))
         throw Error("btf.resolution: " + std::to_string(btf.resolution) + " is not a power of two");
@@ -132,6 +135,7 @@ void readBtf(Reader& top, BtfSettings& btf) {
     readBorder(r, btf);
     btf.mean = r.choice("mean", MeanMode::Direct);
     btf.seed = readSeed(r);
+    btf.storage = r.choice("storage", PackageStorage::Compact);
 }
 
 void readVersion(const Reader& top, json& eff) {
@@ -223,6 +227,8 @@ Scene buildScene(json doc, const fs::path& base_dir, const std::vector<std::stri
     readBase(top, scene);
     readBtf(top, scene.btf);
     readSurface(top, scene, base_dir);
+    // The synthesizer traces what the package will store (core/package_storage.h).
+    if (scene.btf.storage == PackageStorage::Compact) quantizeForStorage(scene);
     return scene;
 }
 

@@ -35,7 +35,11 @@ struct BtfSettings {
     BorderMode border = BorderMode::Average;  // empty-pixel handling (thesis 3.4)
     int impute_passes = 0;                    // N of "impute-N"
     MeanMode mean = MeanMode::Direct;         // mean ABRDF encoding (thesis 3.3.2)
-    uint64_t seed = 0;                        // Monte Carlo seed
+    // Package storage. Scene files default to compact, and the reader then quantizes the
+    // height and colour maps as the package will store them (core/package_storage.h), so the
+    // synthesizer traces the stored surface; a Scene built in code stores float unless set.
+    PackageStorage storage = PackageStorage::Float;
+    uint64_t seed = 0;  // Monte Carlo seed
 };
 
 struct Scene {

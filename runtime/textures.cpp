@@ -3,7 +3,10 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 namespace btf {
@@ -34,6 +37,59 @@ std::vector<std::string> textureUnitDefines() {
     return defines;
 }
 
+namespace {
+
+GlStorage unorm8Storage(int channels) {
+    static const GLenum kUnorm8[] = {GL_R8, GL_RG8, GL_RGB8, GL_RGBA8};
+    return {kUnorm8[channels - 1], GL_UNSIGNED_BYTE, 1, "unorm8"};
+}
+
+GlStorage glStorage(PartEncoding encoding, int channels) {
+    static const GLenum kFloat[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
+    static const GLenum kHalf[] = {GL_R16F, GL_RG16F, GL_RGB16F, GL_RGBA16F};
+    static const GLenum kUnorm16[] = {GL_R16, GL_RG16, GL_RGB16, GL_RGBA16};
+    switch (encoding) {
+        case PartEncoding::Half:
+            return {kHalf[channels - 1], GL_FLOAT, 2, "half"};
+        case PartEncoding::Unorm16:
+            return {kUnorm16[channels - 1], GL_UNSIGNED_SHORT, 2, "unorm16"};
+        case PartEncoding::Srgb8:
+            // srgb8 maps have 3 or 4 channels (core/package_storage.h colourMapEncoding)
+            return {channels == 4 ? GLenum(GL_SRGB8_ALPHA8) : GLenum(GL_SRGB8), GL_UNSIGNED_BYTE, 1,
+                    "srgb8"};
+        case PartEncoding::Unorm8:
+            return unorm8Storage(channels);
+        default:
+            return {kFloat[channels - 1], GL_FLOAT, 4, "float"};
+    }
+}
+
+// The first `channels` channels of `image`, converted for `type`: unsigned bytes and shorts
+// are the codes of unsigned normalized values (value x 255 or x 65535 is an integer, exactly
+// so for what compact storage keeps), floats as they are.
+std::vector<unsigned char> clientData(const Image& image, int channels, GLenum type, bool srgb) {
+    const size_t count = image.texelCount() * size_t(channels);
+    std::vector<unsigned char> bytes;
+    if (type == GL_FLOAT) bytes.resize(count * sizeof(float));
+    if (type == GL_UNSIGNED_SHORT) bytes.resize(count * sizeof(uint16_t));
+    if (type == GL_UNSIGNED_BYTE) bytes.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+        const int c = int(i % size_t(channels));
+        const float v = image.data[(i / size_t(channels)) * size_t(image.channels) + size_t(c)];
+        if (type == GL_FLOAT) {
+            std::memcpy(&bytes[i * sizeof(float)], &v, sizeof(float));
+        } else if (type == GL_UNSIGNED_SHORT) {
+            const uint16_t code = unorm16Code(v);
+            std::memcpy(&bytes[i * sizeof(uint16_t)], &code, sizeof(uint16_t));
+        } else {
+            bytes[i] = srgb && c < 3 ? srgb8Code(v) : unorm8Code(v);
+        }
+    }
+    return bytes;
+}
+
+}  // namespace
+
 PackageTextures::PackageTextures(const Package& package)
     : info_(package.info),
       layout_(packageLayout(package.info.level_sizes, package.info.components)) {
@@ -48,25 +104,23 @@ PackageTextures::PackageTextures(const Package& package)
         min_height_ = std::min(min_height_, h);
         max_height_ = std::max(max_height_, h);
     }
-    upload("relief", kUnitRelief, package.relief);
-    upload("ambient", kUnitAmbient, package.ambient);
-    upload("diffuse", kUnitDiffuse, package.diffuse);
-    upload("specular", kUnitSpecular, package.specular);
+    const bool compact = package.info.storage == PackageStorage::Compact;
+    // Height and cone ratio only: the shaders derive the slopes (relief_common.glsl
+    // reliefSlopes).
+    upload("relief", kUnitRelief, package.relief,
+           glStorage(compact ? PartEncoding::Unorm16 : PartEncoding::Float, 2), 2);
+    const Image* maps[3] = {&package.ambient, &package.diffuse, &package.specular};
+    for (int m = 0; m < 3; ++m) {
+        const PartEncoding e = package.info.colour_encoding[size_t(m)];
+        upload(m == 0   ? "ambient"
+               : m == 1 ? "diffuse"
+                        : "specular",
+               kUnitAmbient + m, *maps[m], glStorage(e, maps[m]->channels), maps[m]->channels);
+    }
     has_btf_ = !package.mean.empty() && !package.eigen.empty() && !package.weight.empty() &&
                !package.index.empty() && !package.index_weight.empty() &&
                !package.projection.empty();
-    if (has_btf_) {
-        upload("eigen", kUnitEigen, package.eigen);
-        upload("weight", kUnitWeight, package.weight);
-        upload("mean", kUnitMean, package.mean);
-        if (package.mean_fit) {
-            has_mean_fit_ = true;
-            upload("mean_fit", kUnitMeanFit, meanFitImage(*package.mean_fit));
-        }
-        upload("index", kUnitIndex, package.index);
-        upload("index_weight", kUnitIndexWeight, package.index_weight);
-        upload("projection", kUnitProjection, package.projection);
-    }
+    if (has_btf_) uploadBtf(package);
     if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
         char code[16];
         std::snprintf(code, sizeof(code), "0x%04X", unsigned(error));
@@ -74,15 +128,36 @@ PackageTextures::PackageTextures(const Package& package)
     }
 }
 
+void PackageTextures::uploadBtf(const Package& package) {
+    const bool compact = package.info.storage == PackageStorage::Compact;
+    const PartEncoding pca = compact ? PartEncoding::Half : PartEncoding::Float;
+    upload("eigen", kUnitEigen, package.eigen, glStorage(pca, 4), 4);
+    upload("weight", kUnitWeight, package.weight, glStorage(pca, 4), 4);
+    upload("mean", kUnitMean, package.mean, glStorage(PartEncoding::Float, 3), 3);
+    if (package.mean_fit) {
+        has_mean_fit_ = true;
+        upload("mean_fit", kUnitMeanFit, meanFitImage(*package.mean_fit),
+               glStorage(PartEncoding::Float, 3), 3);
+    }
+    // Direction indices 0..80 as 8-bit codes (btf_common.glsl nearestThree scales them back);
+    // the compact weights are multiples of 1/255 (compactIndexMaps).
+    Image codes = package.index;
+    for (float& v : codes.data) v /= 255.0f;
+    upload("index", kUnitIndex, codes, unorm8Storage(3), 3);
+    upload("index_weight", kUnitIndexWeight, package.index_weight,
+           compact ? unorm8Storage(3) : glStorage(PartEncoding::Float, 3), 3);
+    upload("projection", kUnitProjection, package.projection, glStorage(PartEncoding::Float, 3), 3);
+}
+
 PackageTextures::~PackageTextures() {
     for (const TextureInfo& t : textures_) glDeleteTextures(1, &t.id);
 }
 
-void PackageTextures::upload(const std::string& name, int unit, const Image& image) {
+void PackageTextures::upload(const std::string& name, int unit, const Image& image,
+                             const GlStorage& storage, int channels) {
     if (image.empty()) throw Error("package: part '" + name + "' is empty");
-    static const GLenum kInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
     static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
-    if (image.channels < 1 || image.channels > 4)
+    if (channels < 1 || channels > 4 || channels > image.channels)
         throw Error("package: part '" + name + "' has " + std::to_string(image.channels) +
                     " channels (1 to 4 upload)");
     TextureInfo t;
@@ -90,20 +165,25 @@ void PackageTextures::upload(const std::string& name, int unit, const Image& ima
     t.unit = unit;
     t.width = image.width;
     t.height = image.height;
-    t.channels = image.channels;
+    t.channels = channels;
+    t.format = storage.name;
     const bool mipmapped = isColourUnit(unit);
     t.levels = mipmapped ? mipLevelCount(image.width, image.height) : 1;
     t.bytes = 0;
     for (int level = 0; level < t.levels; ++level)
         t.bytes += size_t(std::max(image.width >> level, 1)) *
-                   size_t(std::max(image.height >> level, 1)) * size_t(image.channels) *
-                   sizeof(float);
+                   size_t(std::max(image.height >> level, 1)) * size_t(channels) *
+                   storage.channel_bytes;
+    const std::vector<unsigned char> data =
+        clientData(image, channels, storage.type,
+                   storage.internal == GL_SRGB8 || storage.internal == GL_SRGB8_ALPHA8);
     glCreateTextures(GL_TEXTURE_2D, 1, &t.id);
-    glTextureStorage2D(t.id, t.levels, kInternal[image.channels - 1], image.width, image.height);
-    // Rows of 1-3 floats are not 4-byte multiples of anything but floats: alignment 4 is safe.
+    glTextureStorage2D(t.id, t.levels, storage.internal, image.width, image.height);
+    // Rows of bytes and shorts are no multiple of 4 in general.
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(t.id, 0, 0, 0, image.width, image.height, kFormat[channels - 1],
+                        storage.type, data.data());
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glTextureSubImage2D(t.id, 0, 0, 0, image.width, image.height, kFormat[image.channels - 1],
-                        GL_FLOAT, image.data.data());
     if (mipmapped) {
         // Level 0 stays the package's texels (texelFetch reads level 0 only); the coarser
         // levels are the driver's 2 x 2 box filter, read only by textureGrad under
@@ -147,7 +227,7 @@ std::string textureTable(const std::vector<TextureInfo>& textures) {
     for (const TextureInfo& t : textures) {
         const std::string resolution = std::to_string(t.width) + "x" + std::to_string(t.height);
         std::snprintf(line, sizeof(line), "%-14s %8d %7s %12s %6d %14zu\n", t.name.c_str(),
-                      t.channels, "float", resolution.c_str(), t.levels, t.bytes);
+                      t.channels, t.format.c_str(), resolution.c_str(), t.levels, t.bytes);
         out << line;
         total += t.bytes;
     }
@@ -163,7 +243,7 @@ nlohmann::json textureJson(const std::vector<TextureInfo>& textures) {
     for (const TextureInfo& t : textures) {
         list.push_back({{"name", t.name},
                         {"channels", t.channels},
-                        {"format", "float"},
+                        {"format", t.format},
                         {"width", t.width},
                         {"height", t.height},
                         {"levels", t.levels},

@@ -1,5 +1,9 @@
-// Every part of a package uploaded to the GPU as is (core/package.h): one 2D float texture
-// per part, same size, same channels, same values, bound to fixed texture units.
+// Every part of a package uploaded to the GPU (core/package.h): one 2D texture per part, same
+// size, the package's values, bound to fixed texture units. The GPU formats follow the
+// package's storage (README, "Package file"): float storage uploads 32-bit float, compact
+// storage half eigen and weight maps, a unorm16 relief map and the colour maps as stored
+// (srgb8, half or float); either way the relief texture holds height and cone ratio only (the
+// shaders derive the slopes from the heights) and the index map 8-bit direction indices.
 //
 // Row rule (the one rule of the runtime): file row y is GL texel row y. Shaders address
 // texels with texelFetch(ivec2(x, y)) using the package's own (x, y) from core/package.h,
@@ -14,10 +18,9 @@
 // carry a full mip chain (level 0 = the package's texels, so texelFetch reads them as
 // before), trilinear filtering, and wrap when the surface is tiled (clamp otherwise).
 //
-// GPU memory: each texture's size is width x height x channels x 4 bytes (32-bit float, as
-// stored in the package; table 5.3 of the thesis used 8-bit relief and colour maps), summed
-// over its mip levels (about 4/3 of level 0 for Ta / Td / Ts, 1 level for every other part).
-// A driver may pad RGB to RGBA internally; the figures are what we ask for.
+// GPU memory: each texture's size is width x height x channels x the bytes per channel of
+// its format, summed over its mip levels (about 4/3 of level 0 for Ta / Td / Ts, 1 level for
+// every other part). A driver may pad RGB to RGBA internally; the figures are what we ask for.
 #pragma once
 
 #include "core/package.h"
@@ -50,13 +53,23 @@ enum TextureUnit : int {
 // "TEX_RELIEF 0", ... for GlProgram's defines.
 std::vector<std::string> textureUnitDefines();
 
+// How one part is stored on the GPU: sized internal format, the client data's type, the
+// bytes per channel asked for and the name textureTable prints.
+struct GlStorage {
+    GLenum internal;
+    GLenum type;
+    size_t channel_bytes;
+    const char* name;
+};
+
 struct TextureInfo {
-    std::string name;  // the package part's name (core/package.h)
+    std::string name;    // the package part's name (core/package.h)
+    std::string format;  // float, half, unorm16, unorm8 or srgb8
     int unit = -1;
     GLuint id = 0;
     int width = 0, height = 0, channels = 0;  // of level 0
     int levels = 1;                           // mip levels (Ta / Td / Ts: down to 1 x 1)
-    size_t bytes = 0;  // sum over the levels of width * height * channels * 4
+    size_t bytes = 0;  // sum over the levels of width * height * channels * bytes per channel
 };
 
 class PackageTextures {
@@ -86,7 +99,9 @@ public:
     int reliefHeight() const { return relief_height_; }
 
 private:
-    void upload(const std::string& name, int unit, const Image& image);
+    void upload(const std::string& name, int unit, const Image& image, const GlStorage& storage,
+                int channels);
+    void uploadBtf(const Package& package);
 
     std::vector<TextureInfo> textures_;
     PackageInfo info_;

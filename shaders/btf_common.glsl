@@ -43,8 +43,8 @@ void nearestThree(vec3 w, out ivec3 index, out vec3 weight) {
     float theta = acos(clamp(w.z, -1.0f, 1.0f));
     int x = min(int(azimuth(w) / (2.0f * kPi) * float(size.x)), size.x - 1);
     int y = clamp(int(theta / (0.5f * kPi) * float(size.y)), 0, size.y - 1);
-    // indices are exact small integers stored as floats: round, never truncate
-    index = ivec3(texelFetch(index_map, ivec2(x, y), 0).xyz + 0.5f);
+    // indices are 8-bit codes of 0..80 (runtime/textures.cpp): round, never truncate
+    index = ivec3(texelFetch(index_map, ivec2(x, y), 0).xyz * 255.0f + 0.5f);
     weight = texelFetch(index_weight_map, ivec2(x, y), 0).xyz;
 }
 

@@ -62,7 +62,7 @@ vec3 flatReference(CurvedHit hit) {
     s.position = entry - t * v;
     s.error = 0.5f * (hi - lo);
     s.wall = -1;
-    Cell c = reliefCell(s.position.xy);
+    Cell c = reliefShadingCell(s.position.xy);
     s.ns = cellNormal(c);
     s.ng = cellGeometricNormal(c);
     vec3 ta = sampleGrid(ambient_map, s.position.xy).xyz;

@@ -199,7 +199,7 @@ bool traceCurvedSurface(vec3 start, vec2 uv, vec3 d, int binary_steps, out Curve
     hit.entry = m.entry;
     hit.entry_world = start + m.s_entry * d;
     hit.frame = tangentFrame(m.p.xy, m.p.z);
-    Cell c = reliefCell(m.p.xy);
+    Cell c = reliefShadingCell(m.p.xy);
     hit.ng_volume = cellGeometricNormal(c);
     hit.ns = worldNormal(hit.frame, cellNormal(c));
     hit.ng = worldNormal(hit.frame, hit.ng_volume);

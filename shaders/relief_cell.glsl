@@ -75,6 +75,25 @@ BTF_INLINE vec3 cellWeights(float fu, float fv) {
     return vec3(1.0f - fv, fv - fu, fu);
 }
 
+// The samples lo, hi whose heights give the slope at sample c of an axis of n samples:
+// central differences, one-sided at a non-tiled border; tiled, lo and hi may be -1 and n
+// (the caller wraps them). hi > lo always.
+BTF_INLINE void slopeSamples(int c, int n, bool tiled, OUT(int) lo, OUT(int) hi) {
+    lo = c - 1;
+    hi = c + 1;
+    if (!tiled) {
+        lo = max(lo, 0);
+        hi = min(hi, n - 1);
+    }
+}
+
+// A texel's slope along one axis (volume units per unit u or v) from the heights a at lo and
+// b at hi (height units), `spacing` the axis's sample spacing: what the relief map's slope
+// channels hold (ReliefMap) and what the shader derives for a map stored without them.
+BTF_INLINE float sampleSlope(float a, float b, int lo, int hi, float spacing, float depth) {
+    return depth * (b - a) / (float(hi - lo) * spacing);
+}
+
 // The vertex normal of a texel: from its slopes (volume units), unit, z > 0.
 BTF_INLINE vec3 vertexNormal(vec4 t) {
     return normalize(vec3(-t.z, -t.w, 1.0f));

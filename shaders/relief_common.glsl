@@ -81,6 +81,37 @@ Cell reliefCell(vec2 uv) {
     return c;
 }
 
+// Slopes (sx, sy) of relief texel t (column, row), derived from the heights as ReliefMap's
+// slope channels are (relief_cell.glsl sampleSlope): the texture holds height and cone only.
+vec2 reliefSlopes(ivec2 t) {
+    ivec2 size = textureSize(relief_map, 0);
+    bool tiled = isTiled();
+    vec2 spacing = reliefSpacing();
+    int lo, hi;
+    slopeSamples(t.x, size.x, tiled, lo, hi);
+    float a = texelFetch(relief_map, ivec2((lo + size.x) % size.x, t.y), 0).x;
+    float b = texelFetch(relief_map, ivec2(hi % size.x, t.y), 0).x;
+    float sx = sampleSlope(a, b, lo, hi, spacing.x, volumeDepth());
+    int k = reliefRow(t.y, size.y, tiled);  // the grid row (reliefRow is its own inverse)
+    slopeSamples(k, size.y, tiled, lo, hi);
+    a = texelFetch(relief_map, ivec2(t.x, reliefRow((lo + size.y) % size.y, size.y, tiled)), 0).x;
+    b = texelFetch(relief_map, ivec2(t.x, reliefRow(hi % size.y, size.y, tiled)), 0).x;
+    return vec2(sx, sampleSlope(a, b, lo, hi, spacing.y, volumeDepth()));
+}
+
+// reliefCell with the corners' slopes, for the shading normal (cellNormal).
+Cell reliefShadingCell(vec2 uv) {
+    ivec2 t0, t1;
+    Cell c = reliefCell(uv);
+    float fu, fv;
+    locateCell(uv, textureSize(relief_map, 0), isTiled(), t0, t1, fu, fv);
+    c.t00.zw = reliefSlopes(t0);
+    c.t10.zw = reliefSlopes(ivec2(t1.x, t0.y));
+    c.t01.zw = reliefSlopes(ivec2(t0.x, t1.y));
+    c.t11.zw = reliefSlopes(t1);
+    return c;
+}
+
 float heightAt(vec2 uv) {
     return cellHeight(reliefCell(uv));
 }
@@ -281,7 +312,7 @@ bool traceSurface(Ray r, int binary_steps, out SurfaceHit hit) {
     if (!traceRelief(entry, r.direction, kHuge, steps.x, binary_steps, t, lo, hi)) return false;
     hit.position = entry + t * r.direction;
     hit.error = 0.5f * (hi - lo);
-    Cell c = reliefCell(hit.position.xy);
+    Cell c = reliefShadingCell(hit.position.xy);
     hit.ns = cellNormal(c);
     hit.ng = cellGeometricNormal(c);
     return true;

@@ -60,7 +60,7 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
     p.mean_fit = btf.mean_fit;
 
     addDirectionParts(p, scene.depth, scene.tiled);
-
+    if (scene.btf.storage == PackageStorage::Compact) compactBtfParts(p);
     return p;
 }
 

@@ -32,6 +32,7 @@ TEST(Names, EveryTableIsComplete) {
     expectCompleteTable<SpecularModel>();
     expectCompleteTable<BorderMode>();
     expectCompleteTable<MeanMode>();
+    expectCompleteTable<PackageStorage>();
     expectCompleteTable<BaseShape>();
     expectCompleteTable<RenderMode>();
     expectCompleteTable<Interpolation>();

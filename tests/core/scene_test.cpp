@@ -172,7 +172,8 @@ TEST(Scene, DefaultsFillEveryKey) {
     for (const char* key : {"version", "name", "height", "depth", "ambient", "diffuse", "specular",
                             "light", "shadows", "interreflection", "tiled", "base", "btf"})
         EXPECT_TRUE(s.json.contains(key)) << key;
-    EXPECT_EQ(s.json.at("btf").size(), 6u);
+    EXPECT_EQ(s.json.at("btf").size(), 7u);
+    EXPECT_EQ(s.btf.storage, PackageStorage::Compact);
     EXPECT_EQ(s.json.at("height").at("level"), 0.0);
     // The specular default follows the model: a shininess for Blinn-Phong.
     const Scene bp = sceneFromJson(minimal(), {}, {"specular.model=blinn-phong"});
@@ -343,6 +344,7 @@ TEST(Scene, TextureFilesLoadFromPngAndExr) {
     for (const auto& [file, tolerance] : heights) {
         SCOPED_TRACE(file);
         json doc = minimal();
+        doc["btf"]["storage"] = "float";  // the values as read: compact storage rounds them
         doc["height"] = {{"file", file}};
         doc["diffuse"] = {{"model", "oren-nayar"}, {"map", {{"file", "d.png"}}}};
         doc["specular"] = {{"model", "cook-torrance"},
@@ -374,6 +376,7 @@ TEST(Scene, TextureChannelsConvertAsDocumented) {
     writeFile(dir / "rgb.exr", rgb, OIIO::TypeDesc::FLOAT);
     writeFile(dir / "ga.exr", grey_alpha, OIIO::TypeDesc::FLOAT);
     json doc = minimal();
+    doc["btf"]["storage"] = "float";  // the values as converted: compact storage rounds them
     doc["height"] = {{"file", "rgb.exr"}};
     doc["ambient"] = {{"file", "ga.exr"}};
     doc["diffuse"] = {{"model", "oren-nayar"}, {"map", {{"file", "ga.exr"}}}};

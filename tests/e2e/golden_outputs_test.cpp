@@ -125,15 +125,16 @@ json runCases(const fs::path& dir) {
     const std::string view = test::binPath("btf-view").string();
     for (const Case& c : cases()) {
         const std::string scene = test::sourcePath("scenes/" + c.scene + ".json").string();
+        // The fixture holds float packages: compact storage (the default) rounds the inputs.
+        const std::string settings = "--set btf.storage=float " + c.settings;
         const fs::path package = dir / (c.name + ".btf.exr");
         std::string log;
-        const std::string cmd =
-            synth + " " + scene + " " + c.settings + " -q -o " + package.string();
+        const std::string cmd = synth + " " + scene + " " + settings + " -q -o " + package.string();
         EXPECT_EQ(test::runCommand(cmd, &log), 0) << cmd << "\n" << log;
         out[c.name]["package"] = hashParts(package);
         for (size_t i = 0; i < c.images.size(); ++i) {
             const fs::path image = dir / (c.name + "_image" + std::to_string(i) + ".exr");
-            const std::string icmd = synth + " " + scene + " " + c.settings + " -q --image " +
+            const std::string icmd = synth + " " + scene + " " + settings + " -q --image " +
                                      c.images[i] + " -o " + image.string();
             EXPECT_EQ(test::runCommand(icmd, &log), 0) << icmd << "\n" << log;
             out[c.name]["image " + c.images[i]] = hashParts(image);

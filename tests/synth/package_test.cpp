@@ -271,8 +271,8 @@ TEST(Package, ReaderRefusesBrokenFiles) {
     // Missing and wrong attributes.
     expectRefusal(broken([](auto& parts) { parts[0].spec.erase_attribute("btf:components"); }),
                   "missing attribute btf:components");
-    expectRefusal(broken([](auto& parts) { parts[0].spec.attribute("btf:format_version", 2); }),
-                  "btf:format_version is 2");
+    expectRefusal(broken([](auto& parts) { parts[0].spec.attribute("btf:format_version", 3); }),
+                  "btf:format_version is 3");
     expectRefusal(broken([](auto& parts) { parts[0].spec.attribute("btf:levels", 4); }),
                   "btf:levels is 4");
     expectRefusal(broken([](auto& parts) { parts[0].spec.attribute("btf:resolution", 32); }),

@@ -1,0 +1,249 @@
+// Compact storage: the values each part keeps (core/package_storage.h).
+#include "core/package_storage.h"
+
+#include "core/directions.h"
+#include "core/error.h"
+#include "core/package.h"
+#include "core/relief_map.h"
+#include "core/scene.h"
+
+#include <Imath/half.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <utility>
+
+namespace btf {
+namespace {
+
+constexpr const char* kEncodingNames[] = {"float", "half", "srgb8", "unorm16", "unorm8"};
+constexpr int kEncodingCount = 5;
+
+// The 256 decoded sRGB codes, ascending.
+const std::array<float, 256>& srgbTable() {
+    static const std::array<float, 256> table = [] {
+        std::array<float, 256> t{};
+        for (int k = 0; k < 256; ++k) {
+            const double c = k / 255.0;
+            t[size_t(k)] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+        }
+        return t;
+    }();
+    return table;
+}
+
+float srgbQuantize(float v) {
+    return srgb8Value(srgb8Code(v));
+}
+
+float alphaQuantize(float v) {
+    return unorm8Value(unorm8Code(v));
+}
+
+}  // namespace
+
+const char* encodingName(PartEncoding encoding) {
+    return kEncodingNames[int(encoding)];
+}
+
+std::optional<PartEncoding> parseEncoding(const std::string& name) {
+    for (int e = 0; e < kEncodingCount; ++e)
+        if (name == kEncodingNames[e]) return PartEncoding(e);
+    return std::nullopt;
+}
+
+float roundToHalf(float v) {
+    return float(Imath::half(v));
+}
+
+float unorm8Value(int code) {
+    return float(std::clamp(code, 0, 255)) / 255.0f;
+}
+
+uint8_t unorm8Code(float v) {
+    return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
+
+float unorm16Value(uint16_t code) {
+    return float(code) / 65535.0f;
+}
+
+uint16_t unorm16Code(float v) {
+    return uint16_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f));
+}
+
+uint16_t unorm16FloorCode(float v) {
+    uint16_t code = unorm16Code(v);
+    if (code > 0 && unorm16Value(code) > v) --code;
+    return code;
+}
+
+float srgb8Value(int code) {
+    return srgbTable()[size_t(std::clamp(code, 0, 255))];
+}
+
+uint8_t srgb8Code(float linear) {
+    const auto& t = srgbTable();
+    const auto it = std::lower_bound(t.begin(), t.end(), linear);
+    if (it == t.begin()) return 0;
+    if (it == t.end()) return 255;
+    const auto below = it - 1;
+    return uint8_t((linear - *below <= *it - linear ? below : it) - t.begin());
+}
+
+PartEncoding colourMapEncoding(const Image& image) {
+    if (image.texelCount() <= 1) return PartEncoding::Float;
+    bool eight_bit = true, unit = true;
+    for (size_t i = 0; i < image.data.size(); ++i) {
+        const float v = image.data[i];
+        if (!(std::abs(v) <= kHalfMax)) return PartEncoding::Float;
+        const bool alpha = image.channels == 4 && i % 4 == 3;
+        // an 8-bit file reads as code x (1 / 255) in float (core/image.h), within 1e-4 of a
+        // code after scaling; farther off, the values did not come from 8 bits
+        if (std::abs(v * 255.0f - std::round(v * 255.0f)) > 1e-4f) eight_bit = false;
+        if (v < 0.0f || v > 1.0f ||
+            (v > 0.0f && (alpha ? alphaQuantize(v) : srgbQuantize(v)) == 0.0f))
+            unit = false;
+    }
+    return eight_bit ? PartEncoding::Unorm8 : unit ? PartEncoding::Srgb8 : PartEncoding::Half;
+}
+
+void quantizeImage(Image& image, PartEncoding encoding) {
+    for (size_t i = 0; i < image.data.size(); ++i) {
+        float& v = image.data[i];
+        switch (encoding) {
+            case PartEncoding::Float:
+                break;
+            case PartEncoding::Half: {
+                const float h = roundToHalf(v);
+                // a value just above 1 stays above 1, so the map is not taken for an LDR one
+                v = v > 1.0f && h <= 1.0f ? roundToHalf(1.0f + 1.0f / 1024.0f) : h;
+                break;
+            }
+            case PartEncoding::Srgb8:
+                v = image.channels == 4 && i % 4 == 3 ? alphaQuantize(v) : srgbQuantize(v);
+                break;
+            case PartEncoding::Unorm16:
+                v = unorm16Value(unorm16Code(v));
+                break;
+            case PartEncoding::Unorm8:
+                v = unorm8Value(unorm8Code(v));
+                break;
+        }
+    }
+}
+
+void quantizeForStorage(Scene& scene) {
+    quantizeImage(scene.height, PartEncoding::Unorm16);
+    for (Texture* t : {&scene.ambient, &scene.diffuse, &scene.specular})
+        quantizeImage(t->image, colourMapEncoding(t->image));
+}
+
+void compactSurfaceParts(Package& p) {
+    p.info.storage = PackageStorage::Compact;
+    Image& relief = p.relief;
+    if (!relief.empty()) {
+        Image height(relief.width, relief.height, 1);
+        for (size_t t = 0; t < relief.texelCount(); ++t)
+            height.data[t] = unorm16Value(unorm16Code(relief.data[t * kReliefChannels]));
+        // slopes from the rounded heights, as the shader derives them (relief_cell.glsl)
+        const ReliefMap surface = buildReliefSurface(height, p.info.depth, p.info.tiled);
+        for (size_t t = 0; t < relief.texelCount(); ++t) {
+            float* texel = &relief.data[t * kReliefChannels];
+            const float* s = &surface.texels.data[t * kReliefChannels];
+            texel[kReliefHeight] = s[kReliefHeight];
+            texel[kReliefCone] = unorm16Value(unorm16FloorCode(texel[kReliefCone]));
+            texel[kReliefSlopeU] = s[kReliefSlopeU];
+            texel[kReliefSlopeV] = s[kReliefSlopeV];
+        }
+    }
+    Image* maps[3] = {&p.ambient, &p.diffuse, &p.specular};
+    for (int m = 0; m < 3; ++m) {
+        p.info.colour_encoding[size_t(m)] = colourMapEncoding(*maps[m]);
+        quantizeImage(*maps[m], p.info.colour_encoding[size_t(m)]);
+    }
+}
+
+namespace {
+
+// Scales component j's weights by 2^-e and its eigen-ABRDF by 2^e (exact), e chosen so that
+// both peak near the geometric mean of their peaks: far from half's overflow and from its
+// subnormals alike.
+void balanceComponent(Package& p, const PackageLayout& layout, int level, int channel, int j) {
+    const int g = layout.group(channel, j), lane = j % kComponentsPerTexel;
+    const int s = layout.level_sizes[size_t(level)];
+    const glm::ivec2 o = layout.weightTileOrigin(level, g);
+    float max_w = 0.0f, max_e = 0.0f;
+    for (int y = 0; y < s; ++y)
+        for (int x = 0; x < s; ++x)
+            max_w = std::max(max_w, std::abs(p.weight.at(o.x + x, o.y + y, lane)));
+    for (int view = 0; view < kDirectionCount; ++view)
+        for (int light = 0; light < kDirectionCount; ++light) {
+            const glm::ivec2 t = layout.eigenTexel(level, g, view, light);
+            max_e = std::max(max_e, std::abs(p.eigen.at(t.x, t.y, lane)));
+        }
+    if (max_w == 0.0f || max_e == 0.0f) return;  // a zero product: nothing to balance
+    const int e = int(std::floor(0.5 * std::log2(double(max_w) / double(max_e)) + 0.5));
+    const double peak = std::sqrt(double(max_w) * double(max_e));
+    if (peak * 2.0 > double(kHalfMax))
+        throw Error("package: level " + std::to_string(level) + " component " + std::to_string(j) +
+                    " of channel " + std::to_string(channel) +
+                    " has weights x eigen-ABRDF values up to " + std::to_string(peak * peak) +
+                    ", beyond what half storage holds (use btf.storage=float)");
+    for (int y = 0; y < s; ++y)
+        for (int x = 0; x < s; ++x) {
+            float& w = p.weight.at(o.x + x, o.y + y, lane);
+            w = roundToHalf(std::ldexp(w, -e));
+        }
+    for (int view = 0; view < kDirectionCount; ++view)
+        for (int light = 0; light < kDirectionCount; ++light) {
+            const glm::ivec2 t = layout.eigenTexel(level, g, view, light);
+            float& v = p.eigen.at(t.x, t.y, lane);
+            v = roundToHalf(std::ldexp(v, e));
+        }
+}
+
+}  // namespace
+
+void compactBtfParts(Package& p) {
+    p.info.storage = PackageStorage::Compact;
+    const PackageLayout layout = packageLayout(p.info.level_sizes, p.info.components);
+    if (layout.groups > 0 && !p.eigen.empty() && !p.weight.empty())
+        for (int k = 0; k < layout.levels(); ++k)
+            for (int c = 0; c < 3; ++c)
+                for (int j = 0; j < layout.components[size_t(c)]; ++j)
+                    balanceComponent(p, layout, k, c, j);
+    compactIndexMaps(p.index, p.index_weight);
+}
+
+void compactIndexMaps(Image& index, Image& weight) {
+    // The same for every package: built once per process.
+    static const std::pair<Image, Image> maps = [] {
+        const Image full = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
+        Image i(kIndexMapWidth, kIndexMapHeight, 3), w(kIndexMapWidth, kIndexMapHeight, 3);
+        for (size_t t = 0; t < full.texelCount(); ++t) {
+            std::array<int, 3> code{};
+            std::array<float, 3> rest{};
+            for (int c = 0; c < 3; ++c) {
+                i.data[t * 3 + c] = full.data[t * 6 + c];
+                const float scaled = full.data[t * 6 + 3 + c] * 255.0f;
+                code[size_t(c)] = int(std::floor(scaled));
+                rest[size_t(c)] = scaled - float(code[size_t(c)]);
+            }
+            // largest remainders first, so the codes sum to 255 exactly
+            std::array<int, 3> order{0, 1, 2};
+            std::sort(order.begin(), order.end(),
+                      [&](int a, int b) { return rest[size_t(a)] > rest[size_t(b)]; });
+            int missing = 255 - (code[0] + code[1] + code[2]);
+            for (int n = 0; n < 3 && missing > 0; ++n, --missing) ++code[size_t(order[size_t(n)])];
+            for (int c = 0; c < 3; ++c) w.data[t * 3 + c] = float(code[size_t(c)]) / 255.0f;
+        }
+        return std::make_pair(i, w);
+    }();
+    index = maps.first;
+    weight = maps.second;
+}
+
+}  // namespace btf
