@@ -13,6 +13,7 @@
 #include "runtime/headless.h"
 #include "runtime/textures.h"
 #include "synth/curved_trace.h"
+#include "synth/env_trace.h"
 #include "synth/trace.h"
 
 #include <algorithm>
@@ -104,6 +105,14 @@ json pairJson(const PairResult& r) {
                   {"gl_seconds", r.gl_seconds},
                   {"embree_seconds", r.embree_seconds},
                   {"image", r.image.empty() ? json(nullptr) : json(r.image)}});
+    if (r.discretization) {
+        j["light"] = "environment";
+        j["discretization"] = {{"mse", r.discretization->mse},
+                               {"psnr_db", r.discretization->psnr()},
+                               {"max_error", r.discretization->max_error},
+                               {"converged_noise_mse", r.converged_noise_mse},
+                               {"converged_seconds", r.converged_seconds}};
+    }
     return j;
 }
 
@@ -224,6 +233,12 @@ CheckPlan validate(const Scene& scene, const std::vector<ViewLightPair>& pairs,
     if (pairs.empty()) throw Error("no view/light pairs to check");
     CheckPlan plan;
     plan.curved = scene.base != BaseShape::Plane;
+    if (options.environment && plan.curved)
+        throw Error("--environment: curved bases are lit by the directional light only");
+    if (options.environment && !scene.environment)
+        throw Error(
+            "--environment needs a scene with light.environment (e.g. --set "
+            "light.environment.generator=sky)");
     plan.size = options.size > 0 ? options.size
                 : plan.curved    ? kCurvedCheckSize
                                  : scene.btf.resolution;
@@ -251,7 +266,10 @@ class CheckRenderers {
 public:
     // `scene`: the check's own (checkScene). Throws Error without EGL / GL 4.5.
     CheckRenderers(const Scene& scene, const CheckPlan& plan, const CheckOptions& options)
-        : plan_(plan), gl_(surfacePackage(scene)) {
+        : plan_(plan),
+          gl_(surfacePackage(scene)),
+          scene_(scene),
+          environment_(options.environment) {
         if (plan.curved)
             curved_tracer_.emplace(scene);
         else
@@ -274,10 +292,17 @@ public:
         settings.mode = RenderMode::Relief;
         settings.light = light.vector();
         settings.shadows = true;  // and only if the scene has them (render_settings.h)
+        if (environment_) {
+            settings.environment = scene_.environment;
+            settings.directional = false;
+        }
         return resolveSamples(gl_.render(camera, settings), plan_.k, plan_.k);
     }
 
     Image embree(const Camera& camera, const Direction& view, const Direction& light) const {
+        if (environment_)
+            return resolveSamples(renderDiscretizedEnvironmentImage(scene_, view), plan_.k,
+                                  plan_.k);
         if (!plan_.curved)
             return resolveSamples(tracer_->renderImage(view, light), plan_.k, plan_.k);
         CurvedCamera cc;
@@ -289,6 +314,13 @@ public:
                               plan_.k);
     }
 
+    // The converged Embree image under the environment, with Monte Carlo seed `seed`.
+    Image converged(const Direction& view, uint64_t seed) const {
+        Scene scene = scene_;
+        scene.btf.seed = seed;
+        return resolveSamples(renderEnvironmentImage(scene, view), plan_.k, plan_.k);
+    }
+
     const HeadlessRenderer& glRenderer() const { return gl_; }
     const CurvedTracer* curvedTracer() const { return curved_tracer_ ? &*curved_tracer_ : nullptr; }
 
@@ -298,6 +330,8 @@ private:
     std::optional<Tracer> tracer_;
     std::optional<CurvedTracer> curved_tracer_;
     CurvedTraceOptions curved_options_;
+    Scene scene_;
+    bool environment_;
 };
 
 // Both images of pair number `index`, their metrics and (with an output folder) the picture.
@@ -316,6 +350,14 @@ PairResult checkPair(CheckRenderers& renderers, const ViewLightPair& pair, size_
     r.embree_seconds = timer.seconds();
 
     r.metrics = compareRenders(gl_image, embree_image);
+    if (options.environment) {
+        // Two seeds of the converged image: their MSE / 2 is its own noise.
+        timer.reset();
+        const Image converged = renderers.converged(view, 0);
+        r.converged_seconds = timer.seconds();
+        r.discretization = compareRenders(embree_image, converged);
+        r.converged_noise_mse = 0.5 * compareRenders(converged, renderers.converged(view, 1)).mse;
+    }
     logVerbose("btf-check: " + pair.text() + ": PSNR " + std::to_string(r.metrics.psnr()) +
                " dB, coverage agreement " + std::to_string(r.metrics.coverageAgreement()));
     if (!options.output_dir.empty()) {
@@ -373,6 +415,26 @@ json metricsJson() {
               {"neither", "dark grey"}}}};
 }
 
+// --environment: the sky, and the discretization's accuracy over the pairs away from grazing.
+json environmentJson(const CheckResult& result, const Scene& scene) {
+    std::vector<double> psnr, noise;
+    for (const PairResult& r : result.pairs) {
+        if (r.grazing || !r.discretization) continue;
+        psnr.push_back(r.discretization->psnr());
+        noise.push_back(r.converged_noise_mse);
+    }
+    return {{"map", scene.json["light"]["environment"]},
+            {"rotation_degrees", degrees(scene.environment->rotation())},
+            {"samples", scene.environment_samples},
+            {"gl", "relief, the sky on the 81 light directions (one shadow ray each)"},
+            {"embree", "the same discretization (synth/env_trace.h)"},
+            {"discretization",
+             {{"compares", "Embree discretized vs Embree converged (MIS), away from grazing"},
+              {"median_psnr_db", median(psnr)},
+              {"min_psnr_db", psnr.empty() ? 0.0 : *std::min_element(psnr.begin(), psnr.end())},
+              {"median_converged_noise_mse", median(noise)}}}};
+}
+
 // What check.json holds. `scene`: the check's own (checkScene).
 json checkJson(const CheckResult& result, const Scene& scene, const CheckRenderers& renderers,
                const CheckPlan& plan, const CheckOptions& options) {
@@ -392,6 +454,7 @@ json checkJson(const CheckResult& result, const Scene& scene, const CheckRendere
                      {"camera", cameraJson(renderers, plan)}};
     if (const CurvedTracer* tracer = renderers.curvedTracer())
         j["base"] = baseJson(scene, *tracer, options.shadow_reach);
+    if (options.environment) j["environment"] = environmentJson(result, scene);
     j["metrics"] = metricsJson();
     j["pairs"] = json::array();
     for (const PairResult& r : result.pairs) j["pairs"].push_back(pairJson(r));

@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,11 @@ struct CheckOptions {
     std::string scene_file;              // recorded in check.json only
     // Curved bases: which geometry may shadow in the Embree image (synth/curved_trace.h).
     ShadowReach shadow_reach = ShadowReach::Volume;
+    // Light every pair by the scene's light.environment instead of its light direction: GL
+    // relief with the sky on the 81 directions against Embree's discretized image (the same
+    // discretization, synth/env_trace.h), and that against Embree's converged image (what
+    // the 81 directions cost). Flat bases only.
+    bool environment = false;
 };
 
 // Pixel statistics of one pair. RGB differences are taken over pixels both renderers cover
@@ -107,6 +113,10 @@ struct PairResult {
     PairMetrics metrics;
     double gl_seconds = 0, embree_seconds = 0;
     std::string image;  // the PNG written for it (file name in output_dir), or empty
+    // CheckOptions::environment: Embree discretized against Embree converged, the converged
+    // image's own noise (MSE of two seeds / 2: what of the MSE is Monte Carlo noise) and time.
+    std::optional<PairMetrics> discretization;
+    double converged_noise_mse = 0, converged_seconds = 0;
 };
 
 // Over a set of pairs: median PSNR (mean of the middle two for an even count), the worst

@@ -2,7 +2,7 @@
 //
 //   btf-check SCENE.json -o DIR [--pairs VT,VP:LT,LP;...] [--set KEY=VALUE]... [--size N]
 //             [--spp N] [--cone-steps N] [--binary-steps N] [--shadow-steps N]
-//             [--object-shadows] [--strict] [-q | -v]
+//             [--object-shadows] [--environment] [--strict] [-q | -v]
 //
 // On a curved base (torus, sphere) the pairs are orbit view and world light directions and
 // the Embree side is the displaced base mesh (check/check.h).
@@ -18,6 +18,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -34,6 +35,7 @@ struct Arguments {
     int spp = 1;
     btf::RenderSettings gl;
     bool object_shadows = false;
+    bool environment = false;
     bool strict = false;
     bool quiet = false;
     bool verbose = false;
@@ -52,6 +54,17 @@ int run(const Arguments& a) {
     const Scene scene = loadScene(a.scene, overrides);
     if (pairs.empty())
         pairs = scene.base == BaseShape::Plane ? defaultPairs() : defaultCurvedPairs();
+    if (a.environment) {
+        // the sky replaces the pairs' lights: each view once
+        std::vector<ViewLightPair> views;
+        for (const ViewLightPair& p : pairs) {
+            const auto same = [&](const ViewLightPair& q) {
+                return q.view_theta == p.view_theta && q.view_phi == p.view_phi;
+            };
+            if (std::none_of(views.begin(), views.end(), same)) views.push_back(p);
+        }
+        pairs = views;
+    }
     if (a.object_shadows && scene.base == BaseShape::Plane)
         throw Error("--object-shadows: only for curved bases (torus, sphere)");
 
@@ -64,14 +77,25 @@ int run(const Arguments& a) {
     options.overrides = a.sets;
     options.scene_file = a.scene;
     options.shadow_reach = a.object_shadows ? ShadowReach::Object : ShadowReach::Volume;
+    options.environment = a.environment;
     const CheckResult r = runCheck(scene, pairs, options);
 
     for (const PairResult& p : r.pairs) {
         char line[200];
+        const std::string pair = a.environment
+                                     ? p.pair.text().substr(0, p.pair.text().find(':')) + ":env"
+                                     : p.pair.text();
         std::snprintf(line, sizeof(line), "  %-18s PSNR %7.2f dB  max error %.3g  coverage %.4f%s",
-                      p.pair.text().c_str(), p.metrics.psnr(), p.metrics.max_error,
+                      pair.c_str(), p.metrics.psnr(), p.metrics.max_error,
                       p.metrics.coverageAgreement(), p.grazing ? "  (grazing)" : "");
         logInfo(line);
+        if (p.discretization) {
+            std::snprintf(line, sizeof(line),
+                          "  %-18s 81 directions vs converged: PSNR %7.2f dB (converged noise "
+                          "MSE %.3g)",
+                          "", p.discretization->psnr(), p.converged_noise_mse);
+            logInfo(line);
+        }
     }
     auto summary = [](const char* what, const CheckSummary& s) {
         char line[200];
@@ -119,6 +143,9 @@ int main(int argc, char** argv) {
     app.add_flag("--object-shadows", a.object_shadows,
                  "curved bases: let the whole object shadow in the Embree image (default: the "
                  "relief volume only, as the GL renderer)");
+    app.add_flag("--environment", a.environment,
+                 "light by the scene's light.environment (the pairs' lights are ignored): GL "
+                 "relief vs Embree on the 81 directions, and those vs Embree converged");
     app.add_flag("--strict", a.strict, "exit 3 when the targets are missed");
     app.add_flag("-q,--quiet", a.quiet, "no progress or messages (errors only)");
     app.add_flag("-v,--verbose", a.verbose, "more messages");

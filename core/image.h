@@ -38,6 +38,17 @@ Image readImage(const std::filesystem::path& path);
 // so an existing file is never half-overwritten. Throws Error on failure.
 void writeImage(const std::filesystem::path& path, const Image& image);
 
+// The sRGB encoding (IEC 61966-2-1) of a linear value, clamped to [0, 1].
+float srgbEncode(float linear);
+// A copy with the colour channels sRGB-encoded (channels 0..2; a 2- or 4-channel image's last
+// channel is alpha and stays linear, a 1-channel image is grey).
+Image srgbEncoded(const Image& linear);
+
+// Writes a radiance image as the commands do (btf-view -o and --screenshot, btf-synth
+// --image): EXR and other float formats linear, as is; PNG and JPEG sRGB-encoded in 8 bits,
+// so they look right in any viewer.
+void writeRadianceImage(const std::filesystem::path& path, const Image& image);
+
 // First channel index of `image` holding a non-finite value, or -1. Used by loaders to
 // refuse NaN/Inf texels with a clear message.
 long findNonFinite(const Image& image);

@@ -2,6 +2,9 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/math.h"
+
+#include <filesystem>
 
 #include <string>
 
@@ -10,6 +13,39 @@ namespace btf {
 std::vector<std::string> environmentDefines() {
     return {"ENVIRONMENT", "TEX_FOLDED " + std::to_string(kUnitFolded),
             "TEX_FOLDED_MEAN " + std::to_string(kUnitFoldedMean)};
+}
+
+std::shared_ptr<const Environment> viewEnvironment(const std::string& spec, float sun_theta,
+                                                   float sun_phi, float turbidity, float rotation) {
+    nlohmann::json slot = spec == "sky" ? nlohmann::json{{"generator", "sky"},
+                                                         {"sun", {sun_theta, sun_phi}},
+                                                         {"turbidity", turbidity}}
+                                        : nlohmann::json{{"file", spec}};
+    try {
+        return std::make_shared<const Environment>(
+            makeEnvironment(slot, std::filesystem::current_path(), radians(rotation)));
+    } catch (const Error& e) {
+        throw Error(std::string("--environment ") + spec + ": " + e.what());
+    }
+}
+
+void drawBackground(Image& image, const Camera& camera, const Environment& environment) {
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+            float* t = image.texel(x, y);
+            if (t[3] > 0.0f) continue;
+            // the pixel centre's ray, as relief_common.glsl windowRay (row 0 at the top)
+            const glm::vec2 ndc(2.0f * (float(x) + 0.5f) / float(image.width) - 1.0f,
+                                1.0f - 2.0f * (float(y) + 0.5f) / float(image.height));
+            const glm::vec4 a = camera.inv_view_proj * glm::vec4(ndc, -1.0f, 1.0f);
+            const glm::vec4 b = camera.inv_view_proj * glm::vec4(ndc, 1.0f, 1.0f);
+            const glm::vec3 d = glm::normalize(glm::vec3(b) / b.w - glm::vec3(a) / a.w);
+            const glm::vec3 l = environment.radiance(d);
+            t[0] = l.x;
+            t[1] = l.y;
+            t[2] = l.z;
+            t[3] = 1.0f;  // opaque: a picture, not a coverage mask
+        }
 }
 
 namespace {

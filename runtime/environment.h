@@ -8,6 +8,7 @@
 
 #include "core/environment.h"
 #include "core/shared_glsl.h"
+#include "runtime/camera.h"
 #include "runtime/gl_program.h"
 #include "runtime/textures.h"
 
@@ -42,6 +43,18 @@ static_assert(sizeof(EnvironmentUniforms) == (2 * kDirectionCount + 2) * 16,
 // The defines a surface program needs to light with the environment: ENVIRONMENT and the
 // folded maps' texture units.
 std::vector<std::string> environmentDefines();
+
+// btf-view's --environment FILE|sky: a lat-long map file (core/environment.h makeEnvironment)
+// or the Preetham sky with sun (theta, phi) and turbidity (degrees), turned by `rotation`
+// degrees. Throws Error with one line naming the flag.
+std::shared_ptr<const Environment> viewEnvironment(const std::string& spec, float sun_theta,
+                                                   float sun_phi, float turbidity, float rotation);
+
+// Fills the pixels of `image` (RGBA, row 0 at the top) that the surface left empty (A = 0)
+// with the sky seen through them from `camera`: the radiance arriving along each pixel
+// centre's ray (black below the horizon, the ground), with A = 1: the image becomes a
+// picture, its coverage is lost.
+void drawBackground(Image& image, const Camera& camera, const Environment& environment);
 
 class EnvironmentLighting {
 public:

@@ -95,6 +95,10 @@ OrbitView HeadlessRenderer::orbit(const ViewSpec& view, int repeat) const {
     return orbitFor(textures_->info(), renderers_->base(), view, repeat);
 }
 
+const EnvironmentLighting* HeadlessRenderer::environment() const {
+    return renderers_->environment();
+}
+
 CurvedRenderer* HeadlessRenderer::curved() {
     return renderers_->curved();
 }

@@ -26,6 +26,7 @@ class PackageTextures;
 class SurfaceRenderers;
 class CurvedRenderer;
 class FloatFramebuffer;
+class EnvironmentLighting;
 
 // Where the camera is: the rectified framing of a view, or an orbit camera.
 struct ViewSpec {
@@ -83,6 +84,8 @@ public:
     // The curved renderer of a curved package (its options can be changed), else nullptr.
     CurvedRenderer* curved();
     GlContext& context() { return *context_; }
+    // The environment of the last frame that had one (runtime/environment.h), else nullptr.
+    const EnvironmentLighting* environment() const;
     double uploadSeconds() const { return upload_seconds_; }
 
 private:

@@ -7,6 +7,7 @@
 #include "core/log.h"
 #include "core/math.h"
 #include "core/package.h"
+#include "runtime/environment.h"
 #include "runtime/gl_context.h"
 #include "runtime/headless.h"
 #include "runtime/textures.h"
@@ -56,6 +57,11 @@ struct Arguments {
     std::string screenshot;
     bool no_panel = false, no_vsync = false;
     bool quiet = false, verbose = false;
+    std::string environment;  // FILE or "sky"
+    std::string sun = "40,45";
+    float turbidity = 3.0f;
+    float env_rotation = 0.0f;
+    bool no_light = false, background = false;
 };
 
 // "T,P" in degrees -> (theta, phi) in radians.
@@ -147,6 +153,15 @@ RenderSettings renderSettings(const Arguments& a) {
     settings.shadow_steps = a.shadow_steps;
     settings.repeat = a.repeat;
     if (!a.components.empty()) settings.components = parseComponents(a.components);
+    if (!a.environment.empty()) {
+        const auto [sun_theta, sun_phi] = parseDirection(a.sun, "--sun", 90.0f);
+        settings.environment = viewEnvironment(a.environment, degrees(sun_theta), degrees(sun_phi),
+                                               a.turbidity, a.env_rotation);
+    } else if (a.no_light || a.background) {
+        throw Error(std::string(a.no_light ? "--no-light" : "--background") +
+                    " needs --environment");
+    }
+    settings.directional = !a.no_light;
     return settings;
 }
 
@@ -162,6 +177,12 @@ int runWindow(const Arguments& a, const RenderSettings& settings) {
     o.show_panel = !a.no_panel;
     o.vsync = !a.no_vsync;
     o.debug_context = a.debug;
+    if (!a.environment.empty()) {
+        o.environment = a.environment;
+        std::tie(o.sun_theta, o.sun_phi) = parseDirection(a.sun, "--sun", 90.0f);
+        o.turbidity = a.turbidity;
+        o.env_rotation = radians(a.env_rotation);
+    }
     return runViewer(a.package, o);
 }
 
@@ -217,6 +238,12 @@ json statsJson(const Arguments& a, const RenderSettings& settings, const Camera&
           {"total", total_seconds}}},
         {"gpu_memory", textureJson(renderer.textures().textures())}};
     if (a.lod) stats["lod"] = *a.lod;
+    if (const EnvironmentLighting* env = renderer.environment())
+        stats["environment"] = {{"map", a.environment},
+                                {"rotation_degrees", a.env_rotation},
+                                {"directional_light", !a.no_light},
+                                {"fold_ms", 1e3 * env->foldSeconds()},
+                                {"folded_bytes", env->foldedBytes()}};
     if (a.distance) stats["distance"] = *a.distance;
     if (timing)
         stats["timing"] = {{"frames", timing->frames},       {"mean_ms", timing->mean_ms},
@@ -248,7 +275,8 @@ int runHeadless(const Arguments& a, const RenderSettings& settings) {
         image = renderer.render(camera, settings);
     }
     seconds.render = render_timer.seconds();
-    writeImage(a.output, image);
+    if (a.background) drawBackground(image, camera, *settings.environment);
+    writeRadianceImage(a.output, image);
     if (timing)
         logInfo("btf-view: " + std::to_string(timing->frames) + " frames, mean " +
                 std::to_string(timing->mean_ms) + " ms (" + std::to_string(timing->fps()) +
@@ -305,6 +333,14 @@ int main(int argc, char** argv) {
     app.add_option("--repeat", a.repeat, "tiled surfaces: draw N x N tiles (1)");
     app.add_option("--components", a.components,
                    "component preset Y,CB,CR: sum at most this many eigen-ABRDFs (e.g. 8,2,2)");
+    app.add_option("--environment", a.environment,
+                   "light with a sky too: a lat-long map FILE (.exr, .hdr) or 'sky' (Preetham)");
+    app.add_option("--sun", a.sun, "sky: sun direction THETA,PHI in degrees (default 40,45)");
+    app.add_option("--turbidity", a.turbidity, "sky: turbidity, 2..10 (default 3)");
+    app.add_option("--env-rotation", a.env_rotation, "turn the environment about +z (degrees)");
+    app.add_flag("--no-light", a.no_light, "with --environment: the directional light off");
+    app.add_flag("--background", a.background,
+                 "with --environment: empty pixels show the sky (A = 1 there)");
     app.add_flag("--gl-debug", a.debug, "synchronous GL debug context");
     app.add_option("--screenshot", a.screenshot,
                    "window: after --frames frames (default 1) write the surface image "

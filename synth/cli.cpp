@@ -189,7 +189,7 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
             plan.environment ? renderEnvironmentImage(scene, plan.pair->first, &trace_stats)
                              : tracer.renderImage(plan.pair->first, plan.pair->second, &trace_stats);
         Timer stage;
-        writeImage(a.output, image);
+        writeRadianceImage(a.output, image);
         stats["seconds"]["write_image"] = stage.seconds();
         stats["outputs"].push_back(a.output);
     } else {

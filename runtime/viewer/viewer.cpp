@@ -12,6 +12,7 @@
 #include "core/math.h"
 #include "core/package.h"
 #include "runtime/base_maps.h"
+#include "runtime/environment.h"
 #include "runtime/gl_context.h"
 #include "runtime/gl_program.h"
 #include "runtime/surface_renderers.h"
@@ -41,6 +42,8 @@ namespace fs = std::filesystem;
 
 // The display image's texture unit: past the package's units, so nothing is unbound.
 constexpr int kDisplayUnit = kUnitCount;
+constexpr int kSkyUnit = kUnitCount + 1;  // the environment map behind the surface
+static_assert(kSkyUnit < kUnitFolded, "below the environment fold's units");
 // Display value of pixels without surface: a neutral mid grey that neither black nor white
 // surfaces vanish against.
 constexpr float kBackground[3] = {0.22f, 0.23f, 0.25f};
@@ -50,20 +53,29 @@ class DisplayPass {
 public:
     DisplayPass()
         : program_(GlProgram::graphics("relief.vert", "viewer_display.frag",
-                                       {"DISPLAY_UNIT " + std::to_string(kDisplayUnit)})) {
+                                       {"DISPLAY_UNIT " + std::to_string(kDisplayUnit),
+                                        "SKY_UNIT " + std::to_string(kSkyUnit)})) {
         glCreateVertexArrays(1, &vao_);
         exposure_ = program_.uniformLocation("exposure");
         srgb_ = program_.uniformLocation("encode_srgb");
         background_ = program_.uniformLocation("background");
         scale_ = program_.uniformLocation("scale");
+        sky_on_ = program_.uniformLocation("sky_on");
+        sky_inv_view_proj_ = program_.uniformLocation("sky_inv_view_proj");
+        sky_rotation_ = program_.uniformLocation("sky_rotation");
+        window_size_ = program_.uniformLocation("window_size");
     }
-    ~DisplayPass() { glDeleteVertexArrays(1, &vao_); }
+    ~DisplayPass() {
+        glDeleteTextures(1, &sky_texture_);
+        glDeleteVertexArrays(1, &vao_);
+    }
     DisplayPass(const DisplayPass&) = delete;
     DisplayPass& operator=(const DisplayPass&) = delete;
 
     // Fills the window's width x height pixels; `image` may be smaller (render scale).
-    void draw(const FloatFramebuffer& image, int width, int height, float exposure_stops,
-              bool srgb) {
+    // `sky`: drawn where no surface is, seen from `camera` (null: the grey background).
+    void draw(const FloatFramebuffer& image, int width, int height, float exposure_stops, bool srgb,
+              const std::shared_ptr<const Environment>& sky, const Camera& camera) {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         glViewport(0, 0, width, height);
         glDisable(GL_DEPTH_TEST);
@@ -75,15 +87,41 @@ public:
         glUniform2f(scale_, float(image.width()) / float(std::max(width, 1)),
                     float(image.height()) / float(std::max(height, 1)));
         glBindTextureUnit(kDisplayUnit, image.colorTexture());
+        glUniform1i(sky_on_, sky ? 1 : 0);
+        glUniform2f(window_size_, float(width), float(height));
+        if (sky) {
+            uploadSky(sky);
+            glUniformMatrix4fv(sky_inv_view_proj_, 1, GL_FALSE, &camera.inv_view_proj[0][0]);
+            glUniform1f(sky_rotation_, sky->rotation());
+            glBindTextureUnit(kSkyUnit, sky_texture_);
+        }
         glBindVertexArray(vao_);
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glBindVertexArray(0);
     }
 
 private:
+    // The map as an RGB float texture, again when it is another map (rotations share one).
+    void uploadSky(const std::shared_ptr<const Environment>& sky) {
+        if (sky_ == sky) return;
+        const Image& map = sky->map();
+        const bool same_map = sky_ && sky_->map().width == map.width &&
+                              sky_->map().height == map.height && sky_->map().data == map.data;
+        sky_ = sky;  // held, so no later map can reuse its address
+        if (same_map) return;
+        glDeleteTextures(1, &sky_texture_);
+        glCreateTextures(GL_TEXTURE_2D, 1, &sky_texture_);
+        glTextureStorage2D(sky_texture_, 1, GL_RGB32F, map.width, map.height);
+        glTextureSubImage2D(sky_texture_, 0, 0, 0, map.width, map.height, GL_RGB, GL_FLOAT,
+                            map.data.data());
+    }
+
     GlProgram program_;
     GLuint vao_ = 0;
     GLint exposure_ = -1, srgb_ = -1, background_ = -1, scale_ = -1;
+    GLint sky_on_ = -1, sky_inv_view_proj_ = -1, sky_rotation_ = -1, window_size_ = -1;
+    GLuint sky_texture_ = 0;
+    std::shared_ptr<const Environment> sky_;
 };
 
 // Frames per second and mean frame time over windows of about half a second.
@@ -129,6 +167,12 @@ ViewerState initialState(const ViewerOptions& options, const PackageTextures& te
     // keep the caller's exact vector: updateLight() would round it through the angles
     s.show_panel = options.show_panel;
     s.vsync = options.vsync;
+    s.sky = options.environment.empty() ? 0 : options.environment == "sky" ? 1 : 2;
+    if (s.sky == 2) s.file_environment = options.settings.environment;
+    s.sun_theta = options.sun_theta;
+    s.sun_phi = options.sun_phi;
+    s.turbidity = options.turbidity;
+    s.env_rotation = options.env_rotation;
     return s;
 }
 
@@ -261,7 +305,9 @@ private:
         if (state_.reset_requested) reset();
         drawSurface(width, height);
         const FloatFramebuffer& surface = *renderers_.framebuffer();
-        display_.draw(surface, width, height, state_.exposure_stops, state_.srgb);
+        const bool sky = state_.sky_background && state_.settings.environment;
+        display_.draw(surface, width, height, state_.exposure_stops, state_.srgb,
+                      sky ? state_.settings.environment : nullptr, camera_);
         if (state_.screenshot_requested) writeKeyScreenshot(width, height);
         drawViewerPanel(state_, stats_);
         ImGui::Render();
@@ -270,7 +316,7 @@ private:
 
         const bool last_frame = frame_limit_ > 0 && frames_ >= frame_limit_;
         if (last_frame && !options_.screenshot.empty())
-            writeImage(options_.screenshot, readSurfaceImage(surface));
+            writeRadianceImage(options_.screenshot, readSurfaceImage(surface));
         glfwSwapBuffers(window_.get());
         if (!interactive_) {
             glFinish();  // so the frame count and times are of finished frames
@@ -297,6 +343,7 @@ private:
         stats_.height = std::max(1, int(std::lround(float(height) * scale)));
         if (renderers_.curved()) state_.rectified = false;  // the panel's switch: no framing
         const Camera camera = viewerCamera(state_, textures_.info(), stats_.width, stats_.height);
+        camera_ = camera;
         try {
             stats_.centre_lod = levelOfDetail(camera, textures_, state_.settings,
                                               state_.orbit.distance / renderers_.lodDistanceUnit());
@@ -367,6 +414,7 @@ private:
     RenderSettings last_good_;
     bool vsync_;
     DisplayPass display_;
+    Camera camera_;  // of the last surface drawn, for the sky behind it
     FrameClock clock_;
     SurfaceTimes times_;
     int frames_ = 0;

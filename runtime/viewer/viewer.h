@@ -20,6 +20,7 @@
 #include "runtime/render_settings.h"
 
 #include <filesystem>
+#include <string>
 
 namespace btf {
 
@@ -37,6 +38,10 @@ struct ViewerOptions {
     // `btf-view --headless -o` writes for the same camera and settings (linear radiance, A =
     // coverage, no panel, no exposure or sRGB), then close the window and return.
     std::filesystem::path screenshot;
+    // --environment: "sky" (the Preetham sky of these parameters, radians) or a map file,
+    // already in settings.environment; the panel switches between them and none.
+    std::string environment;
+    float sun_theta = 0.7f, sun_phi = 0.8f, turbidity = 3.0f, env_rotation = 0.0f;
     // > 0: close the window after this many frames (tests, timing); 0: run until closed.
     int frames = 0;
     bool show_panel = true;

@@ -131,6 +131,25 @@ void lodControls(ViewerState& s, const PackageTextures& textures, float centre_l
     ImGui::Text("LoD at the target: %.2f", centre_lod);
 }
 
+// The environment: none, the Preetham sky (sun, turbidity) or the --environment file, its
+// rotation, the directional light and the sky behind the surface.
+void environmentControls(ViewerState& s) {
+    const char* names[] = {"none", "sky (Preetham)", "file"};
+    bool changed = ImGui::Combo("environment", &s.sky, names, s.file_environment ? 3 : 2);
+    ImGui::BeginDisabled(s.sky == 0);
+    changed |= ImGui::SliderAngle("rotation", &s.env_rotation, 0.0f, 360.0f);
+    ImGui::BeginDisabled(s.sky != 1);
+    changed |= ImGui::SliderAngle("sun theta", &s.sun_theta, 0.0f, 90.0f);
+    changed |= ImGui::SliderAngle("sun phi", &s.sun_phi, 0.0f, 360.0f);
+    changed |= ImGui::SliderFloat("turbidity", &s.turbidity, kMinTurbidity, kMaxTurbidity, "%.1f");
+    ImGui::EndDisabled();
+    ImGui::Checkbox("directional light", &s.settings.directional);
+    ImGui::Checkbox("sky background", &s.sky_background);
+    ImGui::EndDisabled();
+    if (s.sky == 0) s.settings.directional = true;
+    if (changed) updateEnvironment(s);
+}
+
 void lightControls(ViewerState& s, const PackageTextures& textures) {
     bool changed = ImGui::SliderAngle("light theta", &s.light_theta, 0.0f, 90.0f);
     changed |= ImGui::SliderAngle("light phi", &s.light_phi, 0.0f, 360.0f);
@@ -174,6 +193,22 @@ void qualityControls(ViewerState& s, const PackageTextures& textures) {
 }
 
 }  // namespace
+
+void updateEnvironment(ViewerState& s) {
+    if (s.sky == 0) {
+        s.settings.environment.reset();
+    } else if (s.sky == 2 && s.file_environment) {
+        s.settings.environment =
+            std::make_shared<const Environment>(s.file_environment->rotated(s.env_rotation));
+    } else {
+        SkyParameters sky;
+        sky.sun_theta = s.sun_theta;
+        sky.sun_phi = s.sun_phi;
+        sky.turbidity = std::clamp(s.turbidity, kMinTurbidity, kMaxTurbidity);
+        s.settings.environment =
+            std::make_shared<const Environment>(skyMap(sky), s.env_rotation, "sky");
+    }
+}
 
 void updateLight(ViewerState& s) {
     s.light_theta = std::clamp(s.light_theta, 0.0f, 0.5f * kPi);
@@ -287,6 +322,8 @@ void drawViewerPanel(ViewerState& s, const ViewerStats& stats) {
 
     if (ImGui::CollapsingHeader("light", ImGuiTreeNodeFlags_DefaultOpen))
         lightControls(s, textures);
+    if (ImGui::CollapsingHeader("environment", ImGuiTreeNodeFlags_DefaultOpen))
+        environmentControls(s);
     if (ImGui::CollapsingHeader("camera")) cameraControls(s, textures);
     if (ImGui::CollapsingHeader("quality")) qualityControls(s, textures);
     if (ImGui::CollapsingHeader("display")) {

@@ -28,6 +28,13 @@ struct ViewerState {
     bool screenshot_requested = false;  // key P
     bool quit_requested = false;        // Esc / Q
     bool reset_requested = false;       // key R
+    // The environment (runtime/environment.h): 0 none, 1 the Preetham sky, 2 the --environment
+    // file; the sky's parameters (radians) and the rotation; settings.environment follows them
+    // (updateEnvironment).
+    int sky = 0;
+    std::shared_ptr<const Environment> file_environment;
+    float sun_theta = 0.7f, sun_phi = 0.8f, turbidity = 3.0f, env_rotation = 0.0f;
+    bool sky_background = true;  // empty pixels show the sky (display only)
 };
 
 // Read-only facts the panel shows.
@@ -46,6 +53,10 @@ struct ViewerStats {
 // settings.light from the state's angles (unit vector; theta clamped to [0, 90] degrees, phi
 // wrapped into [0, 360)).
 void updateLight(ViewerState& state);
+
+// settings.environment from the state's choice and parameters (a new sky map when the sun or
+// the turbidity changed).
+void updateEnvironment(ViewerState& state);
 
 // The level of detail the renderers compute (shaders/relief_common.glsl fragmentLod) for a
 // point `distance` away from a perspective eye, or anywhere in an orthographic image.

@@ -166,5 +166,25 @@ TEST(Image, RequireRgbaNamesTheImage) {
               "the truth image is not a non-empty RGBA image");
 }
 
+TEST(Image, RadiancePngsAreSrgbEncodedExrsLinear) {
+    // IEC 61966-2-1: 0 and 1 fixed, the linear segment's end, mid grey
+    EXPECT_EQ(srgbEncode(0.0f), 0.0f);
+    EXPECT_NEAR(srgbEncode(1.0f), 1.0f, 1e-6f);
+    EXPECT_NEAR(srgbEncode(0.0031308f), 0.04045f, 1e-5f);
+    EXPECT_NEAR(srgbEncode(0.5f), 0.7353570f, 1e-6f);
+    EXPECT_EQ(srgbEncode(-1.0f), 0.0f);
+    const std::filesystem::path dir = test::tempDir("srgb");
+    Image image(2, 1, 4, 0.0f);
+    image.at(0, 0, 0) = image.at(0, 0, 1) = image.at(0, 0, 2) = 0.5f;
+    image.at(0, 0, 3) = 0.5f;  // coverage stays linear
+    writeRadianceImage(dir / "a.png", image);
+    writeRadianceImage(dir / "a.exr", image);
+    const Image png = readImage(dir / "a.png");
+    // 8 bits: half a step (and the float rounding of 127.5 / 255)
+    EXPECT_NEAR(png.at(0, 0, 0), 0.7353570f, 0.501f / 255.0f);
+    EXPECT_NEAR(png.at(0, 0, 3), 0.5f, 0.501f / 255.0f);
+    EXPECT_EQ(readImage(dir / "a.exr").at(0, 0, 0), 0.5f);
+}
+
 }  // namespace
 }  // namespace btf
