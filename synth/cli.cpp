@@ -6,10 +6,17 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/math.h"
+#include "core/package.h"
 #include "core/scene.h"
+#include "synth/batch.h"
+#include "synth/content_hash.h"
 #include "synth/env_trace.h"
+#include "synth/estimate.h"
+#include "synth/memory_model.h"
+#include "synth/merge.h"
 #include "synth/raw_io.h"
 #include "synth/stage2.h"
+#include "synth/task.h"
 #include "synth/trace.h"
 
 #include <malloc.h>
@@ -33,19 +40,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Arguments {
-    std::string scene;
-    std::string output;
-    std::string raw_out;
-    std::string from_raw;
-    std::string image;
-    std::vector<std::string> sets;
-    std::optional<uint64_t> seed;
-    int threads = 0;
-    std::string stats;
-    bool quiet = false;
-    bool verbose = false;
-};
+using Arguments = SynthArguments;
 
 // "VT,VP:LT,LP" in degrees -> view and light directions in radians.
 std::pair<Direction, Direction> parseImagePair(const std::string& text) {
@@ -88,8 +83,24 @@ struct Plan {
     bool from_raw = false;    // --from-raw: stage 2 only
     bool package = false;     // -o NAME.btf.exr
     std::optional<std::pair<Direction, Direction>> pair;
-    bool environment = false;  // --image VT,VP:env: lit by the scene's light.environment
+    std::optional<Share> slice;  // --views I/N: that slice into a partial raw BTF
+    bool merge = false;          // btf-synth merge: the parts instead of tracing
+    bool environment = false;    // --image VT,VP:env: lit by the scene's light.environment
 };
+
+// --views (stage 1 only, into --raw-out) and merge (parts instead of tracing).
+void planShares(const Arguments& a, Plan& plan) {
+    plan.merge = !a.parts.empty();
+    if (!a.views.empty()) {
+        if (plan.image_mode || plan.from_raw || plan.package || a.raw_out.empty())
+            throw Error(
+                "--views I/N traces a slice of the views: it needs --raw-out PART.exr and "
+                "excludes -o, --image and --from-raw");
+        plan.slice = parseShare(a.views, "--views", kDirectionCount);
+    }
+    if (plan.merge && (plan.image_mode || plan.from_raw || !plan.package))
+        throw Error("merge needs -o NAME.btf.exr and excludes --image and --from-raw");
+}
 
 Plan planRun(const Arguments& a) {
     Plan plan;
@@ -102,13 +113,14 @@ Plan planRun(const Arguments& a) {
     if (plan.from_raw && !a.raw_out.empty())
         throw Error("--from-raw and --raw-out exclude each other");
     if (plan.from_raw && a.output.empty()) throw Error("--from-raw needs -o NAME.btf.exr");
-    if (!plan.image_mode && a.output.empty() && a.raw_out.empty())
+    if (!plan.image_mode && !a.dry_run && a.output.empty() && a.raw_out.empty())
         throw Error(
             "nothing to do: give -o NAME.btf.exr, --raw-out RAW.exr or --image VT,VP:LT,LP -o "
             "IMG.exr");
     if (!a.output.empty() && a.output == a.raw_out)
         throw Error("-o and --raw-out name the same file");
     plan.package = !plan.image_mode && !a.output.empty();
+    planShares(a, plan);
     // "VT,VP:env": the view under the scene's environment (synth/env_trace.h)
     plan.environment = plan.image_mode && a.image.size() > 4 &&
                        a.image.compare(a.image.size() - 4, 4, ":env") == 0;
@@ -186,18 +198,78 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
     if (plan.image_mode) {
         stats["mode"] = "image";
         const Image image =
-            plan.environment ? renderEnvironmentImage(scene, plan.pair->first, &trace_stats)
-                             : tracer.renderImage(plan.pair->first, plan.pair->second, &trace_stats);
+            plan.environment
+                ? renderEnvironmentImage(scene, plan.pair->first, &trace_stats)
+                : tracer.renderImage(plan.pair->first, plan.pair->second, &trace_stats);
         Timer stage;
         writeRadianceImage(a.output, image);
         stats["seconds"]["write_image"] = stage.seconds();
         stats["outputs"].push_back(a.output);
     } else {
         stats["mode"] = plan.package ? "btf" : "raw";
-        raw = tracer.traceBtf({logLevel() != LogLevel::Quiet, {}, nullptr}, &trace_stats);
+        TraceOptions options{logLevel() != LogLevel::Quiet, {}, nullptr};
+        if (plan.slice) {
+            stats["mode"] = "slice";
+            stats["slice"] = a.views;
+            options.views = sliceViews(*plan.slice);
+        }
+        raw = tracer.traceBtf(options, &trace_stats);
     }
     recordTrace(trace_stats, stats);
     return raw;
+}
+
+// Stage 2 with the content hash in the package header: runStage2 writes the package to a
+// temporary beside the target, which is read back, stamped and written to the target (both
+// atomic; the temporary goes on any exit).
+json stampedStage2(const RawBtf& raw, const Scene& scene, const std::string& target,
+                   const std::string& hash, const Stage2Options& options) {
+    const AtomicFile staging(target);
+    json stats = runStage2(raw, scene, staging.tempPath(), options);
+    Package package = readPackage(staging.tempPath());
+    package.info.content_hash = hash;
+    writePackage(target, package);
+    stats["package_file_bytes"] = double(fs::file_size(target));
+    logInfo("btf-synth: wrote " + target);
+    return stats;
+}
+
+// btf-synth merge: the parts, checked and combined (synth/merge.h).
+RawBtf mergeRun(const Arguments& a, const Scene& scene, json& stats) {
+    stats["mode"] = "merge";
+    Timer stage;
+    std::vector<fs::path> parts(a.parts.begin(), a.parts.end());
+    RawBtf raw = mergeRawParts(parts, stats["content_hash"], scene.btf.resolution);
+    stats["seconds"]["read_parts"] = stage.seconds();
+    logInfo("btf-synth: merged " + std::to_string(parts.size()) + " parts");
+    return raw;
+}
+
+// --dry-run prints the estimate (stdout, one JSON object); the memory check refuses a run
+// whose estimated peak exceeds --max-memory or, without it, the memory available.
+// Returns whether to stop (a dry run).
+bool checkBeforeWork(const Arguments& a, const Plan& plan, const Scene& scene, json& stats) {
+    if (plan.image_mode && !a.dry_run) return false;
+    const uint64_t limit =
+        a.max_memory.empty() ? availableMemoryBytes() : parseBytes(a.max_memory, "--max-memory");
+    const char* where = a.max_memory.empty() ? "the memory available" : "--max-memory";
+    if (a.dry_run) {
+        const RunEstimate estimate = estimateRun(scene);
+        json out = estimate.toJson();
+        out["scene"] = a.scene;
+        out["content_hash"] = stats["content_hash"];
+        out["memory_limit_bytes"] = limit;
+        out["fits"] = limit == 0 || estimate.peak_memory_bytes <= limit;
+        stats["estimate"] = out;
+        std::printf("%s\n", out.dump().c_str());
+        std::fflush(stdout);
+        requireMemory(estimate.peak_memory_bytes, limit, where);
+        return true;
+    }
+    const uint64_t needed = estimatePeakMemory(scene);
+    stats["estimated_peak_memory_bytes"] = needed;
+    requireMemory(needed, limit, where);
+    return false;
 }
 
 // --raw-out and the package (stage 2: filter, compress, pack), each written atomically.
@@ -205,8 +277,15 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
 void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, const RawBtf& raw,
                      json& stats) {
     Timer stage;
+    const std::string hash = stats["content_hash"];
     if (!a.raw_out.empty()) {
-        writeRawBtf(a.raw_out, raw, {scene.json.dump(), scene.btf.seed});
+        const RawBtfInfo info{scene.json.dump(), scene.btf.seed};
+        if (plan.slice)
+            writeRawPart(a.raw_out, raw,
+                         {info, hash, plan.slice->index, plan.slice->count, sliceViews(*plan.slice),
+                          raw.resolution});
+        else
+            writeRawBtf(a.raw_out, raw, info);
         stats["seconds"]["write_raw"] = stage.seconds();
         stats["sizes"]["raw_file_bytes"] = fs::file_size(a.raw_out);
         stats["outputs"].push_back(a.raw_out);
@@ -214,26 +293,39 @@ void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, c
     }
     if (plan.package) {
         stage.reset();
-        stats["package"] = runStage2(raw, scene, a.output, Stage2Options{!a.stats.empty()});
+        stats["package"] =
+            stampedStage2(raw, scene, a.output, hash, Stage2Options{!a.stats.empty()});
         stats["seconds"]["package"] = stage.seconds();
         stats["outputs"].push_back(a.output);
     }
 }
 
-void run(const Arguments& a, json& stats) {
-    Timer total;
+// The process-wide settings of a command: threads, log level and format.
+struct ProcessSettings {
+    std::unique_ptr<tbb::global_control> thread_limit;
+};
+
+void applyProcessSettings(const Arguments& a, ProcessSettings& settings) {
     if (a.quiet && a.verbose) throw Error("-q and -v exclude each other");
     if (a.threads < 0) throw Error("--threads must be >= 1");
-    std::unique_ptr<tbb::global_control> thread_limit;
+    if (a.log_format != "text" && a.log_format != "json")
+        throw Error("--log-format is '" + a.log_format + "', expected text or json");
     if (a.threads > 0)
-        thread_limit = std::make_unique<tbb::global_control>(
+        settings.thread_limit = std::make_unique<tbb::global_control>(
             tbb::global_control::max_allowed_parallelism, size_t(a.threads));
     setLogLevel(a.quiet ? LogLevel::Quiet : a.verbose ? LogLevel::Verbose : LogLevel::Normal);
+    setLogFormat(a.log_format == "json" ? LogFormat::Json : LogFormat::Text);
+}
 
+void run(const Arguments& a, json& stats) {
+    Timer total;
     const Plan plan = planRun(a);
     const Scene scene = loadRunScene(a, stats);
-    const RawBtf raw =
-        plan.from_raw ? readRunRaw(a, scene, stats) : traceRun(a, plan, scene, stats);
+    stats["content_hash"] = contentHash(scene);
+    if (checkBeforeWork(a, plan, scene, stats)) return;
+    const RawBtf raw = plan.merge      ? mergeRun(a, scene, stats)
+                       : plan.from_raw ? readRunRaw(a, scene, stats)
+                                       : traceRun(a, plan, scene, stats);
     // The tracer is gone: hand its freed heap back to the system before stage 2, whose peak it
     // would otherwise raise (glibc keeps freed small blocks in its arenas; bench-stage2 does
     // the same).
@@ -247,12 +339,92 @@ void run(const Arguments& a, json& stats) {
     stats["seconds"]["total"] = total.seconds();
 }
 
+// The options every scene command shares (btf-synth SCENE, merge).
+void addSceneOptions(CLI::App& app, Arguments& a) {
+    app.add_option("--set", a.sets, "override a scene key, e.g. --set btf.spp=16 (repeatable)")
+        ->type_name("KEY=VALUE")
+        ->take_all();
+    app.add_option("--seed", a.seed, "Monte Carlo seed (overrides btf.seed)");
+    app.add_option("--threads", a.threads, "worker threads (default: all cores)");
+    app.add_option("--stats", a.stats, "write timings, ray counts, sizes and peak memory as JSON");
+    app.add_option("--max-memory", a.max_memory,
+                   "refuse to start when the estimated peak exceeds this (4G, 512M; default: the "
+                   "memory available)");
+    app.add_option("--log-format", a.log_format, "text (default) or json: one object per line");
+    app.add_flag("-q,--quiet", a.quiet, "no progress or messages (errors only)");
+    app.add_flag("-v,--verbose", a.verbose, "more messages");
+}
+
+// Parsed arguments -> the run, its error line and --stats.
+int execute(const Arguments& a) {
+    json stats;
+    ProcessSettings settings;
+    try {
+        applyProcessSettings(a, settings);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "btf-synth: %s\n", e.what());
+        stats = {{"command", "btf-synth"}, {"error", e.what()}};
+        try {
+            if (!a.stats.empty()) writeStats(a.stats, stats);
+        } catch (const std::exception& write_error) {
+            std::fprintf(stderr, "btf-synth: %s\n", write_error.what());
+        }
+        return 1;
+    }
+    stats = runScene(a);
+    int status = stats["error"].is_null() ? 0 : 1;
+    if (status) logError("btf-synth: " + stats["error"].get<std::string>());
+    if (stats.contains("stats_error")) {
+        logError("btf-synth: " + stats["stats_error"].get<std::string>());
+        status = 1;
+    }
+    return status;
+}
+
+int runMerge(int argc, char** argv) {
+    CLI::App app{
+        "btf-synth merge: combine the partial raw BTFs of one scene (--views I/N) and "
+        "run stage 2",
+        "btf-synth merge"};
+    Arguments a;
+    app.add_option("scene", a.scene, "scene file (JSON, version 1)")->required();
+    app.add_option("parts", a.parts, "the partial raw BTFs, together every view once")->required();
+    app.add_option("-o,--output", a.output, "NAME.btf.exr package")->required();
+    app.add_option("--raw-out", a.raw_out, "also keep the merged raw BTF");
+    addSceneOptions(app, a);
+    if (const std::optional<int> stop = parseCommandLine(app, argc, argv, "btf-synth merge"))
+        return *stop;
+    return execute(a);
+}
+
 }  // namespace
+
+nlohmann::json runScene(const SynthArguments& a) {
+    json stats = {{"command", "btf-synth"}, {"error", nullptr}};
+    try {
+        run(a, stats);
+    } catch (const std::exception& e) {  // btf::Error and anything a library throws
+        stats["error"] = e.what();
+    }
+    stats["peak_memory_bytes"] = peakMemoryBytes();
+    if (!a.stats.empty()) {
+        try {
+            writeStats(a.stats, stats);
+        } catch (const std::exception& e) {
+            stats["stats_error"] = e.what();
+        }
+    }
+    return stats;
+}
 
 int runSynth(int argc, char** argv) {
     installInterruptCleanup();
-    CLI::App app{"btf-synth: synthesize a BTF from a scene file (ray traced with Embree)",
-                 "btf-synth"};
+    if (argc > 1 && std::string(argv[1]) == "batch") return runBatch(argc - 1, argv + 1);
+    if (argc > 1 && std::string(argv[1]) == "merge") return runMerge(argc - 1, argv + 1);
+    CLI::App app{
+        "btf-synth: synthesize a BTF from a scene file (ray traced with Embree); "
+        "btf-synth batch / merge --help for the batch commands",
+        "btf-synth"};
     Arguments a;
     app.add_option("scene", a.scene, "scene file (JSON, version 1)")->required();
     app.add_option("-o,--output", a.output, "NAME.btf.exr package, or IMG.exr with --image");
@@ -264,35 +436,15 @@ int runSynth(int argc, char** argv) {
                    "render one rectified image for view VT,VP and light LT,LP (degrees), or "
                    "VT,VP:env under the scene's light.environment")
         ->type_name("VT,VP:LT,LP");
-    app.add_option("--set", a.sets, "override a scene key, e.g. --set btf.spp=16 (repeatable)")
-        ->type_name("KEY=VALUE")
-        ->take_all();
-    app.add_option("--seed", a.seed, "Monte Carlo seed (overrides btf.seed)");
-    app.add_option("--threads", a.threads, "worker threads (default: all cores)");
-    app.add_option("--stats", a.stats, "write timings, ray counts, sizes and peak memory as JSON");
-    app.add_flag("-q,--quiet", a.quiet, "no progress or messages (errors only)");
-    app.add_flag("-v,--verbose", a.verbose, "more messages");
+    app.add_option("--views", a.views,
+                   "trace slice I of N of the 81 views (I, I+N, ...) into --raw-out PART.exr")
+        ->type_name("I/N");
+    app.add_flag("--dry-run", a.dry_run,
+                 "print the estimate (rays, seconds, peak memory, output bytes) and stop");
+    addSceneOptions(app, a);
     if (const std::optional<int> stop = parseCommandLine(app, argc, argv, "btf-synth"))
         return *stop;
-    json stats = {{"command", "btf-synth"}, {"error", nullptr}};
-    int status = 0;
-    try {
-        run(a, stats);
-    } catch (const std::exception& e) {  // btf::Error and anything a library throws
-        std::fprintf(stderr, "btf-synth: %s\n", e.what());
-        stats["error"] = e.what();
-        status = 1;
-    }
-    stats["peak_memory_bytes"] = peakMemoryBytes();
-    if (!a.stats.empty()) {
-        try {
-            writeStats(a.stats, stats);
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "btf-synth: %s\n", e.what());
-            status = 1;
-        }
-    }
-    return status;
+    return execute(a);
 }
 
 int runSynth(const std::vector<std::string>& args) {

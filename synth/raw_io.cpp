@@ -9,31 +9,46 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace btf {
 namespace {
 
-constexpr int kParts = 1 + kDirectionCount;
 constexpr const char* kFormat = "raw-btf";
 constexpr const char* kDirectionSet =
     "thesis-81: theta 0,17,34,51,68,85 deg with 1,6,12,18,20,24 phi steps, theta-major";
 
-std::string partName(int part) {
+// File part p: 0 the mask, else 1 + views[p - 1].
+std::string partName(int part, const std::vector<int>& views) {
     if (part == 0) return "mask";
     char name[16];
-    std::snprintf(name, sizeof(name), "view%02d", part - 1);
+    std::snprintf(name, sizeof(name), "view%02d", views[size_t(part - 1)]);
     return name;
 }
 
-OIIO::ImageSpec partSpec(int part, int r, const RawBtfInfo& info) {
+std::vector<int> allViews() {
+    std::vector<int> views(kDirectionCount);
+    for (int v = 0; v < kDirectionCount; ++v) views[size_t(v)] = v;
+    return views;
+}
+
+std::string joinViews(const std::vector<int>& views) {
+    std::string text;
+    for (size_t i = 0; i < views.size(); ++i) text += (i ? "," : "") + std::to_string(views[i]);
+    return text;
+}
+
+OIIO::ImageSpec partSpec(int part, int r, const std::vector<int>& views, const RawBtfInfo& info,
+                         const RawPartInfo* slice) {
     const int side = kRawMosaicTiles * r;
     OIIO::ImageSpec spec(side, side, part == 0 ? 1 : 3, OIIO::TypeDesc::FLOAT);
     spec.channelnames =
         part == 0 ? std::vector<std::string>{"A"} : std::vector<std::string>{"R", "G", "B"};
     spec.alpha_channel = part == 0 ? 0 : -1;
-    spec.attribute("oiio:subimagename", partName(part));
+    spec.attribute("oiio:subimagename", partName(part, views));
     // Uncompressed: the raw BTF is an intermediate, written and read back whole, and zlib
     // (zips) costs seconds per file and saves less than half of it.
     spec.attribute("compression", "none");
@@ -44,6 +59,12 @@ OIIO::ImageSpec partSpec(int part, int r, const RawBtfInfo& info) {
         spec.attribute("btf:directions", kDirectionSet);
         spec.attribute("btf:scene", info.scene_json);
         spec.attribute("btf:seed", std::to_string(info.seed));
+    }
+    if (part == 0 && slice) {
+        spec.attribute("btf:scene_hash", slice->scene_hash);
+        spec.attribute("btf:slice",
+                       std::to_string(slice->slice) + "/" + std::to_string(slice->slices));
+        spec.attribute("btf:views", joinViews(views));
     }
     return spec;
 }
@@ -69,9 +90,8 @@ void fromMosaic(int index, int r, int channels, const float* mosaic, float* tile
     }
 }
 
-}  // namespace
-
-void writeRawBtf(const std::filesystem::path& path, const RawBtf& raw, const RawBtfInfo& info) {
+void writeRawFile(const std::filesystem::path& path, const RawBtf& raw, const RawBtfInfo& info,
+                  const std::vector<int>& views, const RawPartInfo* slice) {
     const int r = raw.resolution;
     if (r < 1 ||
         raw.rgb.size() != size_t(kDirectionCount) * kDirectionCount * raw.pixelCount() * 3 ||
@@ -81,32 +101,48 @@ void writeRawBtf(const std::filesystem::path& path, const RawBtf& raw, const Raw
     AtomicFile file(path);
     auto out = OIIO::ImageOutput::create("exr");
     if (!out) throw Error("cannot write " + path.string() + ": " + OIIO::geterror());
+    const int parts = 1 + int(views.size());
     std::vector<OIIO::ImageSpec> specs;
-    for (int p = 0; p < kParts; ++p) specs.push_back(partSpec(p, r, info));
+    for (int p = 0; p < parts; ++p) specs.push_back(partSpec(p, r, views, info, slice));
     if (!out->supports("multiimage"))
         throw Error("cannot write " + path.string() +
                     ": this OpenImageIO cannot write multi-part EXR");
     const std::string temp = file.tempPath().string();
-    if (!out->open(temp, kParts, specs.data()))
+    if (!out->open(temp, parts, specs.data()))
         throw Error("cannot write " + path.string() + ": " + out->geterror());
 
     const int side = kRawMosaicTiles * r;
     std::vector<float> mosaic(size_t(side) * side * 3);
-    for (int p = 0; p < kParts; ++p) {
+    for (int p = 0; p < parts; ++p) {
         if (p > 0 && !out->open(temp, specs[size_t(p)], OIIO::ImageOutput::AppendSubimage))
             throw Error("cannot write " + path.string() + ": " + out->geterror());
         if (p == 0) {
-            for (int v = 0; v < kDirectionCount; ++v)
-                toMosaic(v, r, 1, raw.viewMask(v), mosaic.data());
+            std::fill(mosaic.begin(), mosaic.end(), 0.0f);
+            for (int v : views) toMosaic(v, r, 1, raw.viewMask(v), mosaic.data());
         } else {
             for (int l = 0; l < kDirectionCount; ++l)
-                toMosaic(l, r, 3, raw.image(p - 1, l), mosaic.data());
+                toMosaic(l, r, 3, raw.image(views[size_t(p - 1)], l), mosaic.data());
         }
         if (!out->write_image(OIIO::TypeDesc::FLOAT, mosaic.data()))
             throw Error("cannot write " + path.string() + ": " + out->geterror());
     }
     if (!out->close()) throw Error("cannot write " + path.string() + ": " + out->geterror());
     file.commit();
+}
+
+}  // namespace
+
+void writeRawBtf(const std::filesystem::path& path, const RawBtf& raw, const RawBtfInfo& info) {
+    writeRawFile(path, raw, info, allViews(), nullptr);
+}
+
+void writeRawPart(const std::filesystem::path& path, const RawBtf& raw, const RawPartInfo& info) {
+    if (info.views.empty() || !std::is_sorted(info.views.begin(), info.views.end()) ||
+        info.views.front() < 0 || info.views.back() >= kDirectionCount)
+        throw Error("cannot write " + path.string() +
+                    ": the slice's views are not ascending in 0.." +
+                    std::to_string(kDirectionCount - 1));
+    writeRawFile(path, raw, info.scene, info.views, &info);
 }
 
 namespace {
@@ -135,14 +171,40 @@ struct RawReader {
         return r;
     }
 
-    // Part p (0: the masks, 1 + v: view v's light images) into `raw`, through `mosaic`.
-    void readPart(OIIO::ImageInput& in, int p, RawBtf& raw, std::vector<float>& mosaic) const {
+    // The slice attributes of a partial raw BTF: "I/N" with 0 <= I < N and the views of it.
+    void readSlice(const OIIO::ImageSpec& first, RawPartInfo& info) const {
+        if (!first.find_attribute("btf:views"))
+            throw fail("is a whole raw BTF, not a slice (no btf:views): use --from-raw");
+        info.scene_hash = first.get_string_attribute("btf:scene_hash");
+        const std::string slice = first.get_string_attribute("btf:slice");
+        if (std::sscanf(slice.c_str(), "%d/%d", &info.slice, &info.slices) != 2 ||
+            info.slices < 1 || info.slice < 0 || info.slice >= info.slices)
+            throw fail("btf:slice is \"" + slice + "\", expected I/N with 0 <= I < N");
+        info.views.clear();
+        const std::string views = first.get_string_attribute("btf:views");
+        for (size_t at = 0; at < views.size();) {
+            const size_t comma = std::min(views.find(',', at), views.size());
+            char* end = nullptr;
+            const long v = std::strtol(views.c_str() + at, &end, 10);
+            if (end != views.c_str() + comma || v < 0 || v >= kDirectionCount ||
+                (!info.views.empty() && v <= info.views.back()))
+                throw fail("btf:views is \"" + views + "\", expected ascending view indices");
+            info.views.push_back(int(v));
+            at = comma + 1;
+        }
+        if (info.views.empty()) throw fail("btf:views lists no view");
+    }
+
+    // File part p (0: the masks of `views`, else view views[p - 1]'s light images) into `raw`.
+    void readPart(OIIO::ImageInput& in, int p, const std::vector<int>& views, RawBtf& raw,
+                  std::vector<float>& mosaic) const {
         const int r = raw.resolution, side = kRawMosaicTiles * r;
+        const int parts = 1 + int(views.size());
         if (!in.seek_subimage(p, 0))
-            throw fail("has " + std::to_string(p) + " parts, expected " + std::to_string(kParts));
+            throw fail("has " + std::to_string(p) + " parts, expected " + std::to_string(parts));
         const OIIO::ImageSpec& spec = in.spec();
         const int channels = p == 0 ? 1 : 3;
-        const std::string part = partName(p);
+        const std::string part = partName(p, views);
         if (spec.get_string_attribute("oiio:subimagename") != part)
             throw fail("part " + std::to_string(p) + " is named \"" +
                        std::string(spec.get_string_attribute("oiio:subimagename")) +
@@ -154,21 +216,42 @@ struct RawReader {
                        std::to_string(channels));
         if (!in.read_image(p, 0, 0, channels, OIIO::TypeDesc::FLOAT, mosaic.data()))
             throw fail("cannot read part " + part + ": " + in.geterror());
-        const size_t count = size_t(side) * side * channels;
+        checkValues(part, p == 0, mosaic.data(), size_t(side) * side * channels);
+        if (p == 0) {
+            for (int v : views) fromMosaic(v, r, 1, mosaic.data(), raw.viewMask(v));
+        } else {
+            for (int l = 0; l < kDirectionCount; ++l)
+                fromMosaic(l, r, 3, mosaic.data(), raw.image(views[size_t(p - 1)], l));
+        }
+    }
+
+    void checkValues(const std::string& part, bool coverage, const float* values,
+                     size_t count) const {
         for (size_t i = 0; i < count; ++i) {
-            const float x = mosaic[i];
-            if (!std::isfinite(x) || x < 0.0f || (p == 0 && x > 1.0f))
+            const float x = values[i];
+            if (!std::isfinite(x) || x < 0.0f || (coverage && x > 1.0f))
                 throw fail("part " + part + " holds " + std::to_string(x) + " at value " +
                            std::to_string(i) +
-                           (p == 0 ? " (coverage must be in [0, 1])"
-                                   : " (radiance must be finite and >= 0)"));
+                           (coverage ? " (coverage must be in [0, 1])"
+                                     : " (radiance must be finite and >= 0)"));
         }
-        for (int i = 0; i < kDirectionCount; ++i) {
-            if (p == 0)
-                fromMosaic(i, r, 1, mosaic.data(), raw.viewMask(i));
-            else
-                fromMosaic(i, r, 3, mosaic.data(), raw.image(p - 1, i));
-        }
+    }
+
+    // Every part of a file holding `views`, and nothing after them.
+    void readParts(OIIO::ImageInput& in, const std::vector<int>& views, RawBtf& raw) const {
+        const int side = kRawMosaicTiles * raw.resolution;
+        std::vector<float> mosaic(size_t(side) * side * 3);
+        const int parts = 1 + int(views.size());
+        for (int p = 0; p < parts; ++p) readPart(in, p, views, raw, mosaic);
+        if (in.seek_subimage(parts, 0))
+            throw fail("has more than " + std::to_string(parts) + " parts");
+    }
+
+    std::unique_ptr<OIIO::ImageInput> open() const {
+        if (!std::filesystem::exists(name)) throw fail("file not found");
+        auto in = OIIO::ImageInput::open(name);
+        if (!in) throw fail("cannot open: " + OIIO::geterror());
+        return in;
     }
 };
 
@@ -176,16 +259,36 @@ struct RawReader {
 
 RawBtf readRawBtf(const std::filesystem::path& path, RawBtfInfo* info) {
     const RawReader reader{path.string()};
-    if (!std::filesystem::exists(path)) throw reader.fail("file not found");
-    auto in = OIIO::ImageInput::open(reader.name);
-    if (!in) throw reader.fail("cannot open: " + OIIO::geterror());
+    auto in = reader.open();
     RawBtf raw(reader.readHeader(in->spec(), info));
-    const int side = kRawMosaicTiles * raw.resolution;
-    std::vector<float> mosaic(size_t(side) * side * 3);
-    for (int p = 0; p < kParts; ++p) reader.readPart(*in, p, raw, mosaic);
-    if (in->seek_subimage(kParts, 0))
-        throw reader.fail("has more than " + std::to_string(kParts) + " parts");
+    if (in->spec().find_attribute("btf:views"))
+        throw reader.fail("is slice " + std::string(in->spec().get_string_attribute("btf:slice")) +
+                          " of a raw BTF: combine the slices with btf-synth merge");
+    reader.readParts(*in, allViews(), raw);
     return raw;
+}
+
+RawPartInfo readRawPartHeader(const std::filesystem::path& path) {
+    const RawReader reader{path.string()};
+    auto in = reader.open();
+    RawPartInfo part;
+    part.resolution = reader.readHeader(in->spec(), &part.scene);
+    reader.readSlice(in->spec(), part);
+    return part;
+}
+
+void readRawPart(const std::filesystem::path& path, RawBtf& raw, RawPartInfo* info) {
+    const RawReader reader{path.string()};
+    auto in = reader.open();
+    RawPartInfo local;
+    RawPartInfo& part = info ? *info : local;
+    part.resolution = reader.readHeader(in->spec(), &part.scene);
+    reader.readSlice(in->spec(), part);
+    if (raw.resolution == 0) raw = RawBtf(part.resolution);
+    if (raw.resolution != part.resolution)
+        throw reader.fail("has resolution " + std::to_string(part.resolution) + ", expected " +
+                          std::to_string(raw.resolution));
+    reader.readParts(*in, part.views, raw);
 }
 
 }  // namespace btf

@@ -16,6 +16,12 @@
 // btf:version = 1, btf:resolution = R. On part 0 also btf:directions (the direction set),
 // btf:scene (the effective scene JSON, may be empty) and btf:seed.
 // `oiiotool --info -v RAW.exr` lists all of it.
+//
+// A partial raw BTF (btf-synth --views I/N --raw-out PART.exr, combined by btf-synth merge)
+// has the same layout with only the slice's view parts, in ascending view order after the
+// mask (whose other tiles are 0), and three more attributes on part 0: btf:scene_hash (the
+// scene's content hash, synth/content_hash.h), btf:slice ("I/N") and btf:views (the view
+// indices, "0,4,8,..."). readRawBtf refuses it, naming the merge.
 #pragma once
 
 #include "synth/raw_btf.h"
@@ -23,6 +29,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace btf {
 
@@ -42,5 +49,27 @@ void writeRawBtf(const std::filesystem::path& path, const RawBtf& raw, const Raw
 // the format/version/resolution attributes, finite values and coverage in [0, 1]. Throws
 // Error with one line naming the file and what is wrong.
 RawBtf readRawBtf(const std::filesystem::path& path, RawBtfInfo* info = nullptr);
+
+struct RawPartInfo {
+    RawBtfInfo scene;        // as for a whole raw BTF
+    std::string scene_hash;  // contentHash of the scene it was traced from
+    int slice = 0;           // I of I/N, 0-based
+    int slices = 1;          // N
+    std::vector<int> views;  // ascending view indices held
+    int resolution = 0;      // R
+};
+
+// Writes the views `info.views` of `raw` (and their masks) as a partial raw BTF, atomically.
+void writeRawPart(const std::filesystem::path& path, const RawBtf& raw, const RawPartInfo& info);
+
+// The header of a partial raw BTF (no pixels read): format, version, resolution and the slice
+// attributes checked. Throws Error naming the file.
+RawPartInfo readRawPartHeader(const std::filesystem::path& path);
+
+// Reads a partial raw BTF's views into `raw` (of its resolution, or allocated when
+// raw.resolution is 0, the other views then 0 with coverage 0), with the same checks as
+// readRawBtf plus the slice attributes. Only the slice's views and masks are written.
+// Throws Error naming the file.
+void readRawPart(const std::filesystem::path& path, RawBtf& raw, RawPartInfo* info = nullptr);
 
 }  // namespace btf

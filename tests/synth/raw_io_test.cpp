@@ -9,6 +9,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 namespace btf {
@@ -111,6 +112,43 @@ TEST(RawIo, RefusesFilesThatDisagree) {
     broken.rgb.pop_back();
     EXPECT_THROW(writeRawBtf(dir / "broken.exr", broken), Error);
     EXPECT_FALSE(std::filesystem::exists(dir / "broken.exr"));
+}
+
+// A slice: only its views come back, the others stay 0 with coverage 0; its header says
+// which slice of which scene; the whole-file reader refuses it.
+TEST(RawIo, SliceRoundTripHoldsOnlyItsViews) {
+    const auto dir = test::tempDir("raw_io_slice");
+    const RawBtf raw = randomRaw(8, 6);
+    RawPartInfo info{{"{}", 9}, "0123456789abcdef", 1, 4, {1, 5, 9, 77}, 8};
+    writeRawPart(dir / "part.exr", raw, info);
+    const RawPartInfo header = readRawPartHeader(dir / "part.exr");
+    EXPECT_EQ(header.scene_hash, "0123456789abcdef");
+    EXPECT_EQ(header.slice, 1);
+    EXPECT_EQ(header.slices, 4);
+    EXPECT_EQ(header.views, info.views);
+    EXPECT_EQ(header.resolution, 8);
+    EXPECT_EQ(header.scene.seed, 9u);
+    RawBtf back;
+    readRawPart(dir / "part.exr", back);
+    ASSERT_EQ(back.resolution, 8);
+    const size_t image = back.pixelCount() * 3;
+    for (int v = 0; v < 81; ++v) {
+        const bool held = std::find(info.views.begin(), info.views.end(), v) != info.views.end();
+        for (int l = 0; l < 81; l += 20)
+            EXPECT_EQ(std::memcmp(back.image(v, l), held ? raw.image(v, l) : RawBtf(8).image(v, l),
+                                  image * sizeof(float)),
+                      0)
+                << v << " " << l;
+        EXPECT_EQ(back.viewMask(v)[3], held ? raw.viewMask(v)[3] : 0.0f) << v;
+    }
+    EXPECT_NE(test::errorOf([&] { readRawBtf(dir / "part.exr"); }).find("slice 1/4"),
+              std::string::npos);
+    writeRawBtf(dir / "whole.exr", raw);
+    EXPECT_NE(test::errorOf([&] { readRawPartHeader(dir / "whole.exr"); }).find("not a slice"),
+              std::string::npos);
+    info.views = {5, 1};
+    EXPECT_THROW(writeRawPart(dir / "unsorted.exr", raw, info), Error);
+    EXPECT_FALSE(std::filesystem::exists(dir / "unsorted.exr"));
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -166,6 +167,80 @@ TEST(SynthCli, InterruptLeavesNoPartialFile) {
     if (!saw_temporary) GTEST_SKIP() << "the run finished before its temporary was seen";
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGINT) << status;
     EXPECT_EQ(fileCount(dir), 0);  // neither the raw file nor its temporary
+}
+
+// --log-format json: every stderr line is one JSON object (info lines and progress with an
+// ETA); the text format keeps its plain lines when stderr is not a terminal (it is a pipe
+// here).
+TEST(SynthCli, JsonLogIsOneObjectPerLine) {
+    const auto dir = test::tempDir("cli_json_log");
+    const std::vector<std::string> small{"--set", "btf.resolution=8", "--set", "height.size=32",
+                                         "--set", "btf.spp=1"};
+    std::vector<std::string> args{kStones, "-o", (dir / "s.btf.exr").string(), "--log-format",
+                                  "json"};
+    args.insert(args.end(), small.begin(), small.end());
+    const SynthRun run = synth(args);
+    ASSERT_EQ(run.status, 0) << run.err;
+    std::istringstream in(run.err);
+    std::string line;
+    int progress = 0, info = 0;
+    while (std::getline(in, line)) {
+        const auto object = nlohmann::json::parse(line, nullptr, false);
+        ASSERT_TRUE(object.is_object()) << line;
+        progress += object["level"] == "progress";
+        info += object["level"] == "info";
+        if (object["level"] == "progress") {
+            EXPECT_TRUE(object["stage"].is_string()) << line;
+            EXPECT_TRUE(object.contains("eta_s")) << line;
+            EXPECT_LE(object["progress"].get<double>(), 1.0) << line;
+        }
+    }
+    EXPECT_GT(progress, 0);
+    EXPECT_GT(info, 0);
+    args = {kPlane, "--raw-out", (dir / "r.exr").string()};
+    args.insert(args.end(), small.begin(), small.end());
+    const SynthRun text = synth(args);
+    EXPECT_NE(text.err.find("trace: 100%\n"), std::string::npos) << text.err;
+    EXPECT_EQ(text.err.find('\r'), std::string::npos) << text.err;  // no bar off a terminal
+    const SynthRun bad =
+        synth({kPlane, "--raw-out", (dir / "x.exr").string(), "--log-format", "xml"});
+    EXPECT_EQ(bad.status, 1);
+    EXPECT_NE(bad.err.find("--log-format"), std::string::npos) << bad.err;
+}
+
+// --dry-run: the estimate on stdout, no output file; --max-memory below the estimate refuses
+// before any work with the figure.
+TEST(SynthCli, DryRunEstimatesAndMaxMemoryRefuses) {
+    const auto dir = test::tempDir("cli_dry_run");
+    const std::string out = (dir / "s.btf.exr").string();
+    testing::internal::CaptureStdout();
+    const SynthRun run = synth({kStones, "-o", out, "--dry-run", "--set", "btf.resolution=32",
+                                "--set", "height.size=64", "--set", "btf.spp=2"});
+    const std::string printed = testing::internal::GetCapturedStdout();
+    ASSERT_EQ(run.status, 0) << run.err;
+    EXPECT_FALSE(fs::exists(out));
+    const auto estimate = nlohmann::json::parse(printed);
+    EXPECT_EQ(estimate["rays"]["primary"], 81 * 32 * 32 * 2);  // exact: views x pixels x spp
+    EXPECT_GE(estimate["rays"]["total"], estimate["rays"]["primary"]);
+    EXPECT_GT(estimate["seconds"]["total"].get<double>(), 0.0);
+    EXPECT_GT(estimate["peak_memory_bytes"].get<double>(), 81.0 * 81 * 32 * 32 * 3 * 4);
+    EXPECT_GT(estimate["package_bytes"].get<double>(), 0.0);
+    EXPECT_EQ(estimate["calibration"]["resolution"], 16);
+
+    const SynthRun refused = synth({kStones, "-o", out, "--max-memory", "1M"});
+    EXPECT_EQ(refused.status, 1);
+    EXPECT_EQ(lineCount(refused.err), 1) << refused.err;
+    EXPECT_NE(refused.err.find("--max-memory allows 1 MiB"), std::string::npos) << refused.err;
+    EXPECT_FALSE(fs::exists(out));
+    for (const char* bad : {"0", "12Q", "-5G"}) {
+        const SynthRun malformed = synth({kStones, "-o", out, "--max-memory", bad});
+        EXPECT_EQ(malformed.status, 1) << bad;
+    }
+    const SynthRun no_raw = synth({kStones, "--views", "1/4", "-o", out});
+    EXPECT_EQ(no_raw.status, 1);
+    EXPECT_NE(no_raw.err.find("--views I/N"), std::string::npos) << no_raw.err;
+    const SynthRun bad_slice = synth({kStones, "--views", "4/4", "--raw-out", out});
+    EXPECT_NE(bad_slice.err.find("0 <= I < N <= 81"), std::string::npos) << bad_slice.err;
 }
 
 }  // namespace

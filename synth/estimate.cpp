@@ -1,0 +1,185 @@
+#include "synth/estimate.h"
+
+#include "core/directions.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/package.h"
+#include "synth/compress.h"
+#include "synth/memory_model.h"
+#include "synth/raw_io.h"
+#include "synth/trace.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+namespace btf {
+namespace {
+
+constexpr int kCalibrationResolution = 16;
+
+// The package's parts uncompressed: the BTF maps from the layout (components as requested,
+// the most the maps can hold), the rest from the scene.
+uint64_t packageBytes(const Scene& scene) {
+    const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);
+    const PackageLayout layout = packageLayout(sizes, scene.btf.components);
+    const auto texels = [](int w, int h, int c) { return uint64_t(w) * uint64_t(h) * c * 4; };
+    uint64_t bytes = texels(layout.eigen_size.x, layout.eigen_size.y, 4) +
+                     texels(layout.weight_size.x, layout.weight_size.y, 4) +
+                     texels(kDirectionCount, kDirectionCount, 3) +
+                     2 * texels(kIndexMapWidth, kIndexMapHeight, 3) +
+                     texels(2, kDirectionCount, 3) +
+                     texels(scene.height.width, scene.height.height, 4);
+    for (const Texture* t : {&scene.ambient, &scene.diffuse, &scene.specular})
+        bytes += texels(t->image.width, t->image.height, t == &scene.ambient ? 3 : 4);
+    return bytes;
+}
+
+struct Calibration {
+    double rays = 0;  // primary + shadow + bounce, each ring's view weighted by the ring's size
+    double trace_seconds = 0;  // likewise
+    double setup_seconds = 0;  // mesh and BVH: they do not depend on R
+    RawBtf raw;                // the ring views' images repeated over each ring
+};
+
+// One view per ring at R', each weighted by its ring's size (a ring's views differ by phi
+// only, so they cost alike).
+Calibration traceRings(Scene scene, int resolution) {
+    scene.btf.resolution = resolution;
+    Calibration c;
+    TraceStats setup;
+    const Tracer tracer(scene, &setup);
+    c.setup_seconds = setup.setup_seconds;
+    c.raw = RawBtf(resolution);
+    for (int ring = 0; ring < kThetaRingCount; ++ring) {
+        const int first = glsl::ringStart(ring), count = kRingPhiCount[size_t(ring)];
+        TraceStats traced;
+        const RawBtf view = tracer.traceBtf({false, {first}, nullptr}, &traced);
+        c.rays += double(traced.primary_rays + traced.shadow_rays + traced.bounce_rays) * count;
+        c.trace_seconds += traced.trace_seconds * count;
+        for (int v = first; v < first + count; ++v) {
+            std::copy_n(view.image(first, 0), c.raw.pixelCount() * 3 * kDirectionCount,
+                        c.raw.image(v, 0));
+            std::copy_n(view.viewMask(first), c.raw.pixelCount(), c.raw.viewMask(v));
+        }
+    }
+    return c;
+}
+
+// Every other pixel of every image: a raw BTF of half the side for the second stage-2 timing.
+RawBtf halve(const RawBtf& raw) {
+    const int r = raw.resolution / 2;
+    RawBtf half(r);
+    for (int v = 0; v < kDirectionCount; ++v) {
+        for (int y = 0; y < r; ++y)
+            for (int x = 0; x < r; ++x) {
+                half.viewMask(v)[y * r + x] = raw.viewMask(v)[(2 * y) * raw.resolution + 2 * x];
+                for (int l = 0; l < kDirectionCount; ++l)
+                    for (int c = 0; c < 3; ++c)
+                        half.image(v, l)[(y * r + x) * 3 + c] =
+                            raw.image(v, l)[((2 * y) * raw.resolution + 2 * x) * 3 + c];
+            }
+    }
+    return half;
+}
+
+double stage2Seconds(const RawBtf& raw, const BtfSettings& settings) {
+    Timer timer;
+    compressBtf(raw, settings);
+    return timer.seconds();
+}
+
+}  // namespace
+
+nlohmann::json RunEstimate::toJson() const {
+    return {
+        {"calibration", {{"resolution", calibration_resolution}, {"seconds", calibration_seconds}}},
+        {"rays", {{"primary", primary_rays}, {"total", rays}}},
+        {"seconds",
+         {{"setup", seconds_setup},
+          {"trace", seconds_trace},
+          {"stage2", seconds_stage2},
+          {"total", seconds}}},
+        {"peak_memory_bytes", peak_memory_bytes},
+        {"package_bytes", package_bytes},
+        {"raw_file_bytes", raw_file_bytes}};
+}
+
+RunEstimate estimateRun(const Scene& scene) {
+    Timer timer;
+    const LogSilence silence;  // the calibration's own progress is no news
+    RunEstimate e;
+    const int r = scene.btf.resolution;
+    e.calibration_resolution = std::min(r, kCalibrationResolution);
+    const Calibration c = traceRings(scene, e.calibration_resolution);
+    const double pixels = double(r) * r;
+    const double pixels_c = double(e.calibration_resolution) * e.calibration_resolution;
+    // Tracing costs per pixel; stage 2 adds a per-image overhead that dominates at small R, so
+    // it is timed at R' and R' / 2 and fitted as a + b R^2.
+    e.rays = uint64_t(std::llround(c.rays * pixels / pixels_c));
+    e.seconds_setup = c.setup_seconds;
+    e.seconds_trace = c.trace_seconds * pixels / pixels_c;
+    e.seconds_stage2 = stage2Seconds(c.raw, scene.btf);
+    if (r > e.calibration_resolution) {
+        const double low = stage2Seconds(halve(c.raw), scene.btf);
+        const double slope = std::max(0.0, (e.seconds_stage2 - low) / (pixels_c - pixels_c / 4));
+        e.seconds_stage2 += slope * (pixels - pixels_c);
+    }
+    e.seconds = e.seconds_setup + e.seconds_trace + e.seconds_stage2;
+    e.primary_rays =
+        uint64_t(kDirectionCount) * uint64_t(r) * uint64_t(r) * uint64_t(scene.btf.spp);
+    e.peak_memory_bytes = estimatePeakMemory(scene);
+    e.package_bytes = packageBytes(scene);
+    const uint64_t side = uint64_t(kRawMosaicTiles) * uint64_t(r);
+    e.raw_file_bytes = side * side * (1 + 3 * uint64_t(kDirectionCount)) * 4;
+    e.calibration_seconds = timer.seconds();
+    return e;
+}
+
+uint64_t parseBytes(const std::string& text, const char* flag) {
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    double scale = 1;
+    const std::string unit = end ? std::string(end) : "";
+    if (unit == "K" || unit == "k")
+        scale = 1024.0;
+    else if (unit == "M" || unit == "m")
+        scale = 1024.0 * 1024;
+    else if (unit == "G" || unit == "g")
+        scale = 1024.0 * 1024 * 1024;
+    else if (unit == "T" || unit == "t")
+        scale = 1024.0 * 1024 * 1024 * 1024;
+    else if (!unit.empty())
+        scale = -1;
+    if (text.empty() || end == text.c_str() || scale < 0 || !std::isfinite(value) || value <= 0)
+        throw Error(std::string(flag) +
+                    ": expected a size in bytes such as 4G, 512M or 1000000, got '" + text + "'");
+    return uint64_t(value * scale);
+}
+
+uint64_t availableMemoryBytes() {
+    uint64_t available = 0;
+    std::ifstream meminfo("/proc/meminfo");
+    std::string key;
+    uint64_t kib = 0;
+    std::string unit;
+    while (meminfo >> key >> kib >> unit)
+        if (key == "MemAvailable:") available = kib * 1024;
+    std::ifstream cgroup("/sys/fs/cgroup/memory.max");
+    std::string limit;
+    if (cgroup >> limit && limit != "max") {
+        const uint64_t bytes = std::strtoull(limit.c_str(), nullptr, 10);
+        if (bytes > 0 && (available == 0 || bytes < available)) available = bytes;
+    }
+    return available;
+}
+
+void requireMemory(uint64_t needed, uint64_t limit, const std::string& where) {
+    if (limit == 0 || needed <= limit) return;
+    const auto mib = [](uint64_t b) { return std::to_string((b + (1u << 20) - 1) >> 20); };
+    throw Error("the run needs about " + mib(needed) +
+                " MiB (estimate: synth/memory_model.h) but " + where + " allows " + mib(limit) +
+                " MiB");
+}
+
+}  // namespace btf
