@@ -11,6 +11,8 @@ Sections (one module each in scripts/report/, run in this order):
   runtime      interpolation modes, presets, relief steps: error vs frame time, tables 5.2, 5.3
   filtering    small renders against box-filtered Embree: BTF vs mipmapped vs plain relief
   curved       curved base surfaces: relief vs BTF on the torus (fig. 5.7)
+  environment  sky lighting: the 81 light directions against converged Embree as the sky
+               sharpens, frame times under the sky and the refold time
 
 Each module has run(ctx), which runs binaries and writes raw results under
 ctx.results/NAME, and section(ctx), which turns them into Markdown. --small is the quick
@@ -34,7 +36,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import Context, ReportError, table  # noqa: E402
 
-SECTIONS = ["synthesis", "compression", "runtime", "filtering", "curved"]
+SECTIONS = ["synthesis", "compression", "runtime", "filtering", "curved", "environment"]
 
 
 def source_state(root: Path, out: Path) -> dict:
