@@ -231,7 +231,8 @@ glm::vec3 meanValue(const Package& package, int view, int light);  // (Y, Cb, Cr
 Image reconstructImage(const Package& package, int view, int light, int finest_level = 0,
                        bool fitted_mean = false);
 
-// Bytes each part takes as uploaded (w x h x channels x 4), in part order, and their sum.
+// Bytes each part's level 0 takes on the GPU as runtime/textures.h uploads it (w x h x
+// channels x bytes per channel of its GPU format, which follows the storage), in part order.
 std::vector<std::pair<std::string, size_t>> packagePartBytes(const Package& package);
 
 // Throws Error("WHERE: ...") naming the first thing that disagrees with the layout above:

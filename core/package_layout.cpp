@@ -105,12 +105,39 @@ glm::vec3 meanValue(const Package& package, int view, int light) {
     return {t[0], t[1], t[2]};
 }
 
+namespace {
+
+// Bytes per texel channel and channels of part `name` on the GPU, as runtime/textures.cpp
+// uploads it (tests/gl/btf_renderer_test.cpp checks that the two agree).
+std::pair<size_t, int> gpuTexel(const PackageInfo& info, const std::string& name, int channels) {
+    const bool compact = info.storage == PackageStorage::Compact;
+    if (name == "relief") return {compact ? 2 : 4, 2};  // height, cone ratio
+    if (name == "index") return {1, channels};
+    if (name == "index_weight") return {compact ? 1 : 4, channels};
+    if (name == "eigen" || name == "weight") return {compact ? 2 : 4, channels};
+    const int colour = name == "ambient" ? 0 : name == "diffuse" ? 1 : name == "specular" ? 2 : -1;
+    if (colour < 0) return {4, channels};
+    switch (info.colour_encoding[size_t(colour)]) {
+        case PartEncoding::Half:
+            return {2, channels};
+        case PartEncoding::Srgb8:
+        case PartEncoding::Unorm8:
+            return {1, channels};
+        default:
+            return {4, channels};
+    }
+}
+
+}  // namespace
+
 std::vector<std::pair<std::string, size_t>> packagePartBytes(const Package& package) {
     std::vector<std::pair<std::string, size_t>> bytes;
     Image fit;
     if (package.mean_fit) fit = meanFitImage(*package.mean_fit);
-    for (const auto& [name, image] : partsOf(package, &fit))
-        bytes.push_back({name, image->data.size() * sizeof(float)});
+    for (const auto& [name, image] : partsOf(package, &fit)) {
+        const auto [channel_bytes, channels] = gpuTexel(package.info, name, image->channels);
+        bytes.push_back({name, image->texelCount() * size_t(channels) * channel_bytes});
+    }
     return bytes;
 }
 

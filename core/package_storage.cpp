@@ -63,7 +63,8 @@ float unorm8Value(int code) {
 }
 
 uint8_t unorm8Code(float v) {
-    return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+    // v x 255 + 0.5 is exact in float, so truncating it rounds half up, as lround does here
+    return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
 }
 
 float unorm16Value(uint16_t code) {
@@ -71,7 +72,7 @@ float unorm16Value(uint16_t code) {
 }
 
 uint16_t unorm16Code(float v) {
-    return uint16_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f));
+    return uint16_t(std::clamp(v, 0.0f, 1.0f) * 65535.0f + 0.5f);  // as unorm8Code
 }
 
 uint16_t unorm16FloorCode(float v) {
@@ -85,12 +86,26 @@ float srgb8Value(int code) {
 }
 
 uint8_t srgb8Code(float linear) {
+    // Bucket b of [0, 1] starts its search at the first code whose value reaches b / 4096:
+    // codes lie at least 3e-4 apart (the darkest step), so a few steps find the nearest.
+    constexpr int kBuckets = 4096;
+    static const std::array<uint8_t, kBuckets + 1> first = [] {
+        std::array<uint8_t, kBuckets + 1> f{};
+        const auto& t = srgbTable();
+        for (int b = 0; b <= kBuckets; ++b) {
+            const auto it = std::lower_bound(t.begin(), t.end(), float(b) / kBuckets);
+            f[size_t(b)] = uint8_t(std::max<long>(long(it - t.begin()) - 1, 0));
+        }
+        return f;
+    }();
     const auto& t = srgbTable();
-    const auto it = std::lower_bound(t.begin(), t.end(), linear);
-    if (it == t.begin()) return 0;
-    if (it == t.end()) return 255;
-    const auto below = it - 1;
-    return uint8_t((linear - *below <= *it - linear ? below : it) - t.begin());
+    if (!(linear > 0.0f)) return 0;
+    if (linear >= 1.0f) return 255;
+    int k = first[size_t(linear * kBuckets)];
+    while (k < 255 && t[size_t(k + 1)] <= linear) ++k;
+    // t[k] <= linear < t[k + 1] (or k = 255): the nearer of the two
+    if (k < 255 && t[size_t(k + 1)] - linear < linear - t[size_t(k)]) ++k;
+    return uint8_t(k);
 }
 
 PartEncoding colourMapEncoding(const Image& image) {

@@ -6,7 +6,12 @@
 #include "core/projection.h"
 #include "core/relief_map.h"
 
+#include "core/ycbcr.h"
+
 #include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <vector>
 
 #include <string>
 
@@ -62,6 +67,53 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
     addDirectionParts(p, scene.depth, scene.tiled);
     if (scene.btf.storage == PackageStorage::Compact) compactBtfParts(p);
     return p;
+}
+
+namespace {
+
+// Squared RGB error and covered-pixel count of one view's 81 images, reconstructed as
+// reconstructImage does (levels coarse to fine into one YCbCr image, then RGB).
+std::pair<double, double> viewError(const Package& p, const PackageLayout& layout,
+                                    const RawBtf& raw, int view) {
+    const int r = p.info.resolution;
+    const float* mask = raw.viewMask(view);
+    std::vector<glm::vec3> ycc(size_t(r) * r);
+    double sum = 0.0, count = 0.0;
+    for (int light = 0; light < kDirectionCount; ++light) {
+        std::fill(ycc.begin(), ycc.end(), meanValue(p, view, light));
+        for (int k = 0; k < p.info.levels(); ++k)
+            for (int c = 0; c < 3; ++c)
+                for (int j = 0; j < p.info.level_components[size_t(k)][size_t(c)]; ++j) {
+                    const float e = eigenValue(p, layout, k, c, j, view, light);
+                    for (int y = 0; y < r; ++y)
+                        for (int x = 0; x < r; ++x)
+                            ycc[size_t(y) * r + x][c] +=
+                                weightValue(p, layout, k, c, j, x >> k, y >> k) * e;
+                }
+        const float* rgb = raw.image(view, light);
+        for (size_t px = 0; px < ycc.size(); ++px) {
+            if (!(mask[px] > 0.0f)) continue;
+            const glm::vec3 d =
+                ycbcrToRgb(ycc[px]) - glm::vec3(rgb[3 * px], rgb[3 * px + 1], rgb[3 * px + 2]);
+            sum += double(glm::dot(d, d));
+            count += 1.0;
+        }
+    }
+    return {sum, count};
+}
+
+}  // namespace
+
+double packageRgbMse(const Package& package, const RawBtf& raw) {
+    if (raw.resolution != package.info.resolution)
+        throw Error("packageRgbMse: the raw BTF's resolution differs from the package's");
+    const PackageLayout layout = packageLayout(package.info.level_sizes, package.info.components);
+    std::vector<std::pair<double, double>> views(kDirectionCount);
+    tbb::parallel_for(0, kDirectionCount,
+                      [&](int v) { views[size_t(v)] = viewError(package, layout, raw, v); });
+    double sum = 0.0, count = 0.0;
+    for (const auto& [s, n] : views) sum += s, count += n;
+    return count > 0.0 ? sum / (3.0 * count) : 0.0;
 }
 
 }  // namespace btf

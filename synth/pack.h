@@ -8,6 +8,7 @@
 #include "core/package.h"
 #include "core/scene.h"
 #include "synth/compress.h"
+#include "synth/raw_btf.h"
 
 namespace btf {
 
@@ -17,5 +18,11 @@ namespace btf {
 // the PCA runs). Throws Error if the scene's textures cannot be packed (a channel count other
 // than 1, 3 or 4, or the relief map refuses the height map).
 Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relief = nullptr);
+
+// RGB MSE of the package's own reconstruction (core/package.h reconstructImage: all levels
+// and the direct mean) against `raw` over the pixels `raw` covers, mean over the channels: the
+// figure CompressStats::rgb_mse gives for the compression, here from the package's stored
+// values. `raw` must have the package's resolution.
+double packageRgbMse(const Package& package, const RawBtf& raw);
 
 }  // namespace btf

@@ -223,14 +223,16 @@ TEST(Package, LayoutHoldsTheCompressedBtf) {
     // Projection map: view 0 is the identity on the top face.
     EXPECT_EQ(p.projection.at(0, 0, 0), 1.0f);  // sx
     EXPECT_EQ(p.projection.at(0, 0, 2), 0.0f);  // tx
-    // Sizes as uploaded.
+    // Sizes as uploaded (float storage): 32-bit float, except the relief map's two uploaded
+    // channels (height, cone ratio) and the 8-bit direction indices.
     size_t total = 0;
     for (const auto& [name, bytes] : packagePartBytes(p)) total += bytes;
-    EXPECT_EQ(total, (p.eigen.data.size() + p.weight.data.size() + p.mean.data.size() +
-                      p.index.data.size() + p.index_weight.data.size() + p.projection.data.size() +
-                      p.relief.data.size() + p.ambient.data.size() + p.diffuse.data.size() +
-                      p.specular.data.size()) *
-                         sizeof(float));
+    EXPECT_EQ(total,
+              (p.eigen.data.size() + p.weight.data.size() + p.mean.data.size() +
+               p.index_weight.data.size() + p.projection.data.size() + p.relief.texelCount() * 2 +
+               p.ambient.data.size() + p.diffuse.data.size() + p.specular.data.size()) *
+                      sizeof(float) +
+                  p.index.data.size());
 }
 
 TEST(Package, ReaderRefusesBrokenFiles) {
@@ -525,4 +527,43 @@ TEST(Package, ReaderChecksTheLimitsTable) {
             }
         }
     }
+}
+
+TEST(Package, Version1PackagesReadAsFloatStorage) {
+    // A version 1 file is a float package without btf:storage and btf:encoding.
+    const Package& p = fixture().package;
+    const fs::path dir = test::tempDir("package-v1");
+    const fs::path now = dir / "now.btf.exr", old = dir / "v1.btf.exr";
+    writePackage(now, p);
+    rewrite(now, old, [](std::vector<RawPart>& parts) {
+        for (RawPart& part : parts) part.spec.erase_attribute("btf:encoding");
+        parts[0].spec.attribute("btf:format_version", 1);
+        parts[0].spec.erase_attribute("btf:storage");
+    });
+    const Package q = readPackage(old);
+    EXPECT_EQ(q.info.format_version, 1);
+    EXPECT_EQ(q.info.storage, PackageStorage::Float);
+    EXPECT_TRUE(sameBits(p.eigen, q.eigen));
+    EXPECT_TRUE(sameBits(p.relief, q.relief));
+    EXPECT_TRUE(sameBits(p.index_weight, q.index_weight));
+    EXPECT_TRUE(sameBits(p.diffuse, q.diffuse));
+    // and what this build writes from it is a version 2 float package with the same parts
+    const fs::path again = dir / "again.btf.exr";
+    writePackage(again, q);
+    const Package r = readPackage(again);
+    EXPECT_EQ(r.info.format_version, kPackageFormatVersion);
+    EXPECT_TRUE(sameBits(p.eigen, r.eigen));
+}
+
+TEST(Package, SurfaceReadNeverDecodesTheBtfParts) {
+    // An eigen part the full read refuses (a NaN) does not stop the surface read, which
+    // therefore never decoded it.
+    const fs::path dir = test::tempDir("package-surface-read");
+    const fs::path good = dir / "good.btf.exr", bad = dir / "bad.btf.exr";
+    writePackage(good, fixture().package);
+    rewrite(good, bad, [](std::vector<RawPart>& parts) { part(parts, "eigen").pixels[3] = NAN; });
+    expectRefusal(bad, "non-finite");
+    const Package s = readPackage(bad, PackageParts::Surface);
+    EXPECT_TRUE(s.eigen.empty() && s.weight.empty() && s.index.empty());
+    EXPECT_TRUE(sameBits(s.relief, fixture().package.relief));
 }

@@ -1,0 +1,247 @@
+// Compact package storage (core/package_storage.h, README "Package file"): the encodings'
+// round trips, a bit-exact file round trip, the reconstruction error against the float
+// package's, highlights beyond half range, a constant-zero channel, a 1-component package,
+// version 1 files and the surface-only read.
+#include "core/error.h"
+#include "core/log.h"
+#include "core/package.h"
+#include "core/package_storage.h"
+#include "core/relief_map.h"
+#include "synth/compress.h"
+#include "synth/pack.h"
+#include "synth/synthetic_btf.h"
+#include "test_util.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+using namespace btf;
+namespace fs = std::filesystem;
+
+namespace {
+
+Scene makeScene(int size, PackageStorage storage, std::array<int, 3> components = {6, 2, 2}) {
+    Scene s;
+    s.name = "compact-test";
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    s.height = Image(size, size, 1);
+    for (float& h : s.height.data) h = unit(rng);
+    s.depth = 0.1f;
+    s.ambient.image = Image(1, 1, 3, 0.02f);
+    s.diffuse.image = Image(size, size, 4);
+    for (float& v : s.diffuse.image.data) v = 0.05f + 0.9f * unit(rng);  // LDR, none near 0: srgb8
+    s.specular.image = Image(size, size, 4);
+    for (float& v : s.specular.image.data) v = 4.0f * unit(rng);  // > 1: half
+    s.diffuse_model = DiffuseModel::OrenNayar;
+    s.specular_model = SpecularModel::BlinnPhong;
+    s.btf.resolution = 16;
+    s.btf.components = components;
+    s.btf.storage = storage;
+    s.json = {{"version", 1}, {"name", s.name}};
+    if (storage == PackageStorage::Compact) quantizeForStorage(s);
+    return s;
+}
+
+bool sameBits(const Image& a, const Image& b) {
+    return a.width == b.width && a.height == b.height && a.channels == b.channels &&
+           a.data.size() == b.data.size() &&
+           std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0;
+}
+
+void expectSameParts(const Package& p, const Package& q) {
+    EXPECT_TRUE(sameBits(p.eigen, q.eigen));
+    EXPECT_TRUE(sameBits(p.weight, q.weight));
+    EXPECT_TRUE(sameBits(p.mean, q.mean));
+    EXPECT_TRUE(sameBits(p.index, q.index));
+    EXPECT_TRUE(sameBits(p.index_weight, q.index_weight));
+    EXPECT_TRUE(sameBits(p.projection, q.projection));
+    EXPECT_TRUE(sameBits(p.relief, q.relief));
+    EXPECT_TRUE(sameBits(p.ambient, q.ambient));
+    EXPECT_TRUE(sameBits(p.diffuse, q.diffuse));
+    EXPECT_TRUE(sameBits(p.specular, q.specular));
+    EXPECT_EQ(p.info.storage, q.info.storage);
+    EXPECT_EQ(p.info.colour_encoding, q.info.colour_encoding);
+}
+
+Package packScene(const Scene& scene, const RawBtf& raw) {
+    return packBtf(compressBtf(raw, scene.btf), scene);
+}
+
+}  // namespace
+
+TEST(PackageStorage, EncodingsRoundTrip) {
+    for (int k = 0; k < 256; ++k) {
+        EXPECT_EQ(srgb8Code(srgb8Value(k)), k);
+        EXPECT_EQ(unorm8Code(unorm8Value(k)), k);
+    }
+    for (int k = 0; k < 65536; k += 7) EXPECT_EQ(unorm16Code(unorm16Value(uint16_t(k))), k);
+    // sRGB decode is increasing, so the nearest code is well defined
+    for (int k = 1; k < 256; ++k) EXPECT_LT(srgb8Value(k - 1), srgb8Value(k));
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    for (int n = 0; n < 10000; ++n) {
+        const float v = unit(rng);
+        // the floor code never rounds up: a cone ratio may only shrink
+        EXPECT_LE(unorm16Value(unorm16FloorCode(v)), v);
+        EXPECT_GT(unorm16Value(uint16_t(unorm16FloorCode(v) + 1)), v);
+        // nearest sRGB code: no other code is closer
+        const int c = srgb8Code(v);
+        for (int d : {-1, 1})
+            if (c + d >= 0 && c + d <= 255)
+                EXPECT_LE(std::abs(srgb8Value(c) - v), std::abs(srgb8Value(c + d) - v));
+    }
+}
+
+TEST(PackageStorage, ColourMapsChooseTheirEncodingByValue) {
+    Image eight(4, 4, 4);
+    for (size_t i = 0; i < eight.data.size(); ++i) eight.data[i] = float(i % 256) * (1.0f / 255);
+    EXPECT_EQ(colourMapEncoding(eight), PartEncoding::Unorm8);
+    Image ldr(4, 4, 3, 0.3f);
+    EXPECT_EQ(colourMapEncoding(ldr), PartEncoding::Srgb8);
+    ldr.data[5] = 1e-6f;  // sRGB would make it 0: a Cook-Torrance m must stay > 0
+    EXPECT_EQ(colourMapEncoding(ldr), PartEncoding::Half);
+    Image hdr(4, 4, 4, 0.5f);
+    hdr.data[3] = 100.0f;  // a shininess
+    EXPECT_EQ(colourMapEncoding(hdr), PartEncoding::Half);
+    hdr.data[2] = 1e5f;  // beyond half range
+    EXPECT_EQ(colourMapEncoding(hdr), PartEncoding::Float);
+    EXPECT_EQ(colourMapEncoding(Image(1, 1, 3, 0.123f)), PartEncoding::Float);
+    // quantizing keeps the choice: a value just above 1 stays above 1
+    Image edge(4, 4, 3, 0.5f);
+    edge.data[0] = 1.0001f;
+    quantizeImage(edge, PartEncoding::Half);
+    EXPECT_GT(edge.data[0], 1.0f);
+    EXPECT_EQ(colourMapEncoding(edge), PartEncoding::Half);
+}
+
+TEST(PackageStorage, CompactRoundTripIsBitExact) {
+    setLogLevel(LogLevel::Quiet);
+    const Scene scene = makeScene(20, PackageStorage::Compact);
+    const Package p = packScene(scene, syntheticSurfaceBtf(16, 0.1f, 3));
+    EXPECT_EQ(p.info.storage, PackageStorage::Compact);
+    EXPECT_EQ(p.info.colour_encoding[0], PartEncoding::Float);  // 1 x 1
+    EXPECT_EQ(p.info.colour_encoding[1], PartEncoding::Srgb8);
+    EXPECT_EQ(p.info.colour_encoding[2], PartEncoding::Half);
+    const fs::path file = test::tempDir("package-compact") / "compact.btf.exr";
+    writePackage(file, p);
+    const Package q = readPackage(file);
+    EXPECT_EQ(q.info.format_version, kPackageFormatVersion);
+    expectSameParts(p, q);
+    // the surface the synthesizer traced is the one stored: heights unchanged by packing
+    const ReliefMap traced = buildReliefMap(scene.height, scene.depth, scene.tiled);
+    for (size_t t = 0; t < traced.texels.texelCount(); ++t) {
+        ASSERT_EQ(q.relief.data[t * 4 + kReliefHeight], traced.texels.data[t * 4 + kReliefHeight]);
+        ASSERT_EQ(q.relief.data[t * 4 + kReliefSlopeU], traced.texels.data[t * 4 + kReliefSlopeU]);
+        ASSERT_EQ(q.relief.data[t * 4 + kReliefSlopeV], traced.texels.data[t * 4 + kReliefSlopeV]);
+        // cone ratios rounded down only, by less than one unorm16 step
+        const float cone = q.relief.data[t * 4 + kReliefCone];
+        ASSERT_LE(cone, traced.texels.data[t * 4 + kReliefCone]);
+        ASSERT_GT(cone + 1.0f / 65535.0f, traced.texels.data[t * 4 + kReliefCone]);
+    }
+    // the index map weights are 8-bit and sum to 1 exactly in codes
+    for (size_t t = 0; t < q.index_weight.texelCount(); ++t) {
+        int sum = 0;
+        for (int c = 0; c < 3; ++c) sum += unorm8Code(q.index_weight.data[t * 3 + c]);
+        ASSERT_EQ(sum, 255);
+    }
+}
+
+TEST(PackageStorage, ErrorWithinOnePercentOfTheFloatPackage) {
+    setLogLevel(LogLevel::Quiet);
+    const RawBtf raw = syntheticSurfaceBtf(16, 0.1f, 3);
+    for (const std::array<int, 3> components : {std::array<int, 3>{6, 2, 2}, {1, 0, 0}}) {
+        SCOPED_TRACE(components[0]);
+        // the same BTF, compressed once, stored both ways
+        Scene scene = makeScene(20, PackageStorage::Float, components);
+        const CompressedBtf btf = compressBtf(raw, scene.btf);
+        const double float_mse = packageRgbMse(packBtf(btf, scene), raw);
+        scene.btf.storage = PackageStorage::Compact;
+        const Package compact = packBtf(btf, scene);
+        const fs::path file = test::tempDir("package-compact-error") / "c.btf.exr";
+        writePackage(file, compact);
+        const double compact_mse = packageRgbMse(readPackage(file), raw);
+        ASSERT_GT(float_mse, 0.0);
+        // the bound: half factors add rounding far below the truncation error
+        EXPECT_LT(std::abs(compact_mse / float_mse - 1.0), 0.01)
+            << float_mse << " vs " << compact_mse;
+    }
+}
+
+TEST(PackageStorage, HighlightsBeyondHalfRangeSurvive) {
+    setLogLevel(LogLevel::Quiet);
+    RawBtf raw = syntheticSurfaceBtf(16, 0.1f, 3);
+    float peak = 0.0f;
+    for (float& v : raw.rgb) peak = std::max(peak, v *= 1e6f);
+    ASSERT_GT(peak, 1e5f);  // well beyond half's 65504
+    Scene scene = makeScene(20, PackageStorage::Float);
+    const CompressedBtf btf = compressBtf(raw, scene.btf);
+    const Package reference = packBtf(btf, scene);
+    scene.btf.storage = PackageStorage::Compact;
+    const fs::path file = test::tempDir("package-compact-hdr") / "hdr.btf.exr";
+    writePackage(file, packBtf(btf, scene));
+    const Package q = readPackage(file);
+    for (const Image* image : {&q.eigen, &q.weight})
+        for (float v : image->data) ASSERT_TRUE(std::isfinite(v) && std::abs(v) <= kHalfMax);
+    for (int view : {0, 40, 80}) {
+        const Image a = reconstructImage(reference, view, 7);
+        const Image b = reconstructImage(q, view, 7);
+        double err = 0.0, power = 0.0;
+        for (size_t i = 0; i < a.data.size(); ++i) {
+            err += double(a.data[i] - b.data[i]) * (a.data[i] - b.data[i]);
+            power += double(a.data[i]) * a.data[i];
+        }
+        // half keeps 11 significant bits: relative rounding 2^-11 per factor, far below 1e-3
+        EXPECT_LT(std::sqrt(err / power), 1e-3) << view;
+    }
+}
+
+TEST(PackageStorage, ConstantZeroChannelStaysZero) {
+    setLogLevel(LogLevel::Quiet);
+    const RawBtf grey = syntheticSurfaceBtf(16, 0.1f, 3, true);  // Cb = Cr = 0 exactly
+    Scene scene = makeScene(20, PackageStorage::Compact);
+    const Package p = packScene(scene, grey);
+    const fs::path file = test::tempDir("package-compact-grey") / "grey.btf.exr";
+    writePackage(file, p);
+    const Package q = readPackage(file);
+    expectSameParts(p, q);
+    for (int view : {0, 50}) {
+        const Image image = reconstructImage(q, view, 30);
+        for (size_t t = 0; t < image.texelCount(); ++t) {
+            // grey in, grey out: R = G = B up to the YCbCr round trip's float rounding
+            ASSERT_NEAR(image.data[t * 3], image.data[t * 3 + 1], 1e-5f);
+            ASSERT_NEAR(image.data[t * 3], image.data[t * 3 + 2], 1e-5f);
+        }
+    }
+}
+
+TEST(PackageStorage, WriterRefusesValuesTheStorageCannotKeep) {
+    setLogLevel(LogLevel::Quiet);
+    Package p = packScene(makeScene(20, PackageStorage::Compact), syntheticSurfaceBtf(16, 0.1f, 3));
+    p.eigen.data[5] = 0.1f;  // not a half
+    const fs::path file = test::tempDir("package-compact-refuse") / "bad.btf.exr";
+    try {
+        writePackage(file, p);
+        ADD_FAILURE() << "a non-half eigen value was written";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("part 'eigen'"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(file));
+}
+
+TEST(PackageStorage, SurfaceReadSkipsTheBtfParts) {
+    setLogLevel(LogLevel::Quiet);
+    const Package p =
+        packScene(makeScene(20, PackageStorage::Compact), syntheticSurfaceBtf(16, 0.1f, 3));
+    const fs::path file = test::tempDir("package-compact-surface") / "s.btf.exr";
+    writePackage(file, p);
+    const Package s = readPackage(file, PackageParts::Surface);
+    EXPECT_TRUE(s.eigen.empty() && s.weight.empty() && s.mean.empty() && s.index.empty());
+    EXPECT_TRUE(sameBits(s.relief, p.relief));
+    EXPECT_TRUE(sameBits(s.diffuse, p.diffuse));
+    EXPECT_TRUE(sameBits(s.specular, p.specular));
+}
