@@ -13,6 +13,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
   python3 gnuplot-nox
+  slurm-wlm munge
 )
 
 missing=()
