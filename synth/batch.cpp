@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -83,6 +84,19 @@ std::vector<std::string> sceneFiles(const BatchArguments& a) {
     return files;
 }
 
+// --threads, else the CPUs the scheduler gave this job (SLURM_CPUS_PER_TASK, then the first
+// count of SLURM_JOB_CPUS_PER_NODE, "2" or "2(x3)"), else every core: a task that used every
+// core of a node shared with other tasks would only slow them all down.
+int batchThreads(int requested) {
+    if (requested > 0) return requested;
+    for (const char* name : {"SLURM_CPUS_PER_TASK", "SLURM_JOB_CPUS_PER_NODE"}) {
+        const char* value = std::getenv(name);
+        const int n = value ? std::atoi(value) : 0;
+        if (n > 0) return n;
+    }
+    return int(tbb::info::default_concurrency());
+}
+
 Batch planBatch(const BatchArguments& a) {
     Batch b;
     b.args = a;
@@ -105,9 +119,7 @@ Batch planBatch(const BatchArguments& a) {
         if (!fs::is_directory(b.dir)) throw Error("-o " + a.output + ": cannot create the folder");
     }
     b.task = taskShare(a.task);
-    const int threads =
-        a.scene.threads > 0 ? a.scene.threads : int(tbb::info::default_concurrency());
-    b.threads_per_job = std::max(1, threads / a.jobs);
+    b.threads_per_job = std::max(1, batchThreads(a.scene.threads) / a.jobs);
     return b;
 }
 
@@ -232,7 +244,6 @@ void splitScene(const Batch& b, size_t s, const std::string& hash, Result& r) {
     merge.stats = statsPath(b, s).string();
     record(runSceneCommand(merge), r);
     for (const std::string& part : merge.parts) fs::remove(part, ec);
-    for (int i = 0; i < b.args.split; ++i) fs::remove(partPath(b, s, i, ".stats.json"), ec);
 }
 
 void processItem(const Batch& b, const Item& item, Result& r) {
@@ -410,10 +421,12 @@ int runBatch(int argc, char** argv) {
     app.add_flag("-v,--verbose", s.verbose, "more messages");
     if (const std::optional<int> stop = parseCommandLine(app, argc, argv, "btf-synth batch"))
         return *stop;
-    std::unique_ptr<tbb::global_control> thread_limit;
-    if (s.threads > 0)
-        thread_limit = std::make_unique<tbb::global_control>(
-            tbb::global_control::max_allowed_parallelism, size_t(s.threads));
+    if (s.threads < 0) {
+        logError("btf-synth batch: --threads must be >= 1");
+        return 1;
+    }
+    const tbb::global_control thread_limit(tbb::global_control::max_allowed_parallelism,
+                                           size_t(batchThreads(s.threads)));
     try {
         return executeBatch(a);
     } catch (const std::exception& e) {

@@ -6,9 +6,10 @@
 // Each scene NAME (its file's stem) gives DIR/NAME.btf.exr and DIR/NAME.stats.json. A package
 // that reads back valid with the scene's content hash (synth/content_hash.h) is skipped;
 // anything else is redone. --jobs N runs N scenes at once, the threads (--threads, default
-// all cores) shared evenly between them; outputs do not depend on either. --split N traces
+// the CPUs Slurm gave the job, else all cores) shared evenly between them; outputs do not
+// depend on either. --split N traces
 // each scene as N view slices into DIR/parts/NAME.part-I-of-N.exr and merges them (the parts
-// go once the package is written). With a task index (--task I/N, SLURM_ARRAY_TASK_ID or
+// go once the package is written; their .stats.json stay). With a task index (--task I/N, SLURM_ARRAY_TASK_ID or
 // JOB_COMPLETION_INDEX: synth/task.h) the process does only its items (scenes, or scene
 // slices with --split: item s N + i is slice i of scene s) and writes no package from slices:
 // a later run without a task merges them. A failed scene is one line on stderr and the rest go

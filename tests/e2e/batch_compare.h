@@ -43,4 +43,12 @@ inline std::string packageDifference(const std::filesystem::path& a,
     }
 }
 
+// The raw parts (*.exr) in a batch's parts folder; their .stats.json do not count.
+inline int rawParts(const std::filesystem::path& dir) {
+    int parts = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir))
+        parts += entry.path().extension() == ".exr";
+    return parts;
+}
+
 }  // namespace btf::test

@@ -99,7 +99,7 @@ TEST(Batch, SlicesMergeIntoTheSingleProcessPackage) {
         synth({"batch", kStones, "-o", (dir / "whole").string(), "--split", "4", "-q"});
     ASSERT_EQ(whole.status, 0) << whole.err;
     EXPECT_EQ(test::packageDifference(single, dir / "whole" / "stones.btf.exr"), "");
-    EXPECT_TRUE(fs::is_empty(dir / "whole" / "parts"));  // the parts go once merged
+    EXPECT_EQ(test::rawParts(dir / "whole" / "parts"), 0);  // the parts go once merged
     const std::string tasks = (dir / "tasks").string();
     for (int i = 0; i < 4; ++i) {
         const SynthRun task = synth({"batch", kStones, "-o", tasks, "--split", "4", "--task",

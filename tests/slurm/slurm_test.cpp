@@ -129,7 +129,7 @@ TEST_F(Slurm, OneSceneSplitFourWaysAndMerged) {
     waitForQueue();
     EXPECT_EQ(test::packageDifference(reference("stones"), out / "stones.btf.exr"), "");
     EXPECT_TRUE(fs::exists(out / "batch.json"));  // written by the merge job
-    EXPECT_TRUE(fs::is_empty(out / "parts"));
+    EXPECT_EQ(test::rawParts(out / "parts"), 0);
     EXPECT_EQ(hidden(out), std::vector<std::string>{});
 }
 
@@ -157,7 +157,7 @@ TEST_F(Slurm, KilledTaskResubmittedEndsBitIdentical) {
     waitForQueue();
     EXPECT_EQ(test::packageDifference(reference("stones", slow), out / "stones.btf.exr"), "");
     EXPECT_EQ(hidden(out), std::vector<std::string>{});
-    EXPECT_TRUE(fs::is_empty(out / "parts"));
+    EXPECT_EQ(test::rawParts(out / "parts"), 0);
 }
 
 }  // namespace
