@@ -3,8 +3,9 @@
 #   tests/slurm/cluster.sh start DIR   munged, slurmctld and slurmd with DIR/slurm.conf
 #                                      (NodeName=localhost, CPUs from nproc); prints the
 #                                      SLURM_CONF line to export
-#   tests/slurm/cluster.sh stop DIR    scontrol shutdown, then munged; waits until none of the
-#                                      three is left (kill -9 after 20 s)
+#   tests/slurm/cluster.sh stop DIR    cancels every job, scontrol shutdown, then munged;
+#                                      waits until no daemon and no job step of the cluster
+#                                      is left (kill -9 after 20 s)
 # Root only (slurmd runs jobs as their users). Its own ports and munge socket, so a system
 # Slurm or munge on the machine is left alone.
 set -euo pipefail
@@ -16,9 +17,21 @@ port=${BTF_SLURM_PORT:-16817}
 pids() { cat "$dir"/munged.pid "$dir"/slurmctld.pid "$dir"/slurmd.pid 2>/dev/null || true; }
 alive() { for p in $(pids); do kill -0 "$p" 2>/dev/null && return 0; done; return 1; }
 
+# Job steps of this cluster (slurmstepd outlives slurmd): found by the SLURM_CONF they carry.
+steps() {
+  for p in $(pgrep -x slurmstepd 2>/dev/null); do
+    { tr '\0' '\n' < "/proc/$p/environ"; } 2>/dev/null | grep -qx "SLURM_CONF=$dir/slurm.conf" && echo "$p"
+  done
+  true
+}
+
 stop() {
   if [ -f "$dir/slurm.conf" ]; then
-    SLURM_CONF="$dir/slurm.conf" scontrol shutdown >/dev/null 2>&1 || true
+    export SLURM_CONF="$dir/slurm.conf"
+    # Jobs first: shutting the daemons down leaves running steps behind.
+    scancel --quiet --full --user=root >/dev/null 2>&1 || true
+    for _ in $(seq 1 40); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.5; done
+    scontrol shutdown >/dev/null 2>&1 || true
   fi
   for _ in $(seq 1 40); do
     local left=0
@@ -36,8 +49,12 @@ stop() {
     kill "$(cat "$dir/munged.pid")" 2>/dev/null || true
   fi
   for _ in $(seq 1 20); do alive || break; sleep 0.5; done
-  for p in $(pids); do kill -9 "$p" 2>/dev/null || true; done
-  if alive; then echo "cluster.sh: daemons still running: $(pids)" >&2; exit 1; fi
+  for p in $(pids) $(steps); do kill -9 "$p" 2>/dev/null || true; done
+  sleep 0.2
+  if alive || [ -n "$(steps)" ]; then
+    echo "cluster.sh: still running: $(pids) $(steps)" >&2
+    exit 1
+  fi
   rm -f "$dir"/*.pid
 }
 
