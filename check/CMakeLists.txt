@@ -12,14 +12,16 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/check_main.cpp AND TARGET btf_runtime)
   add_executable(btf-check check_main.cpp)
   target_link_libraries(btf-check PRIVATE btf::check CLI11::CLI11 btf::warnings)
 
-  # tests/e2e/check_test.cpp, curved_check_test.cpp and environment_check_test.cpp call
+  # tests/e2e/check_test.cpp, curved_check_test.cpp, environment_check_test.cpp and
+  # compact_check_test.cpp call
   # runCheck() and run the binaries; tests/ is added after this folder, so link them once the
   # whole project is configured.
   function(btf_link_check_test)
     if(TARGET test_e2e_environment_check_test)
       add_dependencies(test_e2e_environment_check_test btf-synth)
     endif()
-    foreach(test test_e2e_check_test test_e2e_curved_check_test test_e2e_environment_check_test)
+    foreach(test test_e2e_check_test test_e2e_curved_check_test test_e2e_environment_check_test
+                 test_e2e_compact_check_test)
       if(TARGET ${test})
         target_link_libraries(${test} PRIVATE btf::check)
         add_dependencies(${test} btf-check)

@@ -2,6 +2,8 @@
 
 #include "core/error.h"
 
+#include <Imath/half.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -50,7 +52,7 @@ GlStorage glStorage(PartEncoding encoding, int channels) {
     static const GLenum kUnorm16[] = {GL_R16, GL_RG16, GL_RGB16, GL_RGBA16};
     switch (encoding) {
         case PartEncoding::Half:
-            return {kHalf[channels - 1], GL_FLOAT, 2, "half"};
+            return {kHalf[channels - 1], GL_HALF_FLOAT, 2, "half"};
         case PartEncoding::Unorm16:
             return {kUnorm16[channels - 1], GL_UNSIGNED_SHORT, 2, "unorm16"};
         case PartEncoding::Srgb8:
@@ -66,18 +68,22 @@ GlStorage glStorage(PartEncoding encoding, int channels) {
 
 // The first `channels` channels of `image`, converted for `type`: unsigned bytes and shorts
 // are the codes of unsigned normalized values (value x 255 or x 65535 is an integer, exactly
-// so for what compact storage keeps), floats as they are.
+// so for what compact storage keeps), halves and floats the values.
 std::vector<unsigned char> clientData(const Image& image, int channels, GLenum type, bool srgb) {
     const size_t count = image.texelCount() * size_t(channels);
     std::vector<unsigned char> bytes;
     if (type == GL_FLOAT) bytes.resize(count * sizeof(float));
-    if (type == GL_UNSIGNED_SHORT) bytes.resize(count * sizeof(uint16_t));
+    if (type == GL_UNSIGNED_SHORT || type == GL_HALF_FLOAT) bytes.resize(count * sizeof(uint16_t));
     if (type == GL_UNSIGNED_BYTE) bytes.resize(count);
     for (size_t i = 0; i < count; ++i) {
         const int c = int(i % size_t(channels));
         const float v = image.data[(i / size_t(channels)) * size_t(image.channels) + size_t(c)];
         if (type == GL_FLOAT) {
             std::memcpy(&bytes[i * sizeof(float)], &v, sizeof(float));
+        } else if (type == GL_HALF_FLOAT) {
+            // the values are halves (compact storage): exact, and cheaper here than in the driver
+            const uint16_t bits = Imath::half(v).bits();
+            std::memcpy(&bytes[i * sizeof(uint16_t)], &bits, sizeof(uint16_t));
         } else if (type == GL_UNSIGNED_SHORT) {
             const uint16_t code = unorm16Code(v);
             std::memcpy(&bytes[i * sizeof(uint16_t)], &code, sizeof(uint16_t));

@@ -255,7 +255,9 @@ json statsJson(const Arguments& a, const RenderSettings& settings, const Camera&
 int runHeadless(const Arguments& a, const RenderSettings& settings) {
     Timer total;
     HeadlessSeconds seconds;
-    const Package package = readPackage(a.package);
+    // Relief rendering needs the surface parts only: the BTF parts are not even read.
+    const Package package = readPackage(
+        a.package, settings.mode == RenderMode::Relief ? PackageParts::Surface : PackageParts::All);
     seconds.read_package = total.seconds();
     // The camera checks the view (size, theta, --distance) before any GL work is done.
     const Camera camera = makeCamera(package.info, headlessView(a, package.info), a.repeat);
