@@ -12,6 +12,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -237,14 +238,58 @@ TEST(Batch, BadScenesFailOneLineEachAndTheRestGoOn) {
     EXPECT_NE(twice.err.find("would both write plane.btf.exr"), std::string::npos) << twice.err;
 }
 
-pid_t spawn(const std::vector<std::string>& args) {
+// Starts args[0] with args; with `err`, its stderr comes through a pipe read from *err.
+pid_t spawn(const std::vector<std::string>& args, FILE** err = nullptr) {
     std::vector<std::string> storage = args;
     std::vector<char*> argv;
     for (auto& a : storage) argv.push_back(a.data());
     argv.push_back(nullptr);
+    int fds[2] = {-1, -1};
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    if (err && pipe(fds) == 0) {
+        posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+        posix_spawn_file_actions_addclose(&actions, fds[0]);
+    }
     pid_t pid = -1;
-    posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ);
+    posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (err) {
+        close(fds[1]);
+        *err = fdopen(fds[0], "r");
+    }
     return pid;
+}
+
+// Runs the batch and kill -9s it at the first stderr line (--log-format json) holding every
+// one of `markers`; returns whether such a line came before the batch ended.
+bool killAt(const std::vector<std::string>& args, const std::vector<std::string>& markers) {
+    FILE* err = nullptr;
+    const pid_t pid = spawn(args, &err);
+    char* line = nullptr;
+    size_t size = 0;
+    bool seen = false;
+    while (!seen && getline(&line, &size, err) > 0) {
+        seen = true;
+        for (const std::string& marker : markers)
+            seen &= std::string(line).find(marker) != std::string::npos;
+    }
+    kill(pid, SIGKILL);
+    free(line);
+    fclose(err);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return seen;
+}
+
+// Whatever a killed run left is a whole package or nothing.
+void expectWholePackages(const fs::path& dir) {
+    for (const char* name : {"plane", "stones", "vgroove"}) {
+        const fs::path package = dir / (std::string(name) + ".btf.exr");
+        if (fs::exists(package)) {
+            EXPECT_NO_THROW(readPackage(package)) << name;
+        }
+    }
 }
 
 TEST(Batch, KilledAtRandomPointsEndsBitIdentical) {
@@ -253,35 +298,62 @@ TEST(Batch, KilledAtRandomPointsEndsBitIdentical) {
     const auto dir = test::tempDir("killed");
     // R = 16: long enough (about a second per scene) for kills to land in trace, stage 2 and
     // the writes.
-    std::vector<std::string> args{
-        binary.string(),     "batch", kPlane,           kStones, kGroove,     "-q", "--set",
-        "btf.resolution=16", "--set", "height.size=64", "--set", "btf.spp=1", "-o"};
+    std::vector<std::string> args{binary.string(),
+                                  "batch",
+                                  kPlane,
+                                  kStones,
+                                  kGroove,
+                                  "--log-format",
+                                  "json",
+                                  "--set",
+                                  "btf.resolution=16",
+                                  "--set",
+                                  "height.size=64",
+                                  "--set",
+                                  "btf.spp=1",
+                                  "-o"};
     std::vector<std::string> reference = args;
     reference.push_back((dir / "reference").string());
     const auto start = std::chrono::steady_clock::now();
     int status = 0;
-    waitpid(spawn(reference), &status, 0);
+    FILE* quiet = nullptr;
+    const pid_t first = spawn(reference, &quiet);
+    while (fgetc(quiet) != EOF) {
+    }
+    fclose(quiet);
+    waitpid(first, &status, 0);
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     args.push_back((dir / "killed").string());
-    std::mt19937 rng(13);  // fixed: the same kill points every run
+    // In each stage of the scene at work: half-way through the trace, half-way through stage
+    // 2, and between stage 2's package and the stamped package's write.
+    const std::vector<std::string> trace{"\"stage\":\"trace\"", "\"progress\":0.5"};
+    const std::vector<std::string> compress{"\"stage\":\"compress\"", "\"progress\":0.5"};
+    const std::vector<std::string> write{"stage 2: "};
+    for (const auto& markers : {trace, compress, write, trace, write}) {
+        EXPECT_TRUE(killAt(args, markers)) << markers.front();
+        expectWholePackages(dir / "killed");
+    }
+    // And at fixed pseudo-random times across a run.
+    std::mt19937 rng(13);
     std::uniform_real_distribution<double> when(0.0, seconds);
-    for (int k = 0; k < 8; ++k) {
-        const pid_t pid = spawn(args);
+    for (int k = 0; k < 4; ++k) {
+        FILE* err = nullptr;
+        const pid_t pid = spawn(args, &err);
         std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
         kill(pid, SIGKILL);
+        fclose(err);
         waitpid(pid, &status, 0);
-        // Whatever a killed run left is a whole package or nothing.
-        for (const char* name : {"plane", "stones", "vgroove"}) {
-            const fs::path package = dir / "killed" / (std::string(name) + ".btf.exr");
-            if (fs::exists(package)) {
-                EXPECT_NO_THROW(readPackage(package)) << name;
-            }
-        }
+        expectWholePackages(dir / "killed");
     }
-    waitpid(spawn(args), &status, 0);
+    FILE* err = nullptr;
+    const pid_t last = spawn(args, &err);
+    while (fgetc(err) != EOF) {
+    }
+    fclose(err);
+    waitpid(last, &status, 0);
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
     for (const char* name : {"plane", "stones", "vgroove"})
         EXPECT_EQ(test::packageDifference(dir / "reference" / (std::string(name) + ".btf.exr"),
