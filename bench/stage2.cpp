@@ -4,8 +4,9 @@
 //   bench-stage2 [SCENE.json] [--set KEY=VALUE ...] [--from-raw RAW.exr] [--raw-out RAW.exr]
 //                [-o OUT.btf.exr] [--no-errors]
 //
-// Default: scenes/stones.json with btf.spp=1, traced in-process (the tracer is freed before
-// stage 2, as btf-synth does), package written to a temporary file. --from-raw skips the
+// Default: scenes/stones.json at its own settings (4 spp; `--set btf.spp=1` for 1 spp), traced
+// in-process (the tracer is freed before stage 2, as btf-synth does), package written to a
+// temporary file. --from-raw skips the
 // tracer, so the peak is stage 2's own (plus reading the raw file).
 #include "synth/stage2.h"
 #include "core/log.h"
@@ -44,7 +45,7 @@ double currentRssMiB() {
 
 struct Options {
     std::string scene_file = std::string(BTF_SOURCE_DIR) + "/scenes/stones.json";
-    std::vector<std::string> sets = {"btf.spp=1"};
+    std::vector<std::string> sets;
     std::string from_raw, raw_out, output;
     Stage2Options stage2;
 };

@@ -148,14 +148,15 @@ struct Row {
 
 void growthTable(bool quick) {
     std::printf("\n== How stage-1 time grows (default scene unless noted; 81 x 81 images) ==\n");
-    std::printf("%-36s %5s %10s %13s %8s %8s %8s %9s\n", "configuration", "views", "primary",
-                "shadow+bounce", "setup s", "trace s", "CPU s", "Mray/CPUs");
+    std::printf("%-36s %5s %10s %13s %11s %8s %8s %8s %9s\n", "configuration", "views", "primary",
+                "shadow+bounce", "no-ray tests", "setup s", "trace s", "CPU s", "Mray/CPUs");
     std::vector<Row> rows{
         {"R 32, spp 1, bounces 0", {"btf.resolution=32", "btf.spp=1"}},
         {"R 64, spp 1, bounces 0", {"btf.resolution=64", "btf.spp=1"}},
     };
     if (!quick) rows.push_back({"R 128, spp 1, bounces 0", {"btf.resolution=128", "btf.spp=1"}});
     rows.push_back({"R 32, spp 4, bounces 0", {"btf.resolution=32", "btf.spp=4"}});
+    rows.push_back({"R 64, spp 4, bounces 0 (the scene's)", {"btf.resolution=64", "btf.spp=4"}});
     if (!quick) rows.push_back({"R 32, spp 16, bounces 0", {"btf.resolution=32", "btf.spp=16"}});
     // Interreflection on a 128^2 field (same generator, seed and depth), 16 samples.
     const std::vector<std::string> small{"height.size=128", "btf.resolution=32", "btf.spp=1",
@@ -181,10 +182,12 @@ void growthTable(bool quick) {
         tracer.traceBtf(options, &stats);
         const double trace_cpu = cpuSeconds() - cpu;
         const uint64_t rays = stats.primary_rays + stats.shadow_rays + stats.bounce_rays;
-        std::printf("%-36s %5zu %10llu %13llu %8.2f %8.2f %8.2f %9.2f\n", row.label.c_str(),
+        // Shadow tests decided without a ray (unlit side, facet, top height, horizon walk).
+        const uint64_t no_ray = stats.light_evaluations - stats.shadow_rays;
+        std::printf("%-36s %5zu %10llu %13llu %11llu %8.2f %8.2f %8.2f %9.2f\n", row.label.c_str(),
                     options.views.size(), (unsigned long long)stats.primary_rays,
                     (unsigned long long)(stats.shadow_rays + stats.bounce_rays),
-                    stats.setup_seconds, stats.trace_seconds, trace_cpu,
+                    (unsigned long long)no_ray, stats.setup_seconds, stats.trace_seconds, trace_cpu,
                     double(rays) / trace_cpu * 1e-6);
     }
     std::printf("peak memory so far: %.2f GiB\n", peakMemoryGiB());

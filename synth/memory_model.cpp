@@ -11,13 +11,16 @@ namespace {
 constexpr uint64_t kMiB = uint64_t(1) << 20;
 constexpr uint64_t kImages = uint64_t(kDirectionCount) * kDirectionCount;
 
-// Resident before the scene is read (btf-synth on stones, measured by getrusage with an
-// empty run): code, the C++ and TBB runtimes, Embree's device.
-constexpr uint64_t kLibraries = 122 * kMiB;
-// Per height sample while tracing: our vertex copy and Embree's (12 + 16 bytes), two
-// triangles' indices twice (24 + 24), the BVH (Embree's high-quality build, about 64 bytes
-// per triangle) and the shading normals / slopes of the relief surface (about 32 bytes).
-constexpr uint64_t kTraceBytesPerSample = 12 + 16 + 48 + 128 + 32;
+// Resident whatever the scene (code and data of the shared libraries, the C++, TBB and
+// Embree runtimes, allocator arenas): fitted to getrusage on stones at R = 8, 32 and 64
+// (README, "Measurements"), where the other terms are computed.
+constexpr uint64_t kLibraries = 150 * kMiB;
+// Per height sample while tracing: vertex copies (ours and Embree's), the triangles'
+// indices, Embree's BVH and the relief surface's normals: fitted as kLibraries (R = 8, where
+// the trace is the peak).
+constexpr uint64_t kTraceBytesPerSample = 160;
+// Per height sample in stage 2: the package's relief map (4 floats), built beside the PCA.
+constexpr uint64_t kReliefBytesPerSample = 16;
 
 uint64_t textureBytes(const Texture& t) {
     return t.isConstant() ? 0 : uint64_t(t.image.data.size()) * sizeof(float);
@@ -35,11 +38,10 @@ MemoryEstimate estimatePeakMemory(const Scene& scene) {
     m.raw_btf = (kImages * pixels * 3 + uint64_t(kDirectionCount) * pixels) * sizeof(float);
     m.trace = samples * kTraceBytesPerSample;
     // Stage 2 at its peak (synth/compress.h, "Memory"): level 0's and level 1's matrices of
-    // one channel (R^2 + R^2 / 4 rows of 6561 floats) and the package's relief map (4
-    // floats per height sample, built beside the PCA).
+    // one channel (R^2 + R^2 / 4 rows of 6561 floats) and the package's relief map.
     const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);
     const uint64_t level1 = sizes.size() > 1 ? uint64_t(sizes[1]) * uint64_t(sizes[1]) : 0;
-    m.stage2 = (pixels + level1) * kImages * sizeof(float) + samples * 4 * sizeof(float);
+    m.stage2 = (pixels + level1) * kImages * sizeof(float) + samples * kReliefBytesPerSample;
     m.peak = m.libraries + m.scene + m.raw_btf + std::max(m.trace, m.stage2);
     return m;
 }

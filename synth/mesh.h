@@ -73,6 +73,13 @@ public:
     size_t wallTriangleCount() const { return wall_triangles_.size() / 3; }
     // Height at the triangulated surface (README, "Surface") for (u, v) in the tile.
     float surfaceHeight(float u, float v) const;
+    // The surface grid: cells along u and v, and the volume height of vertex (i, k), column i
+    // along u, row k counted from v = 0 (i in [0, cellsU()], k in [0, cellsV()]).
+    int cellsU() const { return cells_u_; }
+    int cellsV() const { return cells_v_; }
+    float vertexHeight(int i, int k) const {
+        return vertices_[(size_t(k) * vertex_columns_ + size_t(i)) * 3 + 2];
+    }
 
     RTCScene scene() const { return scene_; }
 

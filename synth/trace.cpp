@@ -8,6 +8,7 @@
 #include "core/projection.h"
 #include "core/relief_map.h"
 #include "core/shared_glsl.h"
+#include "synth/horizon.h"
 #include "synth/rng.h"
 #include "synth/sampling.h"
 
@@ -101,6 +102,9 @@ struct ViewSetup {
     glm::vec3 down;  // primary ray direction
     glm::vec3 wo;    // toward the viewer
     uint64_t key;    // RNG key of the view
+    // Decides shadow tests toward the lights passed without a ray where it can; nullptr:
+    // a ray for every test.
+    const HorizonBounds* horizon = nullptr;
 };
 
 }  // namespace
@@ -114,6 +118,8 @@ struct Tracer::Impl {
     SpecularModel specular_model;
     HeightFieldMesh mesh;
     std::optional<ReliefMap> relief;  // none on a flat field: every normal is +z there
+    // For the 81 lights of the set, where shadow rays can meet something.
+    std::optional<HorizonBounds> horizon;
     Slot ambient, diffuse, specular;
     float ray_offset;                 // lift of secondary ray origins off the hit's plane
     float origin_height;              // primary rays start just above the highest point
@@ -146,8 +152,8 @@ glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
 // path vertices uses the same code with the path throughput as weight).
 template <int kDiffuse, int kSpecular>
 void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& weight,
-                 const glm::vec3* lights, int light_count, glm::vec3* acc, Counters& c,
-                 std::vector<RecordedRay>* record) {
+                 const glm::vec3* lights, int light_count, const HorizonBounds* horizon,
+                 glm::vec3* acc, Counters& c, std::vector<RecordedRay>* record) {
     if constexpr (kDiffuse == DIFFUSE_NONE && kSpecular == SPECULAR_NONE) return;
     c.light_evaluations += uint64_t(light_count);
     // Nothing lies above the highest point of the field, so no shadow ray can meet anything.
@@ -160,8 +166,15 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
             // Light behind the triangle's own plane: the solid blocks it.
             if (glm::dot(p.ng, l) <= 0.0f) continue;
             if (trace_shadows) {
-                ++c.shadow_rays;
-                if (im.mesh.occluded(p.origin, l, 0.0f, kInfinity, record)) continue;
+                // The horizon walk decides what a ray would report (synth/horizon.h).
+                const HorizonBounds::Shadow shadow =
+                    horizon ? horizon->test(p.origin, i) : HorizonBounds::Shadow::Undecided;
+                if (shadow != HorizonBounds::Shadow::Undecided) ++c.horizon_decisions;
+                if (shadow == HorizonBounds::Shadow::Occluded) continue;
+                if (shadow == HorizonBounds::Shadow::Undecided) {
+                    ++c.shadow_rays;
+                    if (im.mesh.occluded(p.origin, l, 0.0f, kInfinity, record)) continue;
+                }
             }
         }
         ++c.reflectance_evaluations;
@@ -189,7 +202,8 @@ float renderPixel(const Tracer::Impl& im, const ViewSetup& view, int px, int py,
         // Ta at the primary hit only (see trace.h); shade()'s clamp to >= 0.
         ambient += glm::max(glm::vec3(im.ambient.at(hit.uv)), glm::vec3(0.0f));
         if (!im.reflects_light) continue;  // E0 = 0 or no model: ambient only
-        shadeLights<kDiffuse, kSpecular>(im, p, e0, lights, light_count, out, c, record);
+        shadeLights<kDiffuse, kSpecular>(im, p, e0, lights, light_count, view.horizon, out, c,
+                                         record);
         if (!p.can_bounce) continue;
 
         // Interreflection paths from this hit, shared by all lights.
@@ -220,7 +234,8 @@ float renderPixel(const Tracer::Impl& im, const ViewSetup& view, int px, int py,
                 if (!im.mesh.intersect(x.origin, wi, 0.0f, kInfinity, &next, record)) break;
                 if (next.back_face) break;  // only through rounding at a crease: absorbed
                 x = im.shadePoint(next, -wi);
-                shadeLights<kDiffuse, kSpecular>(im, x, beta, lights, light_count, out, c, record);
+                shadeLights<kDiffuse, kSpecular>(im, x, beta, lights, light_count, view.horizon,
+                                                 out, c, record);
                 if (!x.can_bounce) break;
             }
         }
@@ -324,6 +339,11 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
     render_pixel = pickPixelFunction(diffuse_model, specular_model);
     reflects_light =
         e0 > 0.0f && (diffuse_model != DiffuseModel::None || specular_model != SpecularModel::None);
+    if (shadows && reflects_light && !mesh.flat()) {
+        std::array<glm::vec3, kDirectionCount> lights;
+        for (int l = 0; l < kDirectionCount; ++l) lights[size_t(l)] = direction(l).vector();
+        horizon.emplace(mesh, lights.data(), kDirectionCount, ray_offset);
+    }
 }
 
 ViewSetup Tracer::Impl::viewSetup(const Direction& view) const {
@@ -450,7 +470,8 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
                 const size_t vi = task / size_t(tasks_per_view);
                 const int view = views[vi];
                 const int row0 = int(task % size_t(tasks_per_view)) * rows_per_task;
-                const ViewSetup setup = im.viewSetup(direction(view));
+                ViewSetup setup = im.viewSetup(direction(view));
+                if (options.horizon && im.horizon) setup.horizon = &*im.horizon;
                 float* mask = raw.viewMask(view);
                 for (int py = row0; py < std::min(r, row0 + rows_per_task); ++py) {
                     for (int px = 0; px < r; ++px) {
@@ -517,6 +538,7 @@ nlohmann::json TraceStats::toJson() const {
               {"bounce", bounce_rays},
               {"total", primary_rays + shadow_rays + bounce_rays}}},
             {"light_evaluations", light_evaluations},
+            {"horizon_decisions", horizon_decisions},
             {"reflectance_evaluations", reflectance_evaluations},
             {"primary_hits", hits},
             {"seconds", {{"setup", setup_seconds}, {"trace", trace_seconds}}}};
@@ -527,6 +549,7 @@ TraceStats& TraceStats::operator+=(const TraceStats& o) {
     shadow_rays += o.shadow_rays;
     bounce_rays += o.bounce_rays;
     light_evaluations += o.light_evaluations;
+    horizon_decisions += o.horizon_decisions;
     reflectance_evaluations += o.reflectance_evaluations;
     hits += o.hits;
     setup_seconds += o.setup_seconds;

@@ -1,0 +1,260 @@
+// btf-synth end to end against a bare Embree loop over its naive rays, in one run, so the
+// ratios hold however fast or busy the machine is:
+//   - the bare rtcIntersect1 / rtcOccluded1 loop over the naive ray set of the scene (one
+//     primary ray per sample, one shadow ray per lit light per hit, as the tracer issues
+//     them without the horizon walk, synth/horizon.h), replayed with nothing around it;
+//   - `btf-synth SCENE -o X.btf.exr` at the scene's settings as a child process, from its
+//     start to the package on disk (wall time and peak RSS from wait4), and the ratio;
+//   - the tracer against the bare loop over the same rays, and Embree calls per covered
+//     sample (a primary sample that hit the surface);
+//   - stage 2 (synth/stage2.h, no error pass, as btf-synth without --stats) at each spp and
+//     its ratio to 1 spp;
+//   - peak RSS over the raw BTF and the memory model's prediction (synth/memory_model.h) at
+//     R = 32, 64 and 128.
+//
+//   bench-synth_target [SCENE.json] [--spps 1,4,16] [--resolutions 32,64,128]
+//                      [--record-views N] [--quick]
+//
+// --record-views N records the naive rays of every N-th view only (the bare loop's rays per
+// second then times the whole set's count): 16 spp records about 7 GB otherwise. Default: all
+// views at spp <= 4, every 4th above. --quick: spp 1 and 4, R 32 and 64.
+#include "bench/bench_util.h"
+#include "core/log.h"
+#include "core/scene.h"
+#include "synth/embree_device.h"
+#include "synth/memory_model.h"
+#include "synth/stage2.h"
+#include "synth/trace.h"
+
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace btf;
+namespace fs = std::filesystem;
+
+struct Options {
+    std::string scene = BTF_SOURCE_DIR "/scenes/stones.json";
+    std::vector<int> spps{1, 4, 16};
+    std::vector<int> resolutions{32, 64, 128};
+    int record_views = 0;  // 0: by spp
+};
+
+// Replays logged Embree calls with nothing else around them, on all threads.
+double bareLoop(const HeightFieldMesh& mesh, const RayRecorder& recorder) {
+    RTCScene rtc = mesh.scene();
+    Timer timer;
+    for (const auto& log : recorder) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, log.size(), 4096),
+                          [&](const tbb::blocked_range<size_t>& r) {
+                              RTCIntersectContext context;
+                              rtcInitIntersectContext(&context);
+                              unsigned sink = 0;
+                              for (size_t i = r.begin(); i != r.end(); ++i) {
+                                  const RecordedRay& rec = log[i];
+                                  RTCRayHit rh;
+                                  setRay(rh.ray, rec.origin, rec.direction, rec.tnear, rec.tfar);
+                                  if (rec.occlusion) {
+                                      rtcOccluded1(rtc, &context, &rh.ray);
+                                      sink += rh.ray.tfar < 0.0f;
+                                  } else {
+                                      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                                      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                                      rtcIntersect1(rtc, &context, &rh);
+                                      sink += rh.hit.geomID;
+                                  }
+                              }
+                              benchmark::DoNotOptimize(sink);
+                          });
+    }
+    return timer.seconds();
+}
+
+// btf-synth as a child process: wall seconds from fork to exit and its peak RSS (bytes).
+struct ChildRun {
+    double seconds = 0;
+    double peak_bytes = 0;
+};
+
+ChildRun runSynth(const std::vector<std::string>& args) {
+    const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path() / "btf-synth";
+    std::vector<std::string> storage{exe.string()};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& s : storage) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    Timer timer;
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    int status = 0;
+    rusage usage{};
+    if (pid < 0 || wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) ||
+        WEXITSTATUS(status) != 0)
+        throw Error("btf-synth failed: " + storage[0]);
+    return {timer.seconds(), double(usage.ru_maxrss) * 1024.0};
+}
+
+struct SppRow {
+    int spp = 0;
+    uint64_t rays = 0, calls = 0, hits = 0;
+    double bare = 0, trace = 0, stage2 = 0;
+    ChildRun synth;
+};
+
+SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
+    SppRow row;
+    row.spp = spp;
+    const Scene scene = loadScene(o.scene, {"btf.spp=" + std::to_string(spp)});
+    RawBtf raw;
+    {
+        const Tracer tracer(scene);
+        // The tracer alone, then the naive rays recorded and replayed bare.
+        TraceStats stats;
+        raw = tracer.traceBtf({false, {}, nullptr, false}, &stats);
+        row.trace = stats.trace_seconds;
+        row.rays = stats.primary_rays + stats.shadow_rays + stats.bounce_rays;
+        row.hits = stats.hits;
+        const int step = o.record_views > 0 ? o.record_views : spp <= 4 ? 1 : 4;
+        TraceOptions record{false, {}, nullptr, false};
+        for (int v = 0; v < kDirectionCount; v += step) record.views.push_back(v);
+        RayRecorder recorder;
+        record.record = &recorder;
+        TraceStats recorded;
+        { const RawBtf unused = tracer.traceBtf(record, &recorded); }
+        uint64_t calls = 0;
+        for (const auto& log : recorder) calls += log.size();
+        const double bare = bareLoop(tracer.mesh(), recorder);
+        const uint64_t recorded_rays =
+            recorded.primary_rays + recorded.shadow_rays + recorded.bounce_rays;
+        // Calls per logical ray (tiled rays split per tile) from the recorded views.
+        row.calls = uint64_t(double(calls) * double(row.rays) / double(recorded_rays));
+        row.bare = bare * double(row.rays) / double(recorded_rays);
+    }
+    malloc_trim(0);
+    {
+        Timer timer;
+        runStage2(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false});
+        row.stage2 = timer.seconds();
+    }
+    raw = RawBtf();
+    malloc_trim(0);
+    row.synth = runSynth({o.scene, "-o", (tmp / "synth.btf.exr").string(), "-q", "--set",
+                          "btf.spp=" + std::to_string(spp)});
+    return row;
+}
+
+void printSpp(const std::vector<SppRow>& rows, int scene_spp) {
+    std::printf("\n== btf-synth whole run vs bare Embree loop over its naive rays ==\n");
+    std::printf("%4s %10s %8s %9s %9s %7s %9s %9s %8s %10s %9s\n", "spp", "rays", "bare s",
+                "synth s", "synth/bare", "trace s", "bare/trace", "calls/hit", "stage2 s",
+                "s2/s2(1)", "");
+    double stage2_one = 0;
+    for (const SppRow& r : rows)
+        if (r.spp == 1) stage2_one = r.stage2;
+    for (const SppRow& r : rows)
+        std::printf(
+            "%4d %10llu %8.2f %9.2f %9.3f %7.2f %9.3f %9.2f %8.2f %10s %9s\n", r.spp,
+            (unsigned long long)r.rays, r.bare, r.synth.seconds, r.synth.seconds / r.bare, r.trace,
+            r.bare / r.trace, double(r.calls) / double(std::max<uint64_t>(r.hits, 1)), r.stage2,
+            stage2_one > 0 ? std::to_string(r.stage2 / stage2_one).substr(0, 5).c_str() : "-",
+            r.spp == scene_spp ? "<- scene" : "");
+    std::printf(
+        "targets at the scene's spp: synth/bare <= 1.0, bare/trace >= 0.9, "
+        "stage 2 at 4 spp <= 1.25 x 1 spp\n");
+}
+
+void printMemory(const Options& o, const std::vector<SppRow>& rows, int scene_spp,
+                 const fs::path& tmp) {
+    std::printf("\n== Peak RSS of btf-synth at the scene's spp against the raw BTF ==\n");
+    std::printf("%5s %12s %12s %8s %12s %10s\n", "R", "raw MiB", "peak MiB", "peak/raw",
+                "model MiB", "model/peak");
+    for (int r : o.resolutions) {
+        const Scene scene = loadScene(o.scene, {"btf.resolution=" + std::to_string(r)});
+        const MemoryEstimate model = estimatePeakMemory(scene);
+        ChildRun run;
+        bool reused = false;
+        for (const SppRow& row : rows)
+            if (row.spp == scene_spp && r == scene.btf.resolution &&
+                r == loadScene(o.scene).btf.resolution) {
+                run = row.synth;
+                reused = true;
+            }
+        if (!reused)
+            run = runSynth({o.scene, "-o", (tmp / "memory.btf.exr").string(), "-q", "--set",
+                            "btf.resolution=" + std::to_string(r)});
+        const double mib = 1024.0 * 1024.0;
+        std::printf("%5d %12.1f %12.1f %8.3f %12.1f %10.3f\n", r, double(model.raw_btf) / mib,
+                    run.peak_bytes / mib, run.peak_bytes / double(model.raw_btf),
+                    double(model.peak) / mib, double(model.peak) / run.peak_bytes);
+    }
+    std::printf("target: peak/raw <= 1.5 at the scene's R\n");
+}
+
+Options parse(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto list = [&](const char* flag) {
+            if (i + 1 >= argc) throw Error(std::string(flag) + " needs a value");
+            std::vector<int> v;
+            for (const std::string& item : bench::split(argv[++i], ','))
+                v.push_back(bench::parseCount(item, flag, 1, 65536));
+            return v;
+        };
+        if (a == "--spps")
+            o.spps = list("--spps");
+        else if (a == "--resolutions")
+            o.resolutions = list("--resolutions");
+        else if (a == "--record-views" && i + 1 < argc)
+            o.record_views = bench::parseCount(argv[++i], "--record-views", 1, kDirectionCount);
+        else if (a == "--quick") {
+            o.spps = {1, 4};
+            o.resolutions = {32, 64};
+        } else if (!a.empty() && a[0] != '-')
+            o.scene = a;
+        else
+            throw Error("unknown flag " + a);
+    }
+    return o;
+}
+
+int run(int argc, char** argv) {
+    const Options o = parse(argc, argv);
+    setLogLevel(LogLevel::Quiet);
+    const fs::path tmp =
+        fs::temp_directory_path() / ("bench-synth_target-" + std::to_string(getpid()));
+    fs::create_directories(tmp);
+    const int scene_spp = loadScene(o.scene).btf.spp;
+    std::printf("scene %s, its spp %d, %d threads\n", o.scene.c_str(), scene_spp,
+                tbb::this_task_arena::max_concurrency());
+    std::vector<SppRow> rows;
+    for (int spp : o.spps) {
+        rows.push_back(measureSpp(o, spp, tmp));
+        std::fflush(stdout);
+    }
+    printSpp(rows, scene_spp);
+    printMemory(o, rows, scene_spp, tmp);
+    fs::remove_all(tmp);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return btf::bench::guardedMain("bench-synth_target", run, argc, argv);
+}
