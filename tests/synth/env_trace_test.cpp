@@ -10,6 +10,7 @@
 #include "trace_test_util.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 
@@ -172,6 +173,21 @@ TEST(EnvTrace, DiscretizedImageFoldsTheDirections) {
     // the 81 directions' cosines differ from the hemisphere's: a few percent on a plane
     const glm::vec3 exact = 0.5f / kPi * s.environment->horizontalIrradiance();
     EXPECT_NEAR(expected.y, exact.y, 0.1f * exact.y);
+}
+
+TEST(EnvTrace, ImagesDoNotDependOnTheThreadCount) {
+    Scene s = basicScene(test::randomHeights(16, 16, 5), 0.1f, false, 16, 4);
+    s.environment = std::make_shared<Environment>(testSky(32));
+    s.environment_samples = 4;
+    const Image all = renderEnvironmentImage(s, dir(30, 60));
+    Image one;
+    {
+        const tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        one = renderEnvironmentImage(s, dir(30, 60));
+    }
+    EXPECT_EQ(all.data, one.data);  // bit for bit: every draw is keyed by its pixel
+    s.btf.seed = 1;
+    EXPECT_NE(renderEnvironmentImage(s, dir(30, 60)).data, all.data);  // the seed does matter
 }
 
 TEST(EnvTrace, Refusals) {
