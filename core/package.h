@@ -13,7 +13,14 @@
 // G_Y + G_Cb), and holds that channel's components 4 (g - first_group[c]) + 0..3 in its
 // R, G, B, A. Directions: view and light indices 0..80 of the thesis's set (core/directions.h).
 //
-// Parts (all 32-bit float; channels named R, G, B[, A]; row 0 of a part is its first row in
+// Storage: in memory every part is float, as below; the file keeps them 32-bit float
+// (btf:storage = float) or, for btf:storage = compact, each part in the encoding of
+// core/package_storage.h (attribute btf:encoding per part): half eigen and weight maps, a
+// 2-channel unorm16 relief map (height, cone ratio; slopes derived on reading), colour maps by
+// value, no index maps (computed on reading). Decoding is exact: the values read back are the
+// values written.
+//
+// Parts (channels named R, G, B[, A]; row 0 of a part is its first row in
 // memory, so an upload "as is" puts file row y at GL texel row y: use texelFetch(ivec2(x, y))
 // with the coordinates below). Every part's data window starts at (0, 0); all parts share one
 // display window, the union of their data windows (OpenEXR wants one display window).
@@ -61,7 +68,8 @@
 // then RGB = ycbcrToRgb(Y, Cb, Cr). reconstructImage does exactly this on the CPU.
 //
 // Header attributes (on the first part, "eigen"; `oiiotool --info -v` lists them):
-//   btf:format_version  int     kPackageFormatVersion
+//   btf:format_version  int     kPackageFormatVersion (1 is read too: float storage)
+//   btf:storage         string  float | compact (version 2)
 //   btf:directions      string  kPackageDirectionSet
 //   btf:resolution      int     R
 //   btf:levels          int     L
