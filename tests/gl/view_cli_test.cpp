@@ -84,6 +84,34 @@ TEST(ViewCli, RectifiedNearestAtLod0WritesThePackagesReconstruction) {
     EXPECT_EQ(j["coverage"].get<double>(), 1.0);  // tiled: every pixel
 }
 
+TEST(ViewCli, EnvironmentFlags) {
+    const fs::path out = files().dir / "sky.exr", png = files().dir / "sky.png",
+                   stats = files().dir / "sky.json";
+    int status = 0;
+    const std::string flags = files().package.string() +
+                              " --headless --mode btf --environment sky --sun 30,90 --turbidity 4 "
+                              "--env-rotation 20 --no-light --view 20,0 --size 32x32";
+    std::string output =
+        view(flags + " -o " + out.string() + " --stats " + stats.string(), &status);
+    ASSERT_EQ(status, 0) << output;
+    const nlohmann::json j = nlohmann::json::parse(std::ifstream(stats));
+    EXPECT_EQ(j.at("environment").at("map"), "sky");
+    EXPECT_FALSE(j.at("environment").at("directional_light").get<bool>());
+    EXPECT_GT(j.at("environment").at("fold_ms").get<double>(), 0.0);
+    // the PNG of the same frame is its sRGB encoding (8 bits: half a step, and rounding)
+    output = view(flags + " -o " + png.string(), &status);
+    ASSERT_EQ(status, 0) << output;
+    const Image linear = readImage(out), encoded = readImage(png);
+    for (size_t t = 0; t < linear.texelCount(); t += 7)
+        EXPECT_NEAR(encoded.data[t * 4], srgbEncode(linear.data[t * 4]), 0.501f / 255.0f);
+    expectOneLineError(files().package.string() + " --headless --no-light",
+                       "--no-light needs --environment");
+    expectOneLineError(files().package.string() + " --headless --environment missing.exr",
+                       "--environment missing.exr: light.environment.file");
+    expectOneLineError(files().package.string() + " --headless --environment sky --turbidity 20",
+                       "turbidity");
+}
+
 TEST(ViewCli, MissingPackage) {
     expectOneLineError((files().dir / "nothing.btf.exr").string() + " --headless",
                        "nothing.btf.exr");
