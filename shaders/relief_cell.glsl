@@ -3,7 +3,9 @@
 // heightAt, normalAt and coneRatioAlong (core/relief_map.cpp, through core/shared_glsl.h):
 // the cell holding (u, v), its triangulation with the diagonal from corner (0,0) to (1,1),
 // the barycentric blend of the vertex normals and the cell's cone ratio along a ray.
-// Texels as in core/relief_map.h: (height, cone ratio, sx, sy); row 0 is the v = 1 edge.
+// Texels as in core/relief_map.h: (height, cone ratio, sx, sy); row 0 is the v = 1 edge. The
+// GPU's relief texture holds height and cone ratio only: the shaders derive sx, sy where a
+// normal is taken (relief_common.glsl reliefShadingCell, with sampleSlope below).
 #ifndef BTF_RELIEF_CELL_GLSL
 #define BTF_RELIEF_CELL_GLSL
 
