@@ -47,9 +47,10 @@ TEST(EnvironmentCheck, PlaneUnderTheSkyAgreesExactly) {
 }
 
 TEST(EnvironmentCheck, StonesMeetTheTarget) {
-    const Scene scene = loadScene(test::sourcePath("scenes/stones.json"),
-                                  {"light.environment.generator=sky", "light.environment.sun=[40,70]",
-                                   "height.size=64", "btf.resolution=16", "light.samples=16"});
+    const Scene scene =
+        loadScene(test::sourcePath("scenes/stones.json"),
+                  {"light.environment.generator=sky", "light.environment.sun=[40,70]",
+                   "height.size=64", "btf.resolution=16", "light.samples=16"});
     const CheckResult r = runCheck(scene, views(), environmentOptions(test::tempDir("stones")));
     // README, btf-check: the same target as under a directional light
     EXPECT_GE(r.away_from_grazing.median_psnr, kTargetMedianPsnr);
@@ -65,8 +66,7 @@ TEST(EnvironmentCheck, RefusesWithoutAnEnvironment) {
     const Scene scene = loadScene(test::sourcePath("scenes/plane.json"));
     const std::string message =
         test::errorOf([&] { runCheck(scene, views(), environmentOptions({})); });
-    EXPECT_NE(message.find("--environment needs a scene with light.environment"),
-              std::string::npos)
+    EXPECT_NE(message.find("--environment needs a scene with light.environment"), std::string::npos)
         << message;
 }
 
@@ -84,10 +84,10 @@ TEST(EnvironmentSynth, ImageUnderTheEnvironment) {
     const Image image = readImage(dir / "env.exr");
     // a uniform sky over the flat Lambert plane: albedo x L = 0.5 x 2, the closed form
     EXPECT_FLOAT_EQ(image.at(8, 8, 0), 1.0f);
-    EXPECT_EQ(test::runCommand(synth + " " + scene + " -q --image 30,0:env -o " +
-                                   (dir / "none.exr").string(),
-                               &log),
-              1);
+    EXPECT_EQ(
+        test::runCommand(
+            synth + " " + scene + " -q --image 30,0:env -o " + (dir / "none.exr").string(), &log),
+        1);
     EXPECT_NE(log.find("btf-synth: --image ...:env needs a scene with light.environment"),
               std::string::npos)
         << log;
