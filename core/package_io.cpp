@@ -429,26 +429,26 @@ Image readPart(OIIO::ImageInput& in, int s, const std::string& name, PartEncodin
                const PackageInfo& info, const std::string& where) {
     const OIIO::ImageSpec& spec = in.spec();
     const int channels = spec.nchannels;
-    Image raw(spec.width, spec.height, channels);
+    const int w = spec.width, h = spec.height;
     if (encoding == PartEncoding::Unorm16) {
-        std::vector<uint32_t> codes(raw.data.size());
+        std::vector<uint32_t> codes(size_t(w) * size_t(h) * size_t(channels));
         if (!in.read_image(s, 0, 0, channels, OIIO::TypeDesc::UINT, codes.data()))
             unreadable(in, name, where);
-        for (size_t i = 0; i < codes.size(); ++i) {
-            if (codes[i] > 65535)
-                throw Error(where + ": part '" + name + "' holds code " + std::to_string(codes[i]) +
+        for (uint32_t code : codes)
+            if (code > 65535)
+                throw Error(where + ": part '" + name + "' holds code " + std::to_string(code) +
                             ", outside unorm16");
-            raw.data[i] = unorm16Value(uint16_t(codes[i]));
-        }
-        Image height(raw.width, raw.height, 1);
-        for (size_t t = 0; t < raw.texelCount(); ++t) height.data[t] = raw.data[t * 2];
-        if (raw.width < 2 || raw.height < 2)
-            throw Error(where + ": part 'relief' is smaller than 2x2");
+        if (w < 2 || h < 2) throw Error(where + ": part 'relief' is smaller than 2x2");
+        Image height(w, h, 1);
+        for (size_t t = 0; t < height.texelCount(); ++t)
+            height.data[t] = unorm16Value(uint16_t(codes[t * 2]));
         Image relief = buildReliefSurface(height, info.depth, info.tiled).texels;
-        for (size_t t = 0; t < raw.texelCount(); ++t)
-            relief.data[t * kReliefChannels + kReliefCone] = raw.data[t * 2 + 1];
+        for (size_t t = 0; t < height.texelCount(); ++t)
+            relief.data[t * kReliefChannels + kReliefCone] =
+                unorm16Value(uint16_t(codes[t * 2 + 1]));
         return relief;
     }
+    Image raw(w, h, channels);
     if (!in.read_image(s, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data.data()))
         unreadable(in, name, where);
     if (encoding != PartEncoding::Srgb8 && encoding != PartEncoding::Unorm8) return raw;
