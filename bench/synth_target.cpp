@@ -52,6 +52,15 @@ struct Options {
     int record_views = 0;  // 0: by spp
 };
 
+// CPU seconds (user + system, all threads) of this process so far: on a shared machine it
+// moves less with the other processes than wall time does.
+double cpuSeconds() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+           1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 // Replays logged Embree calls with nothing else around them, on all threads.
 double bareLoop(const HeightFieldMesh& mesh, const RayRecorder& recorder) {
     RTCScene rtc = mesh.scene();
@@ -85,6 +94,7 @@ double bareLoop(const HeightFieldMesh& mesh, const RayRecorder& recorder) {
 // btf-synth as a child process: wall seconds from fork to exit and its peak RSS (bytes).
 struct ChildRun {
     double seconds = 0;
+    double cpu = 0;  // its user + system seconds
     double peak_bytes = 0;
 };
 
@@ -106,13 +116,16 @@ ChildRun runSynth(const std::vector<std::string>& args) {
     if (pid < 0 || wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) ||
         WEXITSTATUS(status) != 0)
         throw Error("btf-synth failed: " + storage[0]);
-    return {timer.seconds(), double(usage.ru_maxrss) * 1024.0};
+    const double cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                       1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    return {timer.seconds(), cpu, double(usage.ru_maxrss) * 1024.0};
 }
 
 struct SppRow {
     int spp = 0;
     uint64_t rays = 0, calls = 0, hits = 0;
-    double bare = 0, trace = 0, stage2 = 0;
+    double bare = 0, trace = 0, stage2 = 0;              // wall seconds
+    double bare_cpu = 0, trace_cpu = 0, stage2_cpu = 0;  // CPU seconds
     ChildRun synth;
 };
 
@@ -125,7 +138,9 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
         const Tracer tracer(scene);
         // The tracer alone, then the naive rays recorded and replayed bare.
         TraceStats stats;
+        double cpu = cpuSeconds();
         raw = tracer.traceBtf({false, {}, nullptr, false}, &stats);
+        row.trace_cpu = cpuSeconds() - cpu;
         row.trace = stats.trace_seconds;
         row.rays = stats.primary_rays + stats.shadow_rays + stats.bounce_rays;
         row.hits = stats.hits;
@@ -138,18 +153,23 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
         { const RawBtf unused = tracer.traceBtf(record, &recorded); }
         uint64_t calls = 0;
         for (const auto& log : recorder) calls += log.size();
+        cpu = cpuSeconds();
         const double bare = bareLoop(tracer.mesh(), recorder);
+        const double bare_cpu = cpuSeconds() - cpu;
         const uint64_t recorded_rays =
             recorded.primary_rays + recorded.shadow_rays + recorded.bounce_rays;
         // Calls per logical ray (tiled rays split per tile) from the recorded views.
         row.calls = uint64_t(double(calls) * double(row.rays) / double(recorded_rays));
         row.bare = bare * double(row.rays) / double(recorded_rays);
+        row.bare_cpu = bare_cpu * double(row.rays) / double(recorded_rays);
     }
     malloc_trim(0);
     {
         Timer timer;
+        const double cpu = cpuSeconds();
         runStage2(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false});
         row.stage2 = timer.seconds();
+        row.stage2_cpu = cpuSeconds() - cpu;
     }
     raw = RawBtf();
     malloc_trim(0);
@@ -160,22 +180,39 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
 
 void printSpp(const std::vector<SppRow>& rows, int scene_spp) {
     std::printf("\n== btf-synth whole run vs bare Embree loop over its naive rays ==\n");
-    std::printf("%4s %10s %8s %9s %9s %7s %9s %9s %8s %10s %9s\n", "spp", "rays", "bare s",
-                "synth s", "synth/bare", "trace s", "bare/trace", "calls/hit", "stage2 s",
-                "s2/s2(1)", "");
-    double stage2_one = 0;
+    std::printf("(wall seconds, CPU seconds in brackets; ratios of both)\n");
+    std::printf("%4s %10s %16s %16s %13s %16s %13s %9s %16s %11s\n", "spp", "naive rays",
+                "bare loop s", "btf-synth s", "synth/bare", "trace s", "bare/trace", "calls/hit",
+                "stage 2 s", "s2/s2(1)");
+    const SppRow* one = nullptr;
     for (const SppRow& r : rows)
-        if (r.spp == 1) stage2_one = r.stage2;
-    for (const SppRow& r : rows)
-        std::printf(
-            "%4d %10llu %8.2f %9.2f %9.3f %7.2f %9.3f %9.2f %8.2f %10s %9s\n", r.spp,
-            (unsigned long long)r.rays, r.bare, r.synth.seconds, r.synth.seconds / r.bare, r.trace,
-            r.bare / r.trace, double(r.calls) / double(std::max<uint64_t>(r.hits, 1)), r.stage2,
-            stage2_one > 0 ? std::to_string(r.stage2 / stage2_one).substr(0, 5).c_str() : "-",
-            r.spp == scene_spp ? "<- scene" : "");
+        if (r.spp == 1) one = &r;
+    auto pair = [](double wall, double cpu) {
+        char text[64];
+        std::snprintf(text, sizeof text, "%.2f (%.2f)", wall, cpu);
+        return std::string(text);
+    };
+    auto ratio = [](double a, double b, double c, double d) {
+        char text[64];
+        std::snprintf(text, sizeof text, "%.3f (%.3f)", a / b, c / d);
+        return std::string(text);
+    };
+    for (const SppRow& r : rows) {
+        const std::string s2 =
+            one ? ratio(r.stage2, one->stage2, r.stage2_cpu, one->stage2_cpu) : "-";
+        std::printf("%4d %10llu %16s %16s %13s %16s %13s %9.2f %16s %11s%s\n", r.spp,
+                    (unsigned long long)r.rays, pair(r.bare, r.bare_cpu).c_str(),
+                    pair(r.synth.seconds, r.synth.cpu).c_str(),
+                    ratio(r.synth.seconds, r.bare, r.synth.cpu, r.bare_cpu).c_str(),
+                    pair(r.trace, r.trace_cpu).c_str(),
+                    ratio(r.bare, r.trace, r.bare_cpu, r.trace_cpu).c_str(),
+                    double(r.calls) / double(std::max<uint64_t>(r.hits, 1)),
+                    pair(r.stage2, r.stage2_cpu).c_str(), s2.c_str(),
+                    r.spp == scene_spp ? "  <- the scene's" : "");
+    }
     std::printf(
-        "targets at the scene's spp: synth/bare <= 1.0, bare/trace >= 0.9, "
-        "stage 2 at 4 spp <= 1.25 x 1 spp\n");
+        "calls/hit: Embree calls per covered sample. Targets at the scene's spp: synth/bare <= "
+        "1.0, bare/trace >= 0.9, stage 2 at 4 spp <= 1.25 x 1 spp\n");
 }
 
 void printMemory(const Options& o, const std::vector<SppRow>& rows, int scene_spp,

@@ -76,14 +76,14 @@ struct TraceStats {
     uint64_t bounce_rays = 0;
     // (hit or path vertex, light) pairs shaded; minus shadow_rays, the shadow tests that
     // needed no ray (unlit side, light behind the facet, top height, wall, shadows off,
-    // flat field, in view by the horizon bounds).
+    // flat field, decided by the horizon walk).
     uint64_t light_evaluations = 0;
-    // Of those, the tests the horizon bounds found in view without a ray (synth/horizon.h).
+    // Of those, the tests the horizon walk decided without a ray (synth/horizon.h).
     uint64_t horizon_decisions = 0;
     // Of those, the pairs lit (unshadowed, n.l > 0) whose reflectance was evaluated.
     uint64_t reflectance_evaluations = 0;
     uint64_t hits = 0;         // primary samples that hit the surface
-    double setup_seconds = 0;  // mesh + BVH + shading-normal map + horizon bounds
+    double setup_seconds = 0;  // mesh + BVH + shading-normal map + horizon pyramid
     double trace_seconds = 0;  // rendering
     nlohmann::json toJson() const;
     TraceStats& operator+=(const TraceStats& other);
