@@ -32,6 +32,7 @@ wall_jobs1=$(wall "$synth" batch "${scenes[@]}" -o "$out/jobs1" --jobs 1 -q "${s
 echo "bench: batch of ${#scenes[@]}, --jobs 2" >&2
 wall_jobs2=$(wall "$synth" batch "${scenes[@]}" -o "$out/jobs2" --jobs 2 -q "${settings[@]}")
 echo "bench: resume check on the finished batch" >&2
+cp "$out/jobs1/batch.json" "$out/jobs1/batch.first.json"  # the resume run writes its own
 wall_resume=$(wall "$synth" batch "${scenes[@]}" -o "$out/jobs1" -q "${settings[@]}")
 
 echo "bench: stones, one process" >&2
@@ -58,7 +59,7 @@ import glob, json, sys
 out, w1, w2, wr, ws, submit, cores, settings = sys.argv[1:]
 w1, w2, wr = float(w1), float(w2), float(wr)
 load = lambda f: json.load(open(f))
-b1, b2 = load(out + "/jobs1/batch.json"), load(out + "/jobs2/batch.json")
+b1, b2 = load(out + "/jobs1/batch.first.json"), load(out + "/jobs2/batch.json")
 n = len(b1["scenes"])
 fig = {"settings": settings, "cores": int(cores), "scenes": n,
        "jobs1": {"wall_s": w1, "cpu_s": b1["cpu_seconds"], "materials_per_hour": 3600 * n / w1},
@@ -70,8 +71,9 @@ fig["single"] = {"wall_s": single["seconds"], "cpu_s": single["cpu_seconds"],
                  "setup_s": stats["seconds"]["setup"], "trace_s": stats["seconds"]["trace"],
                  "package_s": stats["seconds"]["package"]}
 print("| figure | value |\n|---|---|")
-print(f"| batch of {n}, --jobs 1 | {w1:.1f} s wall, {fig['jobs1']['materials_per_hour']:.0f} materials/hour |")
-print(f"| batch of {n}, --jobs 2 | {w2:.1f} s wall, {fig['jobs2']['materials_per_hour']:.0f} materials/hour |")
+for j in ("jobs1", "jobs2"):
+    print(f"| batch of {n}, --{j[:4]} {j[4]} | {fig[j]['wall_s']:.1f} s wall, {fig[j]['cpu_s']:.1f} CPU s, "
+          f"{fig[j]['materials_per_hour']:.0f} materials/hour |")
 print(f"| resume check, finished batch of {n} | {wr:.2f} s ({wr / n:.3f} s per package) |")
 print(f"| stones, one process | {single['seconds']:.1f} s wall, {single['cpu_seconds']:.1f} CPU s |")
 if ws != "null":

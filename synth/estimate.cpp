@@ -9,6 +9,9 @@
 #include "synth/raw_io.h"
 #include "synth/trace.h"
 
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -66,23 +69,6 @@ Calibration traceRings(Scene scene, int resolution) {
     return c;
 }
 
-// Every other pixel of every image: a raw BTF of half the side for the second stage-2 timing.
-RawBtf halve(const RawBtf& raw) {
-    const int r = raw.resolution / 2;
-    RawBtf half(r);
-    for (int v = 0; v < kDirectionCount; ++v) {
-        for (int y = 0; y < r; ++y)
-            for (int x = 0; x < r; ++x) {
-                half.viewMask(v)[y * r + x] = raw.viewMask(v)[(2 * y) * raw.resolution + 2 * x];
-                for (int l = 0; l < kDirectionCount; ++l)
-                    for (int c = 0; c < 3; ++c)
-                        half.image(v, l)[(y * r + x) * 3 + c] =
-                            raw.image(v, l)[((2 * y) * raw.resolution + 2 * x) * 3 + c];
-            }
-    }
-    return half;
-}
-
 double stage2Seconds(const RawBtf& raw, const BtfSettings& settings) {
     Timer timer;
     compressBtf(raw, settings);
@@ -114,17 +100,28 @@ RunEstimate estimateRun(const Scene& scene) {
     const Calibration c = traceRings(scene, e.calibration_resolution);
     const double pixels = double(r) * r;
     const double pixels_c = double(e.calibration_resolution) * e.calibration_resolution;
-    // Tracing costs per pixel; stage 2 adds a per-image overhead that dominates at small R, so
-    // it is timed at R' and R' / 2 and fitted as a + b R^2.
-    e.rays = uint64_t(std::llround(c.rays * pixels / pixels_c));
+    // Each cost is a per-image overhead plus a per-pixel part, and the overhead dominates at
+    // small R: times and rays are measured at R' and R' / 2 and fitted as a + b R^2.
+    e.rays = uint64_t(std::llround(c.rays));
     e.seconds_setup = c.setup_seconds;
-    e.seconds_trace = c.trace_seconds * pixels / pixels_c;
+    e.seconds_trace = c.trace_seconds;
     e.seconds_stage2 = stage2Seconds(c.raw, scene.btf);
     if (r > e.calibration_resolution) {
-        const double low = stage2Seconds(halve(c.raw), scene.btf);
-        const double slope = std::max(0.0, (e.seconds_stage2 - low) / (pixels_c - pixels_c / 4));
-        e.seconds_stage2 += slope * (pixels - pixels_c);
+        const Calibration low = traceRings(scene, e.calibration_resolution / 2);
+        const double stage2_low = stage2Seconds(low.raw, scene.btf);
+        const auto extrapolate = [&](double at_low, double at_high) {
+            const double slope = std::max(0.0, (at_high - at_low) / (pixels_c - pixels_c / 4));
+            return at_high + slope * (pixels - pixels_c);
+        };
+        e.rays = uint64_t(std::llround(extrapolate(low.rays, c.rays)));
+        e.seconds_trace = extrapolate(low.trace_seconds, c.trace_seconds);
+        e.seconds_stage2 = extrapolate(stage2_low, e.seconds_stage2);
     }
+    // A calibration view is one tracer task (about 256 pixels), so it ran on one thread; the
+    // run spreads its views over them all.
+    e.seconds_trace /= double(std::min<size_t>(
+        size_t(tbb::this_task_arena::max_concurrency()),
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
     e.seconds = e.seconds_setup + e.seconds_trace + e.seconds_stage2;
     e.primary_rays =
         uint64_t(kDirectionCount) * uint64_t(r) * uint64_t(r) * uint64_t(scene.btf.spp);

@@ -27,9 +27,10 @@ struct RunEstimate {
     nlohmann::json toJson() const;
 };
 
-// Traces one view per theta ring at R' = min(R, 16), scaled by ring size and pixels; stage 2
-// is timed on raw BTFs built from them (each ring's view repeated: the cost, not the values,
-// is measured) at R' and R' / 2 and extrapolated linearly in R^2. Seconds at any R.
+// Traces one view per theta ring at R' = min(R, 16) and at R' / 2, weighted by the ring's
+// size, and times stage 2 on raw BTFs built from them (each ring's view repeated: the cost,
+// not the values, is measured); times and rays are extrapolated linearly in R^2. Seconds at
+// any R.
 RunEstimate estimateRun(const Scene& scene);
 
 // Bytes from "123", "512M", "4G", "1.5G" (K, M, G, T: powers of 1024). Throws Error
