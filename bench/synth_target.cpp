@@ -167,7 +167,7 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
     {
         Timer timer;
         const double cpu = cpuSeconds();
-        runStage2(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false});
+        runStage2(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false, {}});
         row.stage2 = timer.seconds();
         row.stage2_cpu = cpuSeconds() - cpu;
     }

@@ -219,17 +219,11 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
     return raw;
 }
 
-// Stage 2 with the content hash in the package header: runStage2 writes the package to a
-// temporary beside the target, which is read back, stamped and written to the target (both
-// atomic; the temporary goes on any exit).
+// Stage 2 with the content hash in the package header, written once, atomically.
 json stampedStage2(const RawBtf& raw, const Scene& scene, const std::string& target,
-                   const std::string& hash, const Stage2Options& options) {
-    const AtomicFile staging(target);
-    json stats = runStage2(raw, scene, staging.tempPath(), options);
-    Package package = readPackage(staging.tempPath());
-    package.info.content_hash = hash;
-    writePackage(target, package);
-    stats["package_file_bytes"] = double(fs::file_size(target));
+                   const std::string& hash, Stage2Options options) {
+    options.content_hash = hash;
+    json stats = runStage2(raw, scene, target, options);
     logInfo("btf-synth: wrote " + target);
     return stats;
 }
@@ -294,7 +288,7 @@ void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, c
     if (plan.package) {
         stage.reset();
         stats["package"] =
-            stampedStage2(raw, scene, a.output, hash, Stage2Options{!a.stats.empty()});
+            stampedStage2(raw, scene, a.output, hash, Stage2Options{!a.stats.empty(), {}});
         stats["seconds"]["package"] = stage.seconds();
         stats["outputs"].push_back(a.output);
     }

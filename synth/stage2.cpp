@@ -86,7 +86,8 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     const double seconds_compress = compress_timer.seconds();
     side.wait();  // rethrows the relief map's error, if any
     Timer pack_timer;
-    const Package pkg = packBtf(btf, scene, &relief);
+    Package pkg = packBtf(btf, scene, &relief);
+    pkg.info.content_hash = options.content_hash;
     const double seconds_pack = pack_timer.seconds();
     Timer write_timer;
     writePackage(package, pkg);

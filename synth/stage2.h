@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <string>
 
 namespace btf {
 
@@ -17,6 +18,9 @@ struct Stage2Options {
     // more pass over the raw BTF, about a tenth of the stage's time. The per-level errors
     // of the PCA are always measured.
     bool measure_errors = true;
+    // Written to the header as btf:content_hash when not empty (what a batch resumes by,
+    // synth/content_hash.h).
+    std::string content_hash;
 };
 
 // Compresses `raw` with scene.btf's settings (components, border, mean; the resolution is

@@ -28,7 +28,9 @@ TEST(CompactCheck, CliffsAgreeWithEmbreeAfterRounding) {
     for (const PairResult& p : r.pairs) {
         SCOPED_TRACE(p.pair.text());
         // the bound for rounded heights (btf-check's own target is 0.995)
-        if (!p.grazing) EXPECT_GE(p.metrics.coverageAgreement(), 0.999);
+        if (!p.grazing) {
+            EXPECT_GE(p.metrics.coverageAgreement(), 0.999);
+        }
     }
     EXPECT_GE(r.away_from_grazing.median_psnr, 40.0);
 }

@@ -57,7 +57,9 @@ TEST(CompactTextures, FormatsAndBytesFollowTheStorage) {
         const auto it = std::find_if(textures.begin(), textures.end(),
                                      [&](const TextureInfo& t) { return t.name == name; });
         ASSERT_NE(it, textures.end()) << name;
-        if (it->levels == 1) EXPECT_EQ(it->bytes, bytes) << name;
+        if (it->levels == 1) {
+            EXPECT_EQ(it->bytes, bytes) << name;
+        }
         total += bytes;
     }
     EXPECT_GE(r.textures().totalBytes(), total);  // + the diffuse mip chain

@@ -92,8 +92,9 @@ TEST(PackageStorage, EncodingsRoundTrip) {
         // nearest sRGB code: no other code is closer
         const int c = srgb8Code(v);
         for (int d : {-1, 1})
-            if (c + d >= 0 && c + d <= 255)
+            if (c + d >= 0 && c + d <= 255) {
                 EXPECT_LE(std::abs(srgb8Value(c) - v), std::abs(srgb8Value(c + d) - v));
+            }
     }
 }
 
