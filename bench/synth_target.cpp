@@ -18,6 +18,7 @@
 // --record-views N records the naive rays of every N-th view only (the bare loop's rays per
 // second then times the whole set's count): 16 spp records about 7 GB otherwise. Default: all
 // views at spp <= 4, every 4th above. --quick: spp 1 and 4, R 32 and 64.
+#include "bench/bare_loop.h"
 #include "bench/bench_util.h"
 #include "core/log.h"
 #include "core/scene.h"
@@ -59,36 +60,6 @@ double cpuSeconds() {
     getrusage(RUSAGE_SELF, &usage);
     return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
            1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
-
-// Replays logged Embree calls with nothing else around them, on all threads.
-double bareLoop(const HeightFieldMesh& mesh, const RayRecorder& recorder) {
-    RTCScene rtc = mesh.scene();
-    Timer timer;
-    for (const auto& log : recorder) {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, log.size(), 4096),
-                          [&](const tbb::blocked_range<size_t>& r) {
-                              RTCIntersectContext context;
-                              rtcInitIntersectContext(&context);
-                              unsigned sink = 0;
-                              for (size_t i = r.begin(); i != r.end(); ++i) {
-                                  const RecordedRay& rec = log[i];
-                                  RTCRayHit rh;
-                                  setRay(rh.ray, rec.origin, rec.direction, rec.tnear, rec.tfar);
-                                  if (rec.occlusion) {
-                                      rtcOccluded1(rtc, &context, &rh.ray);
-                                      sink += rh.ray.tfar < 0.0f;
-                                  } else {
-                                      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                                      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                                      rtcIntersect1(rtc, &context, &rh);
-                                      sink += rh.hit.geomID;
-                                  }
-                              }
-                              benchmark::DoNotOptimize(sink);
-                          });
-    }
-    return timer.seconds();
 }
 
 // btf-synth as a child process: wall seconds from fork to exit and its peak RSS (bytes).
@@ -153,8 +124,10 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
         { const RawBtf unused = tracer.traceBtf(record, &recorded); }
         uint64_t calls = 0;
         for (const auto& log : recorder) calls += log.size();
+        std::vector<const std::vector<RecordedRay>*> logs;
+        for (const auto& log : recorder) logs.push_back(&log);
         cpu = cpuSeconds();
-        const double bare = bareLoop(tracer.mesh(), recorder);
+        const double bare = bench::bareLoop(tracer.mesh(), logs);
         const double bare_cpu = cpuSeconds() - cpu;
         const uint64_t recorded_rays =
             recorded.primary_rays + recorded.shadow_rays + recorded.bounce_rays;

@@ -8,6 +8,7 @@
 // --quick skips the R = 128 row and the slow rows of the growth table; --micro also runs the
 // Google Benchmark micro-benchmarks (samplers, one primary ray).
 #include "synth/trace.h"
+#include "bench/bare_loop.h"
 #include "core/log.h"
 #include "core/scene.h"
 #include "synth/rng.h"
@@ -52,48 +53,6 @@ Scene scene(std::vector<std::string> overrides) {
     return loadScene(g_scene, overrides);
 }
 
-// Replays logged Embree calls with nothing else around them, on all threads.
-double bareLoop(const HeightFieldMesh& mesh,
-                const std::vector<const std::vector<RecordedRay>*>& logs) {
-    RTCScene rtc = mesh.scene();
-    Timer timer;
-    for (const auto* log : logs) {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, log->size(), 4096),
-                          [&](const tbb::blocked_range<size_t>& r) {
-                              RTCIntersectContext context;
-                              rtcInitIntersectContext(&context);
-                              unsigned sink = 0;
-                              for (size_t i = r.begin(); i != r.end(); ++i) {
-                                  const RecordedRay& rec = (*log)[i];
-                                  RTCRayHit rh;
-                                  rh.ray.org_x = rec.origin.x;
-                                  rh.ray.org_y = rec.origin.y;
-                                  rh.ray.org_z = rec.origin.z;
-                                  rh.ray.dir_x = rec.direction.x;
-                                  rh.ray.dir_y = rec.direction.y;
-                                  rh.ray.dir_z = rec.direction.z;
-                                  rh.ray.tnear = rec.tnear;
-                                  rh.ray.tfar = rec.tfar;
-                                  rh.ray.time = 0.0f;
-                                  rh.ray.mask = 0xffffffffu;
-                                  rh.ray.id = 0;
-                                  rh.ray.flags = 0;
-                                  if (rec.occlusion) {
-                                      rtcOccluded1(rtc, &context, &rh.ray);
-                                      sink += rh.ray.tfar < 0.0f;
-                                  } else {
-                                      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                                      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                                      rtcIntersect1(rtc, &context, &rh);
-                                      sink += rh.hit.geomID;
-                                  }
-                              }
-                              benchmark::DoNotOptimize(sink);
-                          });
-    }
-    return timer.seconds();
-}
-
 void renderVersusBareLoop(bool quick) {
     std::printf("\n== Renderer vs bare rtcIntersect1/rtcOccluded1 loop, same rays, same mesh ==\n");
     const Scene s =
@@ -124,7 +83,7 @@ void renderVersusBareLoop(bool quick) {
         renderer = std::min(renderer, timer.seconds());
         renderer_cpu = std::min(renderer_cpu, cpuSeconds() - cpu);
         cpu = cpuSeconds();
-        bare = std::min(bare, bareLoop(tracer.mesh(), logs));
+        bare = std::min(bare, bench::bareLoop(tracer.mesh(), logs));
         bare_cpu = std::min(bare_cpu, cpuSeconds() - cpu);
     }
     const double per_call = double(rays) / double(calls);  // 1 unless tiled rays split

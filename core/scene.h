@@ -6,6 +6,7 @@
 #include "core/image.h"
 #include "core/modes.h"
 
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -25,6 +26,10 @@ struct Texture {
     // Bilinear sample at (u, v), clamped to the border (or wrapped when `tiled`).
     // Writes image.channels floats to out.
     void sample(float u, float v, bool tiled, float* out) const;
+    // sample() as RGBA, the slots' convention (Ta RGB, Td / Ts RGBA): grey for 1 or 2
+    // channels (the second is alpha), alpha 0 when absent. At most 16 channels.
+    glm::vec4 rgbaAt(float u, float v, bool tiled) const;
+    static glm::vec4 rgba(const float* texel, int channels);
     bool isConstant() const { return image.width == 1 && image.height == 1; }
 };
 

@@ -6,6 +6,25 @@
 
 namespace btf {
 
+glm::vec4 Texture::rgba(const float* t, int channels) {
+    switch (channels) {
+        case 1:
+            return {t[0], t[0], t[0], 0.0f};
+        case 2:
+            return {t[0], t[0], t[0], t[1]};
+        case 3:
+            return {t[0], t[1], t[2], 0.0f};
+        default:
+            return {t[0], t[1], t[2], t[3]};
+    }
+}
+
+glm::vec4 Texture::rgbaAt(float u, float v, bool tiled) const {
+    float texel[16];
+    sample(u, v, tiled, texel);
+    return rgba(texel, image.channels);
+}
+
 void Texture::sample(float u, float v, bool tiled, float* out) const {
     // precondition violated: nothing to sample, out untouched (a GL texture is never empty)
     if (image.empty()) return;

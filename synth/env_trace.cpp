@@ -29,25 +29,6 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 // tracer's bounce passes (1 + at most 65536 paths, synth/rng.h), so no stream is shared.
 constexpr uint64_t kEnvironmentPass = uint64_t(1) << 20;
 
-glm::vec4 toRgba(const float* t, int channels) {
-    switch (channels) {
-        case 1:
-            return {t[0], t[0], t[0], 0.0f};
-        case 2:
-            return {t[0], t[0], t[0], t[1]};
-        case 3:
-            return {t[0], t[1], t[2], 0.0f};
-        default:
-            return {t[0], t[1], t[2], t[3]};
-    }
-}
-
-glm::vec4 textureAt(const Texture& texture, const glm::vec2& uv, bool tiled) {
-    float texel[16];
-    texture.sample(uv.x, uv.y, tiled, texel);
-    return toRgba(texel, texture.image.channels);
-}
-
 // A primary hit as the tracer shades it (synth/trace.cpp shadePoint): the relief map's
 // normal on the height field, the face normal on walls, the lift straight up.
 struct EnvPoint {
@@ -104,8 +85,8 @@ EnvPoint EnvTracer::shadePoint(const MeshHit& hit, const glm::vec3& wo) const {
            : surface          ? glm::vec3(0.0f, 0.0f, 1.0f)
                               : p.ng;
     p.wo = wo;
-    p.td = textureAt(scene_.diffuse, hit.uv, scene_.tiled);
-    p.ts = textureAt(scene_.specular, hit.uv, scene_.tiled);
+    p.td = scene_.diffuse.rgbaAt(hit.uv.x, hit.uv.y, scene_.tiled);
+    p.ts = scene_.specular.rgbaAt(hit.uv.x, hit.uv.y, scene_.tiled);
     p.height = hit.position.z;
     p.origin = surface ? hit.position + glm::vec3(0.0f, 0.0f, ray_offset_ / std::max(p.ng.z, 0.05f))
                        : hit.position + p.ng * ray_offset_;
@@ -174,8 +155,8 @@ float EnvTracer::pixel(int px, int py, const RectifyingProjection& proj, const g
             continue;
         ++hits;
         const EnvPoint p = shadePoint(hit, wo);
-        sum +=
-            glm::max(glm::vec3(textureAt(scene_.ambient, hit.uv, scene_.tiled)), glm::vec3(0.0f));
+        sum += glm::max(glm::vec3(scene_.ambient.rgbaAt(hit.uv.x, hit.uv.y, scene_.tiled)),
+                        glm::vec3(0.0f));
         if (closed_form_) {
             // Lambert: f = albedo / pi; a uniform sky fills the top's hemisphere (integral of
             // cos = pi) and half a wall's (the other half sees the ground): pi / 2.

@@ -47,20 +47,6 @@ struct SharedCounters {
     }
 };
 
-// A texture value as RGBA (core/scene.h's slots: Ta RGB, Td / Ts RGBA).
-glm::vec4 toRgba(const float* t, int channels) {
-    switch (channels) {
-        case 1:
-            return {t[0], t[0], t[0], 0.0f};
-        case 2:
-            return {t[0], t[0], t[0], t[1]};
-        case 3:
-            return {t[0], t[1], t[2], 0.0f};
-        default:
-            return {t[0], t[1], t[2], t[3]};
-    }
-}
-
 // One texture slot: sampled per hit, or once when constant.
 class Slot {
 public:
@@ -69,13 +55,10 @@ public:
         if (texture.image.empty() || c < 1 || c > 16)
             throw Error(std::string("scene: the ") + name + " texture is empty or has " +
                         std::to_string(c) + " channels");
-        if (texture.isConstant()) constant_ = toRgba(texture.image.data.data(), c);
+        if (texture.isConstant()) constant_ = Texture::rgba(texture.image.data.data(), c);
     }
     glm::vec4 at(const glm::vec2& uv) const {
-        if (constant_) return *constant_;
-        float texel[16];
-        texture_.sample(uv.x, uv.y, tiled_, texel);
-        return toRgba(texel, texture_.image.channels);
+        return constant_ ? *constant_ : texture_.rgbaAt(uv.x, uv.y, tiled_);
     }
 
 private:
