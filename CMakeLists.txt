@@ -23,6 +23,7 @@ include(cmake/Dependencies.cmake)
 
 add_subdirectory(core)
 add_subdirectory(synth)
+add_subdirectory(export)
 if(BTF_BUILD_RUNTIME)
   add_subdirectory(runtime)
   add_subdirectory(check)

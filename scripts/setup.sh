@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev libspectra-dev
   libglfw3-dev python3-glad libglm-dev libimgui-dev libstb-dev
   libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 xvfb xauth
-  libcli11-dev nlohmann-json3-dev
+  libcli11-dev nlohmann-json3-dev libzip-dev
   libgtest-dev libbenchmark-dev
   python3 gnuplot-nox
   slurm-wlm munge
