@@ -11,7 +11,8 @@
 // G_c = ceil(n_c / 4) texel groups of channel c, G = G_Y + G_Cb + G_Cr; group g belongs to
 // channel c when first_group[c] <= g < first_group[c] + G_c, with first_group = (0, G_Y,
 // G_Y + G_Cb), and holds that channel's components 4 (g - first_group[c]) + 0..3 in its
-// R, G, B, A. Directions: view and light indices 0..80 of the thesis's set (core/directions.h).
+// R, G, B, A. Directions: view and light indices 0..n-1 of the package's direction set
+// (btf:directions, core/directions.h; the thesis's 81 by default); n below is its count.
 //
 // Storage: in memory every part is float, as below; the file keeps them 32-bit float
 // (btf:storage = float) or, for btf:storage = compact, each part in the encoding of
@@ -26,7 +27,7 @@
 // display window, the union of their data windows (OpenEXR wants one display window).
 //
 //  part           channels  size (w x h)          texel (x, y) holds
-//  eigen          RGBA      81 L x 81 G           x = 81 k + light, y = 81 g + view: eigen-ABRDF
+//  eigen          RGBA      n L x n G             x = n k + light, y = n g + view: eigen-ABRDF
 //                                                 values e_kj(view, light) (thesis eq. 3.11) of
 //                                                 level k, group g's 4 components
 //  weight         RGBA      see weightMapSize     tile (k, g) at weightTileOrigin(k, g), s_k x
@@ -34,7 +35,7 @@
 //                                                 weights d_kj of pixel (px, py) of level k
 //                                                 (thesis eq. 3.10); py = 0 is the image's top
 //                                                 (v = 1) row, as in the raw BTF
-//  mean           RGB       81 x 81               x = light, y = view: mean ABRDF mu (Y, Cb,
+//  mean           RGB       n x n                 x = light, y = view: mean ABRDF mu (Y, Cb,
 //                                                 Cr) of the Gaussian level (thesis 3.3.2)
 //  mean_fit       RGB       4 x 1                 only with btf:mean = fit: x = 0 ka, 1 kd,
 //                                                 2 ks (each Y, Cb, Cr), 3 (s, 0, 0); see
@@ -44,7 +45,7 @@
 //                                                 three nearest direction indices (exact
 //                                                 integers as floats) (buildIndexMap)
 //  index_weight   RGB       512 x 256             their barycentric weights (sum 1)
-//  projection     RGB       2 x 81                y = view: (0, y) = (sx, sy, tx),
+//  projection     RGB       2 x n                 y = view: (0, y) = (sx, sy, tx),
 //                                                 (1, y) = (ty, ox, oy) of
 //                                                 core/projection.h's RectifyingProjection
 //  relief         RGBA      height-map size       the relief map (core/relief_map.h)
@@ -70,7 +71,8 @@
 // Header attributes (on the first part, "eigen"; `oiiotool --info -v` lists them):
 //   btf:format_version  int     kPackageFormatVersion (1 is read too: float storage)
 //   btf:storage         string  float | compact (version 2)
-//   btf:directions      string  kPackageDirectionSet
+//   btf:directions      string  the direction set, DirectionSet::attribute(): name and rings
+//                               (kPackageDirectionSet, the thesis's, by default)
 //   btf:resolution      int     R
 //   btf:levels          int     L
 //   btf:level_sizes     string  "64,32,16,8,4"
@@ -182,6 +184,9 @@ struct PackageInfo {
     std::string content_hash;  // btf:content_hash, "" = not recorded
 
     int levels() const { return int(level_sizes.size()); }
+    // The set btf:directions names (direction_set holds the attribute's text; a writer sets
+    // it to DirectionSet::attribute()). Throws Error for text that is no set.
+    DirectionSet directionSet() const { return DirectionSet::fromAttribute(direction_set); }
 };
 
 struct Package {
@@ -205,7 +210,8 @@ struct PackageLayout {
     std::array<int, 3> components{0, 0, 0};
     std::array<int, 3> group_count{0, 0, 0};  // G_c
     std::array<int, 3> first_group{0, 0, 0};
-    int groups = 0;  // G
+    int groups = 0;                    // G
+    int directions = kDirectionCount;  // n, the direction set's count
     glm::ivec2 eigen_size{1, 1};
     glm::ivec2 weight_size{1, 1};
 
@@ -216,13 +222,16 @@ struct PackageLayout {
     }
     // Eigen-map texel of (level, group, view, light).
     glm::ivec2 eigenTexel(int level, int group, int view, int light) const {
-        return {kDirectionCount * level + light, kDirectionCount * group + view};
+        return {directions * level + light, directions * group + view};
     }
     // Top-left texel of weight tile (level, group).
     glm::ivec2 weightTileOrigin(int level, int group) const;
 };
 PackageLayout packageLayout(const std::vector<int>& level_sizes,
-                            const std::array<int, 3>& components);
+                            const std::array<int, 3>& components,
+                            int direction_count = kDirectionCount);
+// The layout of a package with this header (its direction set's count).
+PackageLayout packageLayout(const PackageInfo& info);
 
 // Values by meaning (bounds unchecked; the package must be valid).
 float eigenValue(const Package& package, const PackageLayout& layout, int level, int channel,

@@ -66,9 +66,10 @@ glm::ivec2 PackageLayout::weightTileOrigin(int level, int group) const {
 }
 
 PackageLayout packageLayout(const std::vector<int>& level_sizes,
-                            const std::array<int, 3>& components) {
+                            const std::array<int, 3>& components, int direction_count) {
     PackageLayout layout;
     layout.level_sizes = level_sizes;
+    layout.directions = direction_count;
     layout.components = components;
     int first = 0;
     for (int c = 0; c < 3; ++c) {
@@ -80,12 +81,16 @@ PackageLayout packageLayout(const std::vector<int>& level_sizes,
     layout.groups = first;
     const int levels = int(level_sizes.size());
     if (layout.groups == 0 || levels == 0) return layout;  // 1 x 1 placeholders
-    layout.eigen_size = {kDirectionCount * levels, kDirectionCount * layout.groups};
+    layout.eigen_size = {direction_count * levels, direction_count * layout.groups};
     int rest = 0;
     for (int k = 1; k < levels; ++k) rest += level_sizes[k];
     layout.weight_size = {layout.groups * std::max(level_sizes[0], rest),
                           level_sizes[0] + (levels > 1 ? level_sizes[1] : 0)};
     return layout;
+}
+
+PackageLayout packageLayout(const PackageInfo& info) {
+    return packageLayout(info.level_sizes, info.components, info.directionSet().count());
 }
 
 float eigenValue(const Package& package, const PackageLayout& layout, int level, int channel,

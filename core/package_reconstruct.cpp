@@ -38,16 +38,18 @@ glm::vec3 evalMeanFit(const MeanFit& fit, const glm::vec3& light, const glm::vec
 Image reconstructImage(const Package& package, int view, int light, int finest_level,
                        bool fitted_mean) {
     const PackageInfo& info = package.info;
-    const PackageLayout layout = packageLayout(info.level_sizes, info.components);
+    const PackageLayout layout = packageLayout(info);
+    const DirectionSet set = info.directionSet();
     const int r = info.resolution;
     const int levels = info.levels();
-    if (view < 0 || view >= kViews || light < 0 || light >= kViews)
+    if (view < 0 || view >= set.count() || light < 0 || light >= set.count())
         throw Error("reconstructImage: view/light index out of range");
     if (fitted_mean && !package.mean_fit)
         throw Error("reconstructImage: the package has no fitted mean (btf:mean is direct)");
     glm::vec3 mu = meanValue(package, view, light);
     if (fitted_mean)
-        mu = evalMeanFit(*package.mean_fit, direction(light).vector(), direction(view).vector());
+        mu = evalMeanFit(*package.mean_fit, set.direction(light).vector(),
+                         set.direction(view).vector());
     Image out(r, r, 3);
     for (int y = 0; y < r; ++y) {
         for (int x = 0; x < r; ++x) {

@@ -36,7 +36,8 @@ Image packageTexture(const Image& in, int channels, const std::string& name) {
 }
 
 void addDirectionParts(Package& p, float depth, bool tiled) {
-    const Image index = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
+    const DirectionSet set = p.info.directionSet();
+    const Image index = set.buildIndexMap(kIndexMapWidth, kIndexMapHeight);
     p.index = Image(kIndexMapWidth, kIndexMapHeight, 3);
     p.index_weight = Image(kIndexMapWidth, kIndexMapHeight, 3);
     for (size_t t = 0; t < index.texelCount(); ++t)
@@ -44,9 +45,9 @@ void addDirectionParts(Package& p, float depth, bool tiled) {
             p.index.data[t * 3 + c] = index.data[t * 6 + c];
             p.index_weight.data[t * 3 + c] = index.data[t * 6 + 3 + c];
         }
-    p.projection = Image(2, kDirectionCount, 3);
-    for (int view = 0; view < kDirectionCount; ++view) {
-        const Direction d = direction(view);
+    p.projection = Image(2, set.count(), 3);
+    for (int view = 0; view < set.count(); ++view) {
+        const Direction d = set.direction(view);
         const std::array<float, 6> q = viewProjection(d.theta, d.phi, depth, tiled).parameters();
         for (int i = 0; i < 6; ++i) p.projection.at(i / 3, view, i % 3) = q[size_t(i)];
     }
@@ -58,6 +59,7 @@ Package surfacePackage(const Scene& scene, const Image* relief) {
     info.resolution = scene.btf.resolution;
     info.level_sizes = pyramidLevelSizes(std::max(scene.btf.resolution, 1));
     info.scene_json = scene.json.is_null() ? "{}" : scene.json.dump();
+    info.direction_set = scene.btf.directions.attribute();
     info.seed = scene.btf.seed;
     info.depth = scene.depth;
     info.tiled = scene.tiled;

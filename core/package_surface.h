@@ -20,7 +20,8 @@ Image packageReliefMap(const Scene& scene);
 Image packageTexture(const Image& in, int channels, const std::string& name);
 
 // The direction parts of a package, which depend on the volume's depth and tiling only: the
-// index map (three nearest directions and weights, core/directions.h buildIndexMap) and the
+// index map of package.info's direction set (three nearest directions and weights,
+// DirectionSet::buildIndexMap) and the
 // projection map (the 6 parameters per view of core/projection.h viewProjection: one period
 // of the surface when tiled, the projected volume's bounding box otherwise).
 void addDirectionParts(Package& package, float depth, bool tiled);

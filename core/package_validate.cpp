@@ -45,9 +45,11 @@ void checkIdentity(const PackageInfo& info, const std::string& where) {
     checkFormatVersion(info.format_version, where);
     if (info.format_version < 2 && info.storage != PackageStorage::Float)
         throw Error(where + ": btf:format_version 1 stores every part as float");
-    if (info.direction_set != kPackageDirectionSet)
-        throw Error(where + ": btf:directions is \"" + info.direction_set + "\", expected \"" +
-                    kPackageDirectionSet + "\"");
+    try {
+        info.directionSet();
+    } catch (const Error& e) {
+        throw Error(where + ": " + e.what());
+    }
     if (info.color_space != kPackageColorSpace)
         throw Error(where + ": btf:color is \"" + info.color_space + "\", expected \"" +
                     kPackageColorSpace + "\"");
@@ -115,7 +117,8 @@ void checkSettings(const PackageInfo& info, const std::string& where) {
 }
 
 void checkMeanParts(const Package& p, const std::string& where) {
-    checkPart(p.mean, where, "mean", kViews, kViews, 3);
+    const int views = p.info.directionSet().count();
+    checkPart(p.mean, where, "mean", views, views, 3);
     if (p.mean_fit.has_value() != (p.info.mean == MeanMode::Fit))
         throw Error(where + (p.mean_fit ? ": part 'mean_fit' is present but btf:mean is direct"
                                         : ": btf:mean is fit but part 'mean_fit' is missing"));
@@ -129,11 +132,12 @@ void checkMeanParts(const Package& p, const std::string& where) {
 }
 
 void checkDirectionParts(const Package& p, const std::string& where) {
+    const int views = p.info.directionSet().count();
     checkPart(p.index, where, "index", kIndexMapWidth, kIndexMapHeight, 3);
     checkPart(p.index_weight, where, "index_weight", kIndexMapWidth, kIndexMapHeight, 3);
     for (size_t i = 0; i < p.index.data.size(); ++i) {
         const float id = p.index.data[i];
-        if (id < 0.0f || id > float(kViews - 1) || id != std::floor(id))
+        if (id < 0.0f || id > float(views - 1) || id != std::floor(id))
             throw Error(where + ": part 'index' texel " + std::to_string(i / 3) + " holds " +
                         std::to_string(id) + ", not a direction index");
         const float w = p.index_weight.data[i];
@@ -143,7 +147,7 @@ void checkDirectionParts(const Package& p, const std::string& where) {
             throw Error(where + ": part 'index_weight' texel " + std::to_string(i / 3) +
                         " holds weight " + std::to_string(w) + ", outside [0, 1]");
     }
-    checkPart(p.projection, where, "projection", 2, kViews, 3);
+    checkPart(p.projection, where, "projection", 2, views, 3);
 }
 
 // The relief map has the height map's size, which the scene reader bounds by kHeightSize.
@@ -178,7 +182,7 @@ void validateSurfacePackage(const Package& p, const std::string& where) {
 
 void validatePackage(const Package& p, const std::string& where) {
     validateSurfacePackage(p, where);
-    const PackageLayout layout = packageLayout(p.info.level_sizes, p.info.components);
+    const PackageLayout layout = packageLayout(p.info);
     checkPart(p.eigen, where, "eigen", layout.eigen_size.x, layout.eigen_size.y, 4);
     checkPart(p.weight, where, "weight", layout.weight_size.x, layout.weight_size.y, 4);
     checkMeanParts(p, where);

@@ -32,6 +32,8 @@
 //   btf.seed                 0            (integer >= 0)
 //   btf.storage              "compact"    (compact | float; compact quantizes the height and
 //                                         colour maps here, core/package_storage.h)
+//   btf.directions           "ecke2012-81" (ecke2012-81 | ubo2003-81 | ubo2014-151:
+//                                         core/directions.h; recorded only when given)
 // Integer ranges (resolution, spp, components, impute-N, bounces, samples, sizes): core/limits.h.
 // Texture slots: {"file": PATH} (relative to the scene file; stored absolute in Scene::json),
 // {"value": [...]} (1 x 1: height 1 number is refused, ambient 1 or 3, maps 1, 3 or 4), or
@@ -124,9 +126,29 @@ uint64_t readSeed(Reader& r) {
     return value;
 }
 
+// The default set is recorded only when named, so a scene without the key keeps its
+// effective JSON (and its packages' content hash) as it was.
+void readDirections(Reader& r, BtfSettings& btf) {
+    const json* v = r.find("directions");
+    if (!v) return;
+    std::string known;
+    for (const std::string& n : DirectionSet::knownNames())
+        known += (known.empty() ? "" : ", ") + n;
+    if (!v->is_string())
+        throw Error("btf.directions: " + v->dump() + " is not a direction set's name (" + known +
+                    ")");
+    try {
+        btf.directions = DirectionSet::named(v->get<std::string>());
+    } catch (const Error& e) {
+        throw Error(std::string("btf.directions: ") + e.what());
+    }
+    r.out("directions") = btf.directions.name();
+}
+
 void readBtf(Reader& top, BtfSettings& btf) {
-    Reader r(top.find("btf"), "btf", top.out("btf"),
-             {"resolution", "spp", "components", "border", "mean", "seed", "storage"});
+    Reader r(
+        top.find("btf"), "btf", top.out("btf"),
+        {"resolution", "spp", "components", "border", "mean", "seed", "storage", "directions"});
     btf.resolution = int(r.integer("resolution", 64, kResolution));
     if (!isPowerOfTwo(btf.resolution))
         throw Error("btf.resolution: " + std::to_string(btf.resolution) + " is not a power of two");
@@ -136,6 +158,7 @@ void readBtf(Reader& top, BtfSettings& btf) {
     btf.mean = r.choice("mean", MeanMode::Direct);
     btf.seed = readSeed(r);
     btf.storage = r.choice("storage", PackageStorage::Compact);
+    readDirections(r, btf);
 }
 
 void readVersion(const Reader& top, json& eff) {

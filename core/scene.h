@@ -2,6 +2,7 @@
 // simulate, loaded from a version-1 scene file (README, "Scenes").
 #pragma once
 
+#include "core/directions.h"
 #include "core/environment.h"
 #include "core/image.h"
 #include "core/modes.h"
@@ -44,7 +45,8 @@ struct BtfSettings {
     // height and colour maps as the package will store them (core/package_storage.h), so the
     // synthesizer traces the stored surface; a Scene built in code stores float unless set.
     PackageStorage storage = PackageStorage::Float;
-    uint64_t seed = 0;  // Monte Carlo seed
+    uint64_t seed = 0;        // Monte Carlo seed
+    DirectionSet directions;  // btf.directions: the views' and lights' set (thesis by default)
 };
 
 struct Scene {

@@ -22,6 +22,7 @@ BtfUniforms btfUniforms(const PackageTextures& textures, const char* who) {
         const glm::ivec2 origin = layout.weightTileOrigin(k, 0);
         u.level_tile[k] = glm::ivec4(origin, layout.level_sizes[k], 0);
     }
+    u.directions = textures.info().directionSet().shaderRings();
     return u;
 }
 

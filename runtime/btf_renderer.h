@@ -24,11 +24,13 @@ struct alignas(16) BtfUniforms {
     glm::ivec4 first_group;                // Y, Cb, Cr, 0
     glm::ivec4 group_count;                // Y, Cb, Cr, 0
     glm::ivec4 level_tile[kMaxBtfLevels];  // weight tile (k, 0) origin x, y; size s_k; 0
+    glsl::DirectionRings directions;       // the package's direction set (directions.glsl)
 };
-static_assert(sizeof(BtfUniforms) == 3 * 16 + kMaxBtfLevels * 16, "std140 layout of Btf");
+static_assert(sizeof(BtfUniforms) == 3 * 16 + kMaxBtfLevels * 16 + (kMaxDirectionRings + 1) * 16,
+              "std140 layout of Btf");
 
-// The block for `textures`' package: pyramid shape, channel groups and each level's weight
-// tile. Shared by the flat and the curved BTF renderers. Throws Error naming `who` for more
+// The block for `textures`' package: pyramid shape, channel groups, each level's weight
+// tile and the direction set. Shared by the flat and the curved BTF renderers. Throws Error naming `who` for more
 // than kMaxBtfLevels levels.
 BtfUniforms btfUniforms(const PackageTextures& textures, const char* who);
 

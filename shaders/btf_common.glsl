@@ -1,8 +1,8 @@
 // BTF decompression (thesis 4.1, algorithms 3 and 4): direction indices, the rectifying
 // projection per view, mean + weighted eigen-ABRDFs per pyramid level, YCbCr -> RGB.
 //
-// Package layout: core/package.h (eigen texel (81 k + light, 81 g + view), 81 =
-// kDirectionCount; weight tile (k, g) at level_tile[k].xy + (g s_k, 0), pixel (px, py) of
+// Package layout: core/package.h (eigen texel (n k + light, n g + view), n the direction
+// set's count, btf_directions.shape.y; weight tile (k, g) at level_tile[k].xy + (g s_k, 0), pixel (px, py) of
 // level k at tile + (px, py), py = 0 the image's top row; mean texel (light, view);
 // projection texels (0, view) = (sx, sy, tx), (1, view) = (ty, ox, oy); index maps over phi
 // (x) and theta (y, row 0 = theta 0)).
@@ -23,6 +23,7 @@ layout(std140, binding = kBtfBlockBinding) uniform Btf {
     ivec4 first_group;                // xyz: first texel group of Y, Cb, Cr
     ivec4 group_count;                // xyz: groups of Y, Cb, Cr
     ivec4 level_tile[kMaxBtfLevels];  // xy origin of the level's group-0 weight tile, z size s_k
+    DirectionRings btf_directions;    // the package's direction set
 };
 
 layout(binding = TEX_EIGEN) uniform sampler2D eigen_map;
@@ -43,7 +44,7 @@ void nearestThree(vec3 w, out ivec3 index, out vec3 weight) {
     float theta = acos(clamp(w.z, -1.0f, 1.0f));
     int x = min(int(azimuth(w) / (2.0f * kPi) * float(size.x)), size.x - 1);
     int y = clamp(int(theta / (0.5f * kPi) * float(size.y)), 0, size.y - 1);
-    // indices are 8-bit codes of 0..80 (runtime/textures.cpp): round, never truncate
+    // indices are 8-bit codes of 0..n-1 (runtime/textures.cpp): round, never truncate
     index = ivec3(texelFetch(index_map, ivec2(x, y), 0).xyz * 255.0f + 0.5f);
     weight = texelFetch(index_weight_map, ivec2(x, y), 0).xyz;
 }
@@ -136,7 +137,7 @@ vec3 levelSum(int view, int light_index, vec2 pixel, int first, float first_weig
             int used = min(group_count[c], (components[c] + 3) / 4);
             for (int n = 0; n < used; ++n) {
                 int g = first_group[c] + n;
-                ivec2 texel = ivec2(kDirectionCount * k + light_index, kDirectionCount * g + view);
+                ivec2 texel = ivec2(btf_directions.shape.y * k + light_index, btf_directions.shape.y * g + view);
                 vec4 e = texelFetch(eigen_map, texel, 0);
                 vec4 lanes = vec4(lessThan(ivec4(0, 1, 2, 3) + 4 * n, ivec4(components[c])));
                 level[c] += dot(levelWeights(k, g, pixel, periodic) * lanes, e);
@@ -194,8 +195,8 @@ vec3 btfRadiance(vec3 p, vec3 v, vec3 l, float lod) {
         }
     }
 #else
-    int view = nearestDirection(v);
-    int light_index = nearestDirection(l);
+    int view = nearestDirection(btf_directions, v);
+    int light_index = nearestDirection(btf_directions, l);
 #if defined(INTERP_MEAN)
     // Ma et al. 2005: only the mean interpolated, levels of the nearest pair
     for (int i = 0; i < 3; ++i)

@@ -27,7 +27,7 @@ vec3 foldedLevelSum(int view, vec2 pixel, int first, float first_weight) {
                 int g = first_group[c] + n;
                 vec4 lanes = vec4(lessThan(ivec4(0, 1, 2, 3) + 4 * n, ivec4(components[c])));
                 vec4 w = levelWeights(k, g, pixel, periodic) * lanes;
-                int y = kDirectionCount * g + view;
+                int y = btf_directions.shape.y * g + view;
                 level.x += dot(w, texelFetch(folded_map, ivec2(3 * k, y), 0));
                 level.y += dot(w, texelFetch(folded_map, ivec2(3 * k + 1, y), 0));
                 level.z += dot(w, texelFetch(folded_map, ivec2(3 * k + 2, y), 0));
@@ -62,7 +62,7 @@ vec3 btfEnvironmentRadiance(vec3 p, vec3 v, float lod) {
                (foldedMean(views[i], 0) + foldedLevelSum(views[i], pixel, first, first_weight));
     }
 #else
-    int view = nearestDirection(v);
+    int view = nearestDirection(btf_directions, v);
 #if defined(INTERP_MEAN) || defined(INTERP_FIT)
     int row = 0;
 #if defined(INTERP_FIT)

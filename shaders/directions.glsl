@@ -1,28 +1,23 @@
-// The direction set's rings and the nearest direction of the set to a query (thesis table
-// 3.2a, 4.1.1), written once for the BTF shaders (btf_common.glsl) and core/directions.h
-// (through core/shared_glsl.h): theta 0, 17, ..., 85 degrees with 1, 6, 12, 18, 20, 24 phi
-// steps, indexed theta-major with phi ascending from 0.
+// A direction set's rings and the nearest direction of the set to a query (thesis table
+// 3.2a, 4.1.1), written once for the BTF shaders (btf_common.glsl, the set in the Btf block)
+// and core/directions.h (through core/shared_glsl.h). The set is data: theta rings with a
+// phi count and a phi offset each, indexed theta-major with phi ascending from the ring's
+// offset; ring 0 is the single direction at the pole (README, "Directions").
 #ifndef BTF_DIRECTIONS_GLSL
 #define BTF_DIRECTIONS_GLSL
 
 #include "prelude.glsl"
 #include "shared_constants.glsl"
 
-BTF_CONST int kRingCount = 6;
-BTF_CONST float kRingThetaStepDegrees = 17.0f;  // ring k at theta = 17 k degrees
 BTF_CONST float kDegree = 0.0174532925199433f;
 
-// Directions on ring `ring`, equally spaced in phi.
-BTF_CONST_FN int ringPhiCount(int ring) {
-    return ring == 0 ? 1 : ring == 1 ? 6 : ring == 2 ? 12 : ring == 3 ? 18 : ring == 4 ? 20 : 24;
-}
-
-// Index of the first direction of ring `ring`.
-BTF_CONST_FN int ringStart(int ring) {
-    int start = 0;
-    for (int k = 0; k < ring; ++k) start += ringPhiCount(k);
-    return start;
-}
+// A set's rings as the shaders read them (std140: the C++ struct has the same layout, 16-byte
+// members only). ring[k] = (theta in radians, phi count, phi offset in radians, index of the
+// ring's first direction); shape = (ring count, direction count, 0, 0).
+struct DirectionRings {
+    vec4 ring[kMaxDirectionRings];
+    ivec4 shape;
+};
 
 // Azimuth of w in [0, 2 pi), from +x towards +y.
 BTF_INLINE float azimuth(vec3 w) {
@@ -35,32 +30,36 @@ BTF_INLINE float azimuth(vec3 w) {
 
 // Direction j of ring `ring`, in float: GLSL 4.50 has no double sin and cos, where
 // core/directions.cpp's table (the index map's and direction()'s) rounds the double one.
-BTF_INLINE vec3 ringDirection(int ring, int j) {
-    float theta = kRingThetaStepDegrees * float(ring) * kDegree;
-    float phi = 2.0f * kPi * float(j) / float(ringPhiCount(ring));
+BTF_INLINE vec3 ringDirection(DirectionRings set, int ring, int j) {
+    vec4 r = set.ring[ring];
+    float theta = r.x;
+    float phi = r.z + 2.0f * kPi * float(j) / r.y;
     return vec3(sin(theta) * cos(phi), sin(theta) * sin(phi), cos(theta));
 }
 
 // Index of the direction with the largest dot product with w (any length), phi its azimuth
 // in [0, 2 pi): on each ring the nearest point is the one nearest in azimuth (the dot product
-// falls with |phi - phi_j| there), so 6 candidates decide.
-BTF_INLINE int nearestOnRings(vec3 w, float phi) {
+// falls with |phi - phi_j| there), so one candidate per ring decides.
+BTF_INLINE int nearestOnRings(DirectionRings set, vec3 w, float phi) {
     int best = 0;
     float best_dot = w.z;  // the pole
-    for (int k = 1; k < kRingCount; ++k) {
-        int n = ringPhiCount(k);
-        int j = int(floor(phi * (float(n) / (2.0f * kPi)) + 0.5f)) % n;
-        float d = dot(w, ringDirection(k, j));
+    for (int k = 1; k < set.shape.x; ++k) {
+        vec4 r = set.ring[k];
+        int n = int(r.y);
+        int j = int(floor((phi - r.z) * (r.y / (2.0f * kPi)) + 0.5f));
+        if (j < 0) j += n;  // an offset ring: phi just below its first point
+        j = j % n;
+        float d = dot(w, ringDirection(set, k, j));
         if (d > best_dot) {
             best_dot = d;
-            best = ringStart(k) + j;
+            best = int(r.w) + j;
         }
     }
     return best;
 }
 
-BTF_INLINE int nearestDirection(vec3 w) {
-    return nearestOnRings(w, azimuth(w));
+BTF_INLINE int nearestDirection(DirectionRings set, vec3 w) {
+    return nearestOnRings(set, w, azimuth(w));
 }
 
 #endif  // BTF_DIRECTIONS_GLSL

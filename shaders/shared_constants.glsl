@@ -6,9 +6,13 @@
 
 #include "prelude.glsl"
 
-// Size of the direction set (core/directions.h, checked in core/shared_glsl.h): the
-// package's eigen and mean maps are blocks of kDirectionCount x kDirectionCount texels.
+// Size of the default (thesis) direction set (core/directions.h). A package's set is data
+// (btf:directions): its eigen and mean maps are blocks of n x n texels for its n directions.
 BTF_CONST int kDirectionCount = 81;
+// Bounds of any direction set: the index map holds indices as 8-bit codes, and the shaders'
+// DirectionRings (directions.glsl) hold at most kMaxDirectionRings theta rings.
+BTF_CONST int kMaxDirections = 256;
+BTF_CONST int kMaxDirectionRings = 16;
 
 // Bits of the frame flags, FrameUniforms::models.z (runtime/surface_pass.h, the Frame block
 // of relief_common.glsl).

@@ -54,14 +54,15 @@ Calibration traceRings(Scene scene, int resolution) {
     const Tracer tracer(scene, &setup);
     c.setup_seconds = setup.setup_seconds;
     c.raw = RawBtf(resolution);
-    for (int ring = 0; ring < kThetaRingCount; ++ring) {
-        const int first = glsl::ringStart(ring), count = kRingPhiCount[size_t(ring)];
+    const DirectionSet& set = scene.btf.directions;
+    for (int ring = 0; ring < set.ringCount(); ++ring) {
+        const int first = set.ringStart(ring), count = set.rings()[size_t(ring)].phi_count;
         TraceStats traced;
         const RawBtf view = tracer.traceBtf({false, {first}, nullptr}, &traced);
         c.rays += double(traced.primary_rays + traced.shadow_rays + traced.bounce_rays) * count;
         c.trace_seconds += traced.trace_seconds * count;
         for (int v = first; v < first + count; ++v) {
-            std::copy_n(view.image(first, 0), c.raw.pixelCount() * 3 * kDirectionCount,
+            std::copy_n(view.image(first, 0), c.raw.pixelCount() * 3 * size_t(set.count()),
                         c.raw.image(v, 0));
             std::copy_n(view.viewMask(first), c.raw.pixelCount(), c.raw.viewMask(v));
         }

@@ -32,11 +32,13 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
     info.impute_passes = btf.border == BorderMode::Impute ? btf.impute_passes : 0;
     info.mean = btf.mean_mode;
 
-    const PackageLayout layout = packageLayout(info.level_sizes, info.components);
+    const PackageLayout layout = packageLayout(info);
     const int levels = btf.levelCount();
-    constexpr int kViews = kDirectionCount;
+    const int views = layout.directions;
+    if (btf.mean.size() != size_t(views) * size_t(views) * 3)
+        throw Error("packBtf: the BTF's direction count differs from the scene's btf.directions");
 
-    // Eigen map: tile (k, g) holds 4 components of one channel for all 81 x 81 directions.
+    // Eigen map: tile (k, g) holds 4 components of one channel for all n x n directions.
     p.eigen = Image(layout.eigen_size.x, layout.eigen_size.y, 4);
     p.weight = Image(layout.weight_size.x, layout.weight_size.y, 4);
     tbb::parallel_for(0, levels * 3, [&](int task) {
@@ -45,10 +47,10 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
         const int s = btf.level_sizes[k];
         for (int j = 0; j < b.components(); ++j) {
             const int g = layout.group(c, j), lane = j % kComponentsPerTexel;
-            for (int view = 0; view < kViews; ++view)
-                for (int light = 0; light < kViews; ++light) {
+            for (int view = 0; view < views; ++view)
+                for (int light = 0; light < views; ++light) {
                     const glm::ivec2 t = layout.eigenTexel(k, g, view, light);
-                    p.eigen.at(t.x, t.y, lane) = b.eigen(view * kViews + light, j);
+                    p.eigen.at(t.x, t.y, lane) = b.eigen(view * views + light, j);
                 }
             const glm::ivec2 o = layout.weightTileOrigin(k, g);
             for (int y = 0; y < s; ++y)
@@ -57,11 +59,11 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
         }
     });
 
-    p.mean = Image(kViews, kViews, 3);
-    for (int view = 0; view < kViews; ++view)
-        for (int light = 0; light < kViews; ++light)
+    p.mean = Image(views, views, 3);
+    for (int view = 0; view < views; ++view)
+        for (int light = 0; light < views; ++light)
             for (int c = 0; c < 3; ++c)
-                p.mean.at(light, view, c) = btf.mean[(size_t(view) * kViews + light) * 3 + c];
+                p.mean.at(light, view, c) = btf.mean[(size_t(view) * views + light) * 3 + c];
     p.mean_fit = btf.mean_fit;
 
     addDirectionParts(p, scene.depth, scene.tiled);
@@ -71,7 +73,7 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
 
 namespace {
 
-// Squared RGB error and covered-pixel count of one view's 81 images, reconstructed as
+// Squared RGB error and covered-pixel count of one view's n images, reconstructed as
 // reconstructImage does (levels coarse to fine into one YCbCr image, then RGB).
 std::pair<double, double> viewError(const Package& p, const PackageLayout& layout,
                                     const RawBtf& raw, int view) {
@@ -79,7 +81,7 @@ std::pair<double, double> viewError(const Package& p, const PackageLayout& layou
     const float* mask = raw.viewMask(view);
     std::vector<glm::vec3> ycc(size_t(r) * r);
     double sum = 0.0, count = 0.0;
-    for (int light = 0; light < kDirectionCount; ++light) {
+    for (int light = 0; light < layout.directions; ++light) {
         std::fill(ycc.begin(), ycc.end(), meanValue(p, view, light));
         for (int k = 0; k < p.info.levels(); ++k)
             for (int c = 0; c < 3; ++c)
@@ -107,9 +109,11 @@ std::pair<double, double> viewError(const Package& p, const PackageLayout& layou
 double packageRgbMse(const Package& package, const RawBtf& raw) {
     if (raw.resolution != package.info.resolution)
         throw Error("packageRgbMse: the raw BTF's resolution differs from the package's");
-    const PackageLayout layout = packageLayout(package.info.level_sizes, package.info.components);
-    std::vector<std::pair<double, double>> views(kDirectionCount);
-    tbb::parallel_for(0, kDirectionCount,
+    const PackageLayout layout = packageLayout(package.info);
+    if (raw.count() != layout.directions)
+        throw Error("packageRgbMse: the raw BTF's direction set differs from the package's");
+    std::vector<std::pair<double, double>> views(size_t(layout.directions));
+    tbb::parallel_for(0, layout.directions,
                       [&](int v) { views[size_t(v)] = viewError(package, layout, raw, v); });
     double sum = 0.0, count = 0.0;
     for (const auto& [s, n] : views) sum += s, count += n;

@@ -1,33 +1,39 @@
-// The raw BTF: 81 x 81 rectified R x R images in linear RGB, with a coverage mask per view.
+// The raw BTF: n x n rectified R x R images (n views x n lights of its direction set) in
+// linear RGB, with a coverage mask per view.
 #pragma once
 
 #include "core/directions.h"
 
+#include <utility>
 #include <vector>
 
 namespace btf {
 
 struct RawBtf {
-    int resolution = 0;  // R: image side in pixels
+    int resolution = 0;       // R: image side in pixels
+    DirectionSet directions;  // the views' and lights' set; n = directions.count()
 
-    // rgb[(((view * 81 + light) * R + y) * R + x) * 3 + c]; row y = 0 is the top (v = 1) row.
+    // rgb[(((view * n + light) * R + y) * R + x) * 3 + c]; row y = 0 is the top (v = 1) row.
     std::vector<float> rgb;
     // mask[(view * R + y) * R + x]: fraction of the pixel's samples that hit the surface, in
     // [0, 1]; 0 = empty. Coverage depends on the view only, not on the light.
     std::vector<float> mask;
 
     RawBtf() = default;
-    explicit RawBtf(int r)
+    explicit RawBtf(int r, DirectionSet set = DirectionSet::thesis())
         : resolution(r),
-          rgb(size_t(kDirectionCount) * kDirectionCount * r * r * 3, 0.0f),
-          mask(size_t(kDirectionCount) * r * r, 0.0f) {}
+          directions(std::move(set)),
+          rgb(size_t(directions.count()) * size_t(directions.count()) * size_t(r) * size_t(r) * 3,
+              0.0f),
+          mask(size_t(directions.count()) * size_t(r) * size_t(r), 0.0f) {}
 
+    int count() const { return directions.count(); }  // n
     size_t pixelCount() const { return size_t(resolution) * resolution; }
     float* image(int view, int light) {
-        return &rgb[(size_t(view) * kDirectionCount + light) * pixelCount() * 3];
+        return &rgb[(size_t(view) * size_t(count()) + size_t(light)) * pixelCount() * 3];
     }
     const float* image(int view, int light) const {
-        return &rgb[(size_t(view) * kDirectionCount + light) * pixelCount() * 3];
+        return &rgb[(size_t(view) * size_t(count()) + size_t(light)) * pixelCount() * 3];
     }
     float* viewMask(int view) { return &mask[size_t(view) * pixelCount()]; }
     const float* viewMask(int view) const { return &mask[size_t(view) * pixelCount()]; }

@@ -34,7 +34,14 @@
 namespace btf {
 
 inline constexpr int kRawBtfVersion = 1;
-inline constexpr int kRawMosaicTiles = 9;  // 9 x 9 = 81 tiles per part
+inline constexpr int kRawMosaicTiles = 9;  // 9 x 9 = 81 tiles per part, the default set
+// Tiles per side of a part's mosaic for n directions: ceil(sqrt(n)) (9 for 81, 13 for 151);
+// tile i at (i % tiles, i / tiles), the tiles past n zero.
+inline int rawMosaicTiles(int direction_count) {
+    int tiles = 1;
+    while (tiles * tiles < direction_count) ++tiles;
+    return tiles;
+}
 
 struct RawBtfInfo {
     std::string scene_json;  // the effective scene (Scene::json dumped), or empty

@@ -99,9 +99,10 @@ struct Tracer::Impl {
     float e0, depth;
     DiffuseModel diffuse_model;
     SpecularModel specular_model;
+    DirectionSet directions;  // the views' and lights' set (btf.directions)
     HeightFieldMesh mesh;
     std::optional<ReliefMap> relief;  // none on a flat field: every normal is +z there
-    // For the 81 lights of the set, where shadow rays can meet something.
+    // For the lights of the set, where shadow rays can meet something.
     std::optional<HorizonBounds> horizon;
     Slot ambient, diffuse, specular;
     float ray_offset;                 // lift of secondary ray origins off the hit's plane
@@ -290,6 +291,7 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
       depth(s.depth),
       diffuse_model(s.diffuse_model),
       specular_model(s.specular_model),
+      directions(s.btf.directions),
       mesh(s.height, s.depth, s.tiled),
       ambient(s.ambient, s.tiled, "ambient"),
       diffuse(s.diffuse, s.tiled, "diffuse"),
@@ -323,9 +325,9 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
     reflects_light =
         e0 > 0.0f && (diffuse_model != DiffuseModel::None || specular_model != SpecularModel::None);
     if (shadows && reflects_light && !mesh.flat()) {
-        std::array<glm::vec3, kDirectionCount> lights;
-        for (int l = 0; l < kDirectionCount; ++l) lights[size_t(l)] = direction(l).vector();
-        horizon.emplace(mesh, lights.data(), kDirectionCount, ray_offset);
+        std::vector<glm::vec3> lights;
+        for (const Direction& d : directions.directions()) lights.push_back(d.vector());
+        horizon.emplace(mesh, lights.data(), int(lights.size()), ray_offset);
     }
 }
 
@@ -404,22 +406,22 @@ const HeightFieldMesh& Tracer::mesh() const {
 namespace {
 
 // The views to trace: all when none are named.
-std::vector<int> requestedViews(const std::vector<int>& named) {
+std::vector<int> requestedViews(const std::vector<int>& named, int count) {
     std::vector<int> views = named;
     if (views.empty())
-        for (int i = 0; i < kDirectionCount; ++i) views.push_back(i);
+        for (int i = 0; i < count; ++i) views.push_back(i);
     for (int v : views)
-        if (v < 0 || v >= kDirectionCount)
-            throw Error("view index " + std::to_string(v) + " out of range");
+        if (v < 0 || v >= count) throw Error("view index " + std::to_string(v) + " out of range");
     return views;
 }
 
-RawBtf emptyRawBtf(int r) {
+RawBtf emptyRawBtf(int r, const DirectionSet& set) {
     RawBtf raw;
     raw.resolution = r;
-    resizeWithHugePages(raw.rgb,
-                        size_t(kDirectionCount) * kDirectionCount * size_t(r) * size_t(r) * 3);
-    resizeWithHugePages(raw.mask, size_t(kDirectionCount) * size_t(r) * size_t(r));
+    raw.directions = set;
+    const size_t n = size_t(set.count());
+    resizeWithHugePages(raw.rgb, n * n * size_t(r) * size_t(r) * 3);
+    resizeWithHugePages(raw.mask, n * size_t(r) * size_t(r));
     return raw;
 }
 
@@ -428,11 +430,12 @@ RawBtf emptyRawBtf(int r) {
 RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
     const Impl& im = *impl_;
     Timer timer;
-    const std::vector<int> views = requestedViews(options.views);
+    const int n = im.directions.count();
+    const std::vector<int> views = requestedViews(options.views, n);
     const int r = im.resolution;
-    RawBtf raw = emptyRawBtf(r);
-    std::array<glm::vec3, kDirectionCount> lights;
-    for (int l = 0; l < kDirectionCount; ++l) lights[size_t(l)] = direction(l).vector();
+    RawBtf raw = emptyRawBtf(r, im.directions);
+    std::vector<glm::vec3> lights;
+    for (const Direction& d : im.directions.directions()) lights.push_back(d.vector());
 
     // Tasks of about 256 pixels: (view, block of rows).
     const int rows_per_task = std::clamp(256 / r, 1, r);
@@ -448,20 +451,20 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
         [&](const tbb::blocked_range<size_t>& range) {
             std::vector<RecordedRay>* record = options.record ? &options.record->local() : nullptr;
             Counters c;
-            std::array<glm::vec3, kDirectionCount> out;
+            std::array<glm::vec3, kMaxDirections> out;
             for (size_t task = range.begin(); task != range.end(); ++task) {
                 const size_t vi = task / size_t(tasks_per_view);
                 const int view = views[vi];
                 const int row0 = int(task % size_t(tasks_per_view)) * rows_per_task;
-                ViewSetup setup = im.viewSetup(direction(view));
+                ViewSetup setup = im.viewSetup(im.directions.direction(view));
                 if (options.horizon && im.horizon) setup.horizon = &*im.horizon;
                 float* mask = raw.viewMask(view);
                 for (int py = row0; py < std::min(r, row0 + rows_per_task); ++py) {
                     for (int px = 0; px < r; ++px) {
                         const size_t pixel = size_t(py) * r + px;
-                        mask[pixel] = im.render_pixel(im, setup, px, py, lights.data(),
-                                                      kDirectionCount, out.data(), c, record);
-                        for (int l = 0; l < kDirectionCount; ++l) {
+                        mask[pixel] = im.render_pixel(im, setup, px, py, lights.data(), n,
+                                                      out.data(), c, record);
+                        for (int l = 0; l < n; ++l) {
                             float* dst = raw.image(view, l) + pixel * 3;
                             dst[0] = out[size_t(l)].x;
                             dst[1] = out[size_t(l)].y;

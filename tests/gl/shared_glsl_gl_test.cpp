@@ -20,6 +20,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace btf {
@@ -540,48 +541,76 @@ TEST_F(SharedGlslGl, ProjectionMatchesRectifyingProjection) {
 }
 
 // ---------------------------------------------------------------------------------------
-// The direction set (directions.glsl): the BTF shaders' azimuth, ringDirection and
-// nearestDirection vs the C++ build, which core/directions.h's nearestDirection is.
+// The direction sets (directions.glsl): the BTF shaders' azimuth, ringDirection and
+// nearestDirection vs the C++ build, which DirectionSet::nearest is, for every named set.
 
-const char* const kDirectionHead = R"(#include "directions.glsl"
-struct Input { vec4 w; };  // xyz the query, w the index of a ring point to compute
-)";
+// The set as a GLSL constant (the runtime uploads the same values in the Btf block).
+std::string ringsConstant(const DirectionSet& set) {
+    const glsl::DirectionRings r = set.shaderRings();
+    std::string s = "const DirectionRings kSet = DirectionRings(vec4[kMaxDirectionRings](";
+    char buffer[128];
+    for (int k = 0; k < kMaxDirectionRings; ++k) {
+        std::snprintf(buffer, sizeof(buffer), "%svec4(%.9g, %.9g, %.9g, %.9g)", k ? ", " : "",
+                      double(r.ring[k].x), double(r.ring[k].y), double(r.ring[k].z),
+                      double(r.ring[k].w));
+        s += buffer;
+    }
+    std::snprintf(buffer, sizeof(buffer), "), ivec4(%d, %d, 0, 0));\n", r.shape.x, r.shape.y);
+    return s + buffer;
+}
+
 const char* const kDirectionBody = R"(
     int index = int(p.w.w);
     int ring = 0;
-    while (ring + 1 < kRingCount && ringStart(ring + 1) <= index) ++ring;
-    outputs[2u * i] = vec4(float(nearestDirection(p.w.xyz)), azimuth(p.w.xyz), 0.0, 0.0);
-    outputs[2u * i + 1u] = vec4(ringDirection(ring, index - ringStart(ring)), 0.0);
+    while (ring + 1 < kSet.shape.x && int(kSet.ring[ring + 1].w) <= index) ++ring;
+    outputs[2u * i] = vec4(float(nearestDirection(kSet, p.w.xyz)), azimuth(p.w.xyz), 0.0, 0.0);
+    outputs[2u * i + 1u] =
+        vec4(ringDirection(kSet, ring, index - int(kSet.ring[ring].w)), 0.0);
 )";
 
-TEST_F(SharedGlslGl, DirectionsMatchCpp) {
+std::vector<vec4> directionQueries(const DirectionSet& set) {
     std::mt19937 rng(26);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     std::vector<vec4> inputs;
+    const int count = set.count();
     for (int n = 0; n < 16384; ++n) {
         vec3 w = randomUnit(rng);
-        if (n < kDirectionCount) w = direction(n).vector();         // the set itself
+        if (n < count) w = set.direction(n).vector();               // the set itself
         if (n % 5 == 1) w *= 0.01f + 100.0f * unit(rng);            // any length
         if (n % 7 == 2) w = vec3(1e-13f * w.x, 1e-13f * w.y, w.z);  // (all but) vertical
         if (n % 11 == 3) {
             // half-way between two points of a ring in azimuth: a tie
-            const int ring = 1 + n % 5, count = glsl::ringPhiCount(ring);
-            const float phi = 2.0f * kPi * (float(n % count) + 0.5f) / float(count);
-            w = sphericalDirection(radians(17.0f * float(ring)), phi);
+            const int ring = 1 + n % (set.ringCount() - 1);
+            const DirectionRing& r = set.rings()[size_t(ring)];
+            const float phi = radians(r.phi_offset_degrees) +
+                              2.0f * kPi * (float(n % r.phi_count) + 0.5f) / float(r.phi_count);
+            w = sphericalDirection(radians(r.theta_degrees), phi);
         }
-        inputs.emplace_back(w, float(n % kDirectionCount));
+        inputs.emplace_back(w, float(n % count));
     }
-    const std::vector<vec4> gpu =
-        test::runComputeShader(*context_, "directions_test",
-                               test::computeShader(kDirectionHead, kDirectionBody), inputs, 2);
+    return inputs;
+}
+
+class DirectionsGl : public test::GlContextTest,
+                     public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(DirectionsGl, MatchCpp) {
+    const DirectionSet set = DirectionSet::named(GetParam());
+    const glsl::DirectionRings rings = set.shaderRings();
+    const std::vector<vec4> inputs = directionQueries(set);
+    const std::string head =
+        "#include \"directions.glsl\"\n" + ringsConstant(set) +
+        "struct Input { vec4 w; };  // xyz the query, w a ring point's index\n";
+    const std::vector<vec4> gpu = test::runComputeShader(
+        *context_, "directions_test", test::computeShader(head.c_str(), kDirectionBody), inputs, 2);
     long index_differing = 0, index_failures = 0, azimuth_differing = 0, point_differing = 0;
     double worst_tie = 0.0, worst_azimuth = 0.0, worst_point = 0.0;
     for (size_t n = 0; n < inputs.size(); ++n) {
         const vec3 w(inputs[n]);
         const int index = int(inputs[n].w);
         int ring = 0;
-        while (ring + 1 < glsl::kRingCount && glsl::ringStart(ring + 1) <= index) ++ring;
-        const vec3 point = glsl::ringDirection(ring, index - glsl::ringStart(ring));
+        while (ring + 1 < set.ringCount() && set.ringStart(ring + 1) <= index) ++ring;
+        const vec3 point = glsl::ringDirection(rings, ring, index - set.ringStart(ring));
         for (int c = 0; c < 3; ++c) {
             if (sameBits(point[c], gpu[2 * n + 1][c])) continue;
             ++point_differing;
@@ -592,14 +621,14 @@ TEST_F(SharedGlslGl, DirectionsMatchCpp) {
             ++azimuth_differing;
             worst_azimuth = std::max(worst_azimuth, double(std::abs(phi - gpu[2 * n].y)));
         }
-        const int cpu = nearestDirection(w), out = int(gpu[2 * n].x);
-        ASSERT_EQ(cpu, glsl::nearestDirection(w));
-        ASSERT_TRUE(out >= 0 && out < kDirectionCount) << "input " << n;
+        const int cpu = set.nearest(w), out = int(gpu[2 * n].x);
+        ASSERT_EQ(cpu, glsl::nearestDirection(rings, w));
+        ASSERT_TRUE(out >= 0 && out < set.count()) << "input " << n;
         if (cpu == out) continue;
         ++index_differing;
         // Either answer of a tie: how much closer the C++ pick is, relative to |w|.
         const double tie =
-            (glm::dot(w, direction(cpu).vector()) - glm::dot(w, direction(out).vector())) /
+            (glm::dot(w, set.direction(cpu).vector()) - glm::dot(w, set.direction(out).vector())) /
             glm::length(w);
         worst_tie = std::max(worst_tie, std::abs(tie));
         // Tolerance: llvmpipe's sin, cos and atan are not the C library's: the ring points
@@ -611,10 +640,11 @@ TEST_F(SharedGlslGl, DirectionsMatchCpp) {
         }
     }
     std::printf(
-        "directions: %zu queries; nearestDirection differs %ld times, worst tie %.3g; azimuth "
-        "differs %ld times, worst %.3g rad; ring points differ in %ld components, worst %.3g\n",
-        inputs.size(), index_differing, worst_tie, azimuth_differing, worst_azimuth,
-        point_differing, worst_point);
+        "directions %s: %zu queries; nearestDirection differs %ld times, worst tie %.3g; "
+        "azimuth differs %ld times, worst %.3g rad; ring points differ in %ld components, "
+        "worst %.3g\n",
+        set.name().c_str(), inputs.size(), index_differing, worst_tie, azimuth_differing,
+        worst_azimuth, point_differing, worst_point);
     EXPECT_EQ(index_failures, 0);
     // GLSL 4.50 leaves the precision of sin, cos and atan undefined. The ring points: a few
     // ulps of 1 (2^-20). The azimuth: llvmpipe's atan is a polynomial good to a few 1e-6 rad,
@@ -622,6 +652,14 @@ TEST_F(SharedGlslGl, DirectionsMatchCpp) {
     EXPECT_LE(worst_point, 0x1p-20);
     EXPECT_LE(worst_azimuth, 0x1p-17);
 }
+
+INSTANTIATE_TEST_SUITE_P(Sets, DirectionsGl, ::testing::ValuesIn(DirectionSet::knownNames()),
+                         [](const auto& info) {
+                             std::string n = info.param;
+                             for (char& c : n)
+                                 if (c == '-') c = '_';
+                             return n;
+                         });
 
 }  // namespace
 }  // namespace btf
