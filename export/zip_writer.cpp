@@ -43,4 +43,49 @@ void writeZip(const std::filesystem::path& zip, const std::filesystem::path& roo
     file.commit();
 }
 
+namespace {
+
+// An archive opened for reading, closed on every path out.
+struct ZipReader {
+    explicit ZipReader(const std::filesystem::path& zip) : path(zip) {
+        int code = 0;
+        archive = zip_open(zip.c_str(), ZIP_RDONLY, &code);
+        if (!archive) throw Error(zip.string() + ": not a readable zip file");
+    }
+    ~ZipReader() { zip_discard(archive); }
+    ZipReader(const ZipReader&) = delete;
+    ZipReader& operator=(const ZipReader&) = delete;
+    const std::filesystem::path& path;
+    zip_t* archive = nullptr;
+};
+
+}  // namespace
+
+std::vector<std::string> zipEntryNames(const std::filesystem::path& zip) {
+    ZipReader reader(zip);
+    std::vector<std::string> names;
+    const zip_int64_t count = zip_get_num_entries(reader.archive, 0);
+    for (zip_int64_t i = 0; i < count; ++i) {
+        const char* name = zip_get_name(reader.archive, zip_uint64_t(i), ZIP_FL_ENC_GUESS);
+        if (!name) throw Error(zip.string() + ": " + zipMessage(reader.archive));
+        names.push_back(name);
+    }
+    return names;
+}
+
+std::string zipEntry(const std::filesystem::path& zip, const std::string& name) {
+    ZipReader reader(zip);
+    zip_stat_t stat;
+    if (zip_stat(reader.archive, name.c_str(), 0, &stat) != 0 || !(stat.valid & ZIP_STAT_SIZE))
+        throw Error(zip.string() + ": no entry " + name);
+    zip_file_t* file = zip_fopen(reader.archive, name.c_str(), 0);
+    if (!file) throw Error(zip.string() + ": cannot open " + name);
+    std::string bytes(size_t(stat.size), '\0');
+    const zip_int64_t read = zip_fread(file, bytes.data(), stat.size);
+    zip_fclose(file);
+    if (read < 0 || zip_uint64_t(read) != stat.size)
+        throw Error(zip.string() + ": cannot read " + name);
+    return bytes;
+}
+
 }  // namespace btf

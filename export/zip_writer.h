@@ -1,4 +1,5 @@
-// A zip file of files from a folder (libzip), written atomically (core/atomic_file.h).
+// A zip file of files from a folder (libzip), written atomically (core/atomic_file.h), and
+// what one holds.
 #pragma once
 
 #include <filesystem>
@@ -12,5 +13,9 @@ namespace btf {
 // was.
 void writeZip(const std::filesystem::path& zip, const std::filesystem::path& root,
               const std::vector<std::string>& names);
+
+// The entry names of `zip`, in its order, and one entry's bytes. Throw Error naming the file.
+std::vector<std::string> zipEntryNames(const std::filesystem::path& zip);
+std::string zipEntry(const std::filesystem::path& zip, const std::string& name);
 
 }  // namespace btf

@@ -3,6 +3,7 @@
 #   tests/gl/*_test.cpp                              label gl   (headless EGL on Mesa)
 #   tests/e2e/*_test.cpp                             label e2e
 #   tests/slurm/*_test.cpp                           label slurm (a one-node cluster; root)
+#   tests/export/*_test.cpp                          label unit (btf-export)
 # A file named *_slow_test.cpp also gets the label slow.
 function(btf_add_tests folder label)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
@@ -25,6 +26,11 @@ endfunction()
 btf_add_tests(core unit btf::core)
 btf_add_tests(synth unit btf::synth)
 btf_add_tests(slurm slurm btf::synth)
+# tests/export: the btf-export library (label unit); export_cli_test.cpp runs the binary.
+btf_add_tests(export unit btf::export)
+if(TARGET test_export_export_cli_test)
+  add_dependencies(test_export_export_cli_test btf-export)
+endif()
 if(TARGET btf_runtime)
   btf_add_tests(gl gl btf::runtime)
   # viewer_test.cpp and view_cli_test.cpp run the btf-view binary (window and headless)
