@@ -15,11 +15,10 @@
 namespace btf {
 namespace {
 
-// The one place the exported directions come from, so a package or raw BTF that carries its
-// own direction set changes only this function.
-std::vector<ExportDirection> exportDirections() {
+// The one place the exported directions come from: the set the raw BTF or package carries.
+std::vector<ExportDirection> exportDirections(const DirectionSet& set) {
     std::vector<ExportDirection> out;
-    for (int i = 0; i < kDirectionCount; ++i) out.push_back({direction(i).theta, direction(i).phi});
+    for (const Direction& d : set.directions()) out.push_back({d.theta, d.phi});
     return out;
 }
 
@@ -39,7 +38,7 @@ ExportInput sniffInput(const std::filesystem::path& path) {
 }
 
 void reconstructAll(const Package& package, RawBtf& out) {
-    const int n = kDirectionCount;
+    const int n = out.count();
     Progress progress("reconstruct", size_t(n));
     tbb::parallel_for(0, n, [&](int view) {
         for (int light = 0; light < n; ++light) {
@@ -63,11 +62,11 @@ ExportSource loadExportSource(const std::filesystem::path& path) {
         source.scene_json = info.scene_json;
     } else {
         const Package package = readPackage(path);
-        source.btf = RawBtf(package.info.resolution);
+        source.btf = RawBtf(package.info.resolution, package.info.directionSet());
         source.scene_json = package.info.scene_json;
         reconstructAll(package, source.btf);
     }
-    source.directions = exportDirections();
+    source.directions = exportDirections(source.btf.directions);
     return source;
 }
 

@@ -22,7 +22,7 @@ struct ExportDirection {
 struct ExportSource {
     ExportInput input = ExportInput::Raw;
     RawBtf btf;  // linear RGB; for a package the reconstruction, its mask all covered
-    std::vector<ExportDirection> directions;  // views and lights alike, index order
+    std::vector<ExportDirection> directions;  // btf.directions: views and lights, index order
     std::string scene_json;                   // the effective scene, for people
 
     int resolution() const { return btf.resolution; }

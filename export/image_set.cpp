@@ -18,7 +18,7 @@
 namespace btf {
 namespace {
 
-constexpr float kDegreesPerRadian = 57.29577951308232f;
+constexpr double kDegreesPerRadian = 57.29577951308232;
 
 // A folder beside the output that is removed with everything in it unless it was renamed
 // onto the output.
@@ -135,15 +135,21 @@ uint64_t folderBytes(const std::filesystem::path& root, const std::vector<std::s
     return bytes;
 }
 
+// Whole degrees, halves away from zero (UBO2014's 23.5 degree ring is 024): the float
+// radians are first rounded to a thousandth of a degree, so 23.5 does not come out 23.4999.
+long wholeDegrees(float radians) {
+    const double degrees = std::round(double(radians) * kDegreesPerRadian * 1000.0) / 1000.0;
+    return std::lround(degrees);
+}
+
 }  // namespace
 
 int nameDegreesTheta(const ExportDirection& d) {
-    return int(std::lround(d.theta * kDegreesPerRadian));
+    return int(wholeDegrees(d.theta));
 }
 
 int nameDegreesPhi(const ExportDirection& d) {
-    const long degrees = std::lround(d.phi * kDegreesPerRadian);
-    return int(((degrees % 360) + 360) % 360);
+    return int(((wholeDegrees(d.phi) % 360) + 360) % 360);
 }
 
 std::string imageSetName(const ImageSetOptions& options, const ExportDirection& view,

@@ -33,8 +33,9 @@ struct ImageSetResult {
     double seconds = 0.0;
 };
 
-// A direction's angles as a name holds them: whole degrees, rounded to nearest, phi in
-// [0, 360) (a phi that rounds to 360 is 0).
+// A direction's angles as a name holds them: whole degrees, rounded to nearest with halves
+// away from zero (UBO2014's 23.5 degree ring names 024), phi in [0, 360) (a phi that rounds
+// to 360 is 0).
 int nameDegreesTheta(const ExportDirection& d);
 int nameDegreesPhi(const ExportDirection& d);
 

@@ -118,6 +118,40 @@ TEST(BonnBtf, LowRankBtfComesBackExactlyInTheReadersPixelOrder) {
     EXPECT_LE(worst, 1e-5f * largest);
 }
 
+TEST(BonnBtf, EveryDirectionSetGoesThroughTheFile) {
+    for (const std::string& name : DirectionSet::knownNames()) {
+        SCOPED_TRACE(name);
+        const DirectionSet set = DirectionSet::named(name);
+        // Rank 2 per channel: a smooth texture times an ABRDF-like function, plus a constant.
+        ExportSource source;
+        source.btf = RawBtf(kR, set);
+        for (const Direction& d : set.directions()) source.directions.push_back({d.theta, d.phi});
+        const int n = set.count();
+        for (int v = 0; v < n; ++v)
+            for (int l = 0; l < n; ++l)
+                for (int p = 0; p < kR * kR; ++p)
+                    for (int c = 0; c < 3; ++c)
+                        source.btf.image(v, l)[p * 3 + c] =
+                            0.1f * float(c + 1) + std::cos(0.3f * float(p + c)) *
+                                                      std::cos(set.direction(l).theta) *
+                                                      (1.0f + 0.5f * std::sin(float(v)));
+        BonnExportOptions options;
+        options.components = 2;
+        const BonnExport result = exportBonn(source, options);
+        const BonnBtf btf = parse(fileBytes(result.btf));
+        ASSERT_EQ(btf.views.size(), size_t(n));
+        ASSERT_EQ(btf.lights.size(), size_t(n));
+        for (int i = 0; i < n; ++i) {
+            EXPECT_EQ(btf.views[size_t(i)][0], set.direction(i).theta);
+            EXPECT_EQ(btf.lights[size_t(i)][1], set.direction(i).phi);
+        }
+        // Two components hold a rank-2 BTF: what is left is float rounding (values near 1).
+        for (int c = 0; c < 3; ++c) EXPECT_LT(result.mse[size_t(c)], 1e-10);
+        const float want = source.btf.image(n - 1, n / 2)[(5 * kR + 3) * 3 + 2];
+        EXPECT_NEAR(bonnValue(btf, 2, n - 1, n / 2, 3, 5), want, 1e-5f);
+    }
+}
+
 TEST(BonnBtf, BytesSitWhereThePublicReadersReadThem) {
     BonnExportOptions options;
     options.components = 2;

@@ -68,6 +68,29 @@ TEST(ImageSetNames, AreTheDatasetsNamesInWholeDegrees) {
     EXPECT_EQ(nameDegreesTheta({1.4835299f, 0.0f}), 85);  // 85 degrees in float radians
 }
 
+TEST(ImageSetNames, EveryKnownDirectionSetNamesEachImageOnce) {
+    for (const std::string& name : DirectionSet::knownNames()) {
+        SCOPED_TRACE(name);
+        const DirectionSet set = DirectionSet::named(name);
+        std::vector<ExportDirection> d;
+        for (const Direction& dir : set.directions()) d.push_back({dir.theta, dir.phi});
+        std::set<std::string> names;
+        for (const auto& view : d)
+            for (const auto& light : d) names.insert(imageSetName({}, view, light));
+        EXPECT_EQ(names.size(), d.size() * d.size());
+        // Each name's angles lead back to its direction: whole degrees are within half a
+        // degree (0.51: UBO2014's halves sit at exactly 0.5, plus float's rounding).
+        for (size_t i = 0; i < d.size(); ++i) {
+            const int found =
+                set.find(float(nameDegreesTheta(d[i])), float(nameDegreesPhi(d[i])), 0.51f);
+            EXPECT_EQ(found, int(i)) << nameDegreesTheta(d[i]) << " " << nameDegreesPhi(d[i]);
+        }
+    }
+    // UBO2014's half-degree rings round away from zero.
+    const Direction d = DirectionSet::ubo2014().direction(DirectionSet::ubo2014().ringStart(2));
+    EXPECT_EQ(nameDegreesTheta({d.theta, d.phi}), 24);
+}
+
 TEST(ImageSetExport, UtiaPngHoldsEveryImageWithinHalfAnSrgbCode) {
     const auto out = test::tempDir("utia") / "set";
     const ImageSetResult result = writeImageSet(source(), {}, out);
