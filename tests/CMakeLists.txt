@@ -48,6 +48,11 @@ add_test(NAME Build.SynthLinksNoGl
          COMMAND sh -c "readelf -d \"$<TARGET_FILE:btf-synth>\" | grep NEEDED | grep -iE 'libGL|libEGL|glfw|libOpenGL' && exit 1 || exit 0")
 set_tests_properties(Build.SynthLinksNoGl PROPERTIES LABELS unit)
 
+# btf-export links the synthesizer's library and libzip, no GL either.
+add_test(NAME Build.ExportLinksNoGl
+         COMMAND sh -c "readelf -d \"$<TARGET_FILE:btf-export>\" | grep NEEDED | grep -iE 'libGL|libEGL|glfw|libOpenGL' && exit 1 || exit 0")
+set_tests_properties(Build.ExportLinksNoGl PROPERTIES LABELS unit)
+
 # btf-check is headless: it links the runtime library, never the viewer's GLFW or ImGui. GLFW
 # is a shared library (readelf NEEDED); Debian's ImGui is static, so its symbols are looked
 # for in the binary, after making sure the binary has symbols to look through.
