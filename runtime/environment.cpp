@@ -101,6 +101,11 @@ void EnvironmentLighting::update(const std::shared_ptr<const Environment>& envir
         throw Error(
             "--environment: the package was synthesized with light.intensity 0, so its BTF "
             "holds no reflectance to light with the environment");
+    // The fold and the relief renderer's sky sum over the default set's 81 lights.
+    if (!textures_.info().directionSet().isThesis())
+        throw Error("--environment: folding a sky onto the direction set " +
+                    textures_.info().directionSet().name() +
+                    " is not supported (only the default ecke2012-81)");
     current_ = environment;
     current_rotation_ = environment->rotation();
     fold();

@@ -12,6 +12,7 @@
 #include "synth/content_hash.h"
 #include "synth/env_trace.h"
 #include "synth/estimate.h"
+#include "synth/import.h"
 #include "synth/memory_model.h"
 #include "synth/merge.h"
 #include "synth/raw_io.h"
@@ -26,6 +27,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -79,9 +81,10 @@ void writeStats(const std::string& path, const json& stats) {
 
 // What the arguments ask for, checked before any work.
 struct Plan {
-    bool image_mode = false;  // --image: one rectified image
-    bool from_raw = false;    // --from-raw: stage 2 only
-    bool package = false;     // -o NAME.btf.exr
+    bool image_mode = false;   // --image: one rectified image
+    bool from_raw = false;     // --from-raw: stage 2 only
+    bool from_images = false;  // --from-images: a measured image set, then stage 2
+    bool package = false;      // -o NAME.btf.exr
     std::optional<std::pair<Direction, Direction>> pair;
     std::optional<Share> slice;  // --views I/N: that slice into a partial raw BTF
     bool merge = false;          // btf-synth merge: the parts instead of tracing
@@ -102,8 +105,29 @@ void planShares(const Arguments& a, Plan& plan) {
         throw Error("merge needs -o NAME.btf.exr and excludes --image and --from-raw");
 }
 
+// --from-images replaces the scene and the tracing; --height needs it.
+void planImport(const Arguments& a, Plan& plan) {
+    plan.from_images = !a.from_images.empty();
+    if (!a.height.empty() && !plan.from_images) throw Error("--height needs --from-images PATH");
+    if (!plan.from_images) return;
+    if (!a.scene.empty())
+        throw Error("--from-images builds its own scene: give no SCENE.json (--set still applies)");
+    if (a.output.empty()) throw Error("--from-images needs -o NAME.btf.exr");
+    if (!a.image.empty() || !a.from_raw.empty() || !a.views.empty() || a.dry_run)
+        throw Error("--from-images excludes --image, --from-raw, --views and --dry-run");
+}
+
 Plan planRun(const Arguments& a) {
     Plan plan;
+    planImport(a, plan);
+    if (plan.from_images) {
+        plan.package = true;
+        requireOutputFolder(a.output, "-o");
+        if (!a.raw_out.empty()) requireOutputFolder(a.raw_out, "--raw-out");
+        if (!a.stats.empty()) requireOutputFolder(a.stats, "--stats");
+        return plan;
+    }
+    if (a.scene.empty()) throw Error("a SCENE.json is required (or --from-images PATH)");
     plan.image_mode = !a.image.empty();
     plan.from_raw = !a.from_raw.empty();
     if (plan.image_mode && (plan.from_raw || !a.raw_out.empty()))
@@ -311,9 +335,46 @@ void applyProcessSettings(const Arguments& a, ProcessSettings& settings) {
     setLogFormat(a.log_format == "json" ? LogFormat::Json : LogFormat::Text);
 }
 
+// The scene of an imported image set: a plane of the images' resolution and direction set
+// (flat: depth 0), or the --height map's surface at the scene default depth; then --set.
+Scene importedScene(const Arguments& a, const RawBtf& raw) {
+    json doc = {{"version", 1},
+                {"name", fs::path(a.output).stem().stem().string()},
+                {"depth", a.height.empty() ? 0.0 : 0.1},
+                {"btf", {{"resolution", raw.resolution}}}};
+    doc["height"] = a.height.empty() ? json{{"generator", "plane"}, {"size", 2}}
+                                     : json{{"file", fs::absolute(a.height).string()}};
+    const auto& known = DirectionSet::knownNames();
+    if (std::find(known.begin(), known.end(), raw.directions.name()) != known.end())
+        doc["btf"]["directions"] = raw.directions.name();
+    Scene scene = sceneFromJson(doc, fs::current_path(), a.sets);
+    if (scene.btf.resolution != raw.resolution)
+        throw Error("--from-images: the images are " + std::to_string(raw.resolution) +
+                    " pixels wide; btf.resolution cannot change that");
+    scene.btf.directions = raw.directions;
+    return scene;
+}
+
+void runImport(const Arguments& a, const Plan& plan, json& stats) {
+    Timer total, stage;
+    stats["mode"] = "from-images";
+    const RawBtf raw = importImageSet(a.from_images);
+    stats["seconds"]["read_images"] = stage.seconds();
+    const Scene scene = importedScene(a, raw);
+    logInfo("btf-synth: read " + std::to_string(raw.count() * raw.count()) + " images of " +
+            std::to_string(raw.resolution) + " x " + std::to_string(raw.resolution) +
+            " pixels, direction set " + raw.directions.name());
+    stats["content_hash"] = contentHash(scene);
+    stats["sizes"]["raw_btf_bytes"] = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
+    stats["sizes"]["resolution"] = raw.resolution;
+    writeRunOutputs(a, plan, scene, raw, stats);
+    stats["seconds"]["total"] = total.seconds();
+}
+
 void run(const Arguments& a, json& stats) {
     Timer total;
     const Plan plan = planRun(a);
+    if (plan.from_images) return runImport(a, plan, stats);
     const Scene scene = loadRunScene(a, stats);
     stats["content_hash"] = contentHash(scene);
     if (checkBeforeWork(a, plan, scene, stats)) return;
@@ -420,8 +481,14 @@ int runSynth(int argc, char** argv) {
         "btf-synth batch / merge --help for the batch commands",
         "btf-synth"};
     Arguments a;
-    app.add_option("scene", a.scene, "scene file (JSON, version 1)")->required();
+    app.add_option("scene", a.scene, "scene file (JSON, version 1); none with --from-images");
     app.add_option("-o,--output", a.output, "NAME.btf.exr package, or IMG.exr with --image");
+    app.add_option("--from-images", a.from_images,
+                   "a measured image set (UBO2003/ATRIUM zip or folder of JPEGs, UTIA folder of "
+                   "PNG/EXR) instead of a scene")
+        ->type_name("PATH");
+    app.add_option("--height", a.height, "with --from-images: the surface's height map")
+        ->type_name("FILE");
     app.add_option("--raw-out", a.raw_out,
                    "keep the raw BTF in RAW.exr (multi-part EXR, see synth/raw_io.h)");
     app.add_option("--from-raw", a.from_raw,
@@ -438,6 +505,10 @@ int runSynth(int argc, char** argv) {
     addSceneOptions(app, a);
     if (const std::optional<int> stop = parseCommandLine(app, argc, argv, "btf-synth"))
         return *stop;
+    if (a.scene.empty() && a.from_images.empty()) {
+        std::fprintf(stderr, "btf-synth: scene is required (or --from-images PATH)\n");
+        return 2;
+    }
     return execute(a);
 }
 

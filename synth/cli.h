@@ -7,6 +7,8 @@
 //   btf-synth SCENE.json --views I/N --raw-out PART.exr       slice I of N of the views
 //   btf-synth merge SCENE.json PART.exr... -o NAME.btf.exr    the slices, then stage 2
 //   btf-synth batch SCENE.json... -o DIR                      many scenes (synth/batch.h)
+//   btf-synth --from-images PATH [--height FILE] -o NAME.btf.exr   a measured image set
+//                                                             (synth/import.h), then stage 2
 // Options: --set KEY=VALUE (repeatable), --seed N (= --set btf.seed=N, applied last),
 // --threads N, --stats STATS.json, --dry-run, --max-memory BYTES, --log-format text|json,
 // -q (quiet), -v (verbose).
@@ -36,6 +38,8 @@ struct SynthArguments {
     std::string output;
     std::string raw_out;
     std::string from_raw;
+    std::string from_images;  // --from-images: a folder or zip of measured images
+    std::string height;       // --height: the imported surface's height map
     std::string image;
     std::string views;               // --views I/N
     std::vector<std::string> parts;  // merge: the partial raw BTFs

@@ -25,13 +25,12 @@ constexpr int kCalibrationResolution = 16;
 // the most the maps can hold), the rest from the scene.
 uint64_t packageBytes(const Scene& scene) {
     const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);
-    const PackageLayout layout = packageLayout(sizes, scene.btf.components);
+    const int n = scene.btf.directions.count();
+    const PackageLayout layout = packageLayout(sizes, scene.btf.components, n);
     const auto texels = [](int w, int h, int c) { return uint64_t(w) * uint64_t(h) * c * 4; };
     uint64_t bytes = texels(layout.eigen_size.x, layout.eigen_size.y, 4) +
-                     texels(layout.weight_size.x, layout.weight_size.y, 4) +
-                     texels(kDirectionCount, kDirectionCount, 3) +
-                     2 * texels(kIndexMapWidth, kIndexMapHeight, 3) +
-                     texels(2, kDirectionCount, 3) +
+                     texels(layout.weight_size.x, layout.weight_size.y, 4) + texels(n, n, 3) +
+                     2 * texels(kIndexMapWidth, kIndexMapHeight, 3) + texels(2, n, 3) +
                      texels(scene.height.width, scene.height.height, 4);
     for (const Texture* t : {&scene.ambient, &scene.diffuse, &scene.specular})
         bytes += texels(t->image.width, t->image.height, t == &scene.ambient ? 3 : 4);
@@ -124,12 +123,12 @@ RunEstimate estimateRun(const Scene& scene) {
         size_t(tbb::this_task_arena::max_concurrency()),
         tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
     e.seconds = e.seconds_setup + e.seconds_trace + e.seconds_stage2;
-    e.primary_rays =
-        uint64_t(kDirectionCount) * uint64_t(r) * uint64_t(r) * uint64_t(scene.btf.spp);
+    const uint64_t n = uint64_t(scene.btf.directions.count());
+    e.primary_rays = n * uint64_t(r) * uint64_t(r) * uint64_t(scene.btf.spp);
     e.peak_memory_bytes = estimatePeakMemory(scene);
     e.package_bytes = packageBytes(scene);
-    const uint64_t side = uint64_t(kRawMosaicTiles) * uint64_t(r);
-    e.raw_file_bytes = side * side * (1 + 3 * uint64_t(kDirectionCount)) * 4;
+    const uint64_t side = uint64_t(rawMosaicTiles(int(n))) * uint64_t(r);
+    e.raw_file_bytes = side * side * (1 + 3 * n) * 4;
     e.calibration_seconds = timer.seconds();
     return e;
 }

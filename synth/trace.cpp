@@ -430,8 +430,8 @@ RawBtf emptyRawBtf(int r, const DirectionSet& set) {
 RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
     const Impl& im = *impl_;
     Timer timer;
-    const int n = im.directions.count();
-    const std::vector<int> views = requestedViews(options.views, n);
+    const int lights_count = im.directions.count();
+    const std::vector<int> views = requestedViews(options.views, lights_count);
     const int r = im.resolution;
     RawBtf raw = emptyRawBtf(r, im.directions);
     std::vector<glm::vec3> lights;
@@ -462,9 +462,9 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
                 for (int py = row0; py < std::min(r, row0 + rows_per_task); ++py) {
                     for (int px = 0; px < r; ++px) {
                         const size_t pixel = size_t(py) * r + px;
-                        mask[pixel] = im.render_pixel(im, setup, px, py, lights.data(), n,
-                                                      out.data(), c, record);
-                        for (int l = 0; l < n; ++l) {
+                        mask[pixel] = im.render_pixel(im, setup, px, py, lights.data(),
+                                                      lights_count, out.data(), c, record);
+                        for (int l = 0; l < lights_count; ++l) {
                             float* dst = raw.image(view, l) + pixel * 3;
                             dst[0] = out[size_t(l)].x;
                             dst[1] = out[size_t(l)].y;

@@ -1,0 +1,186 @@
+// --from-images (synth/import.h): an image set written here from a traced raw BTF (8-bit sRGB
+// PNG, UTIA names) imports into a package whose BTF parts equal stage 2's output on the same
+// 8-bit values exactly, and the original's within 8-bit quantization; the four refusals name
+// the file.
+#include "synth/import.h"
+#include "core/directions.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/math.h"
+#include "core/package.h"
+#include "core/package_storage.h"
+#include "core/scene.h"
+#include "synth/cli.h"
+#include "synth/stage2.h"
+#include "synth/trace.h"
+#include "test_util.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace btf {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Original {
+    Scene scene;
+    RawBtf raw;  // as traced
+};
+
+// Tiled V-grooves (no empty border: coverage 1, as an image set has) at 16^2 in the
+// UBO2003 set, Lambert 0.5 (values below 1: no clipping in 8 bits).
+const Original& original() {
+    static const Original o = [] {
+        Original r;
+        r.scene = loadScene(
+            test::sourcePath("scenes/vgroove.json"),
+            {"btf.spp=1", "height.size=32", "btf.resolution=16", "btf.directions=ubo2003-81"});
+        TraceOptions options;
+        options.progress = false;
+        r.raw = traceBtf(r.scene, options);
+        return r;
+    }();
+    return o;
+}
+
+std::string utiaName(const DirectionSet& set, int view, int light, const char* extension) {
+    const Direction v = set.direction(view), l = set.direction(light);
+    char name[64];
+    std::snprintf(name, sizeof(name), "tl%03d_pl%03d_tv%03d_pv%03d.%s",
+                  int(std::lround(degrees(l.theta))), int(std::lround(degrees(l.phi))),
+                  int(std::lround(degrees(v.theta))), int(std::lround(degrees(v.phi))), extension);
+    return name;
+}
+
+void writePng(const fs::path& file, const float* rgb, int r, RawBtf* decoded, int view, int light) {
+    std::vector<unsigned char> codes(size_t(r) * r * 3);
+    for (size_t i = 0; i < codes.size(); ++i) {
+        codes[i] = (unsigned char)std::lround(srgbEncode(rgb[i]) * 255.0f);
+        if (decoded) decoded->image(view, light)[i] = srgb8Value(codes[i]);
+    }
+    auto out = OIIO::ImageOutput::create(file.string());
+    ASSERT_TRUE(out);
+    ASSERT_TRUE(out->open(file.string(), OIIO::ImageSpec(r, r, 3, OIIO::TypeDesc::UINT8)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, codes.data()));
+    ASSERT_TRUE(out->close());
+}
+
+// The whole set into `folder`; the decoded codes into `decoded` when given.
+fs::path writeSet(const std::string& name, RawBtf* decoded) {
+    const fs::path folder = test::tempDir("import_" + name);
+    const RawBtf& raw = original().raw;
+    for (int v = 0; v < raw.count(); ++v)
+        for (int l = 0; l < raw.count(); ++l)
+            writePng(folder / utiaName(raw.directions, v, l, "png"), raw.image(v, l),
+                     raw.resolution, decoded, v, l);
+    return folder;
+}
+
+std::string importError(const fs::path& folder) {
+    SynthArguments a;
+    a.from_images = folder.string();
+    a.output = (test::tempDir("import_out") / "refused.btf.exr").string();
+    const nlohmann::json stats = runScene(a);
+    return stats["error"].is_null() ? "" : stats["error"].get<std::string>();
+}
+
+TEST(Import, ImageSetRoundTripsThroughStageTwo) {
+    const Original& o = original();
+    RawBtf quantized = o.raw;  // the 8-bit sRGB codes of the written images, decoded
+    const fs::path folder = writeSet("roundtrip", &quantized);
+    const fs::path imported = test::tempDir("import_out") / "imported.btf.exr";
+    ASSERT_EQ(runSynth({"--from-images", folder.string(), "-o", imported.string(), "-q"}), 0);
+    const Package got = readPackage(imported);
+    EXPECT_EQ(got.info.directionSet(), DirectionSet::ubo2003());
+    EXPECT_EQ(got.info.resolution, 16);
+
+    // Stage 2 on the same 8-bit values: the BTF parts are the same bits.
+    const fs::path same = test::tempDir("import_out") / "quantized.btf.exr";
+    Stage2Options options;
+    options.measure_errors = false;
+    runStage2(quantized, o.scene, same, options);
+    const Package expected = readPackage(same);
+    EXPECT_EQ(got.eigen.data, expected.eigen.data);
+    EXPECT_EQ(got.weight.data, expected.weight.data);
+    EXPECT_EQ(got.mean.data, expected.mean.data);
+
+    // The original's stage 2 output: apart by what 8 bits lose. The reconstructions differ by
+    // the quantization noise as the truncated PCA passes it on: its RMS is at most the noise's
+    // (a projection does not lengthen it), doubled for the basis that moves with the noise.
+    const fs::path first = test::tempDir("import_out") / "original.btf.exr";
+    runStage2(o.raw, o.scene, first, options);
+    const Package reference = readPackage(first);
+    double noise = 0.0, apart = 0.0, count = 0.0;
+    for (size_t i = 0; i < o.raw.rgb.size(); ++i) {
+        const double d = double(o.raw.rgb[i]) - double(quantized.rgb[i]);
+        noise += d * d;
+    }
+    noise = std::sqrt(noise / double(o.raw.rgb.size()));
+    for (int view : {0, 7, 30, 60, 80})
+        for (int light : {0, 12, 40, 75}) {
+            const Image a = reconstructImage(got, view, light),
+                        b = reconstructImage(reference, view, light);
+            for (size_t i = 0; i < a.data.size(); ++i) {
+                const double d = double(a.data[i]) - double(b.data[i]);
+                apart += d * d;
+                count += 1.0;
+            }
+        }
+    apart = std::sqrt(apart / count);
+    std::printf("8-bit noise RMS %.3g, reconstructions apart RMS %.3g\n", noise, apart);
+    EXPECT_GT(noise, 0.0);
+    EXPECT_LE(apart, 2.0 * noise + 1e-6);  // 1e-6: float noise of the two reconstructions
+}
+
+TEST(Import, RefusalsNameTheFile) {
+    const fs::path folder = writeSet("refusals", nullptr);
+    const DirectionSet& set = original().raw.directions;
+    const fs::path missing = folder / utiaName(set, 5, 9, "png");
+    const fs::path moved = test::tempDir("import_moved") / missing.filename();
+    fs::rename(missing, moved);
+    EXPECT_NE(importError(folder).find("missing the image of tl"), std::string::npos)
+        << importError(folder);
+    fs::rename(moved, missing);
+
+    // The pole with another phi: the same direction twice.
+    const fs::path twin = folder / "tl000_pl090_tv015_pv000.png";
+    fs::copy_file(folder / "tl000_pl000_tv015_pv000.png", twin);
+    EXPECT_NE(importError(folder).find("tl000_pl090_tv015_pv000.png"), std::string::npos);
+    fs::remove(twin);
+
+    const fs::path odd = folder / "notes.txt";
+    std::FILE* f = std::fopen(odd.c_str(), "w");
+    std::fclose(f);
+    EXPECT_NE(importError(folder).find("notes.txt: unknown naming"), std::string::npos);
+    fs::remove(odd);
+
+    const fs::path resized = folder / utiaName(set, 3, 4, "png");
+    std::vector<float> small(8 * 8 * 3, 0.25f);
+    writePng(resized, small.data(), 8, nullptr, 0, 0);
+    const std::string error = importError(folder);
+    EXPECT_NE(error.find(resized.filename().string()), std::string::npos) << error;
+    EXPECT_NE(error.find("8 x 8 pixels"), std::string::npos) << error;
+}
+
+TEST(Import, AnglesFormKnownOrDefinedSets) {
+    std::vector<std::pair<int, int>> angles;
+    for (const Direction& d : DirectionSet::thesis().directions())
+        angles.emplace_back(int(std::lround(degrees(d.theta))), int(std::lround(degrees(d.phi))));
+    EXPECT_TRUE(directionSetFromAngles(angles).isThesis());
+    // Two rings the names define themselves.
+    angles = {{0, 0}};
+    for (int j = 0; j < 8; ++j) angles.emplace_back(40, 10 + 45 * j);
+    const DirectionSet mine = directionSetFromAngles(angles);
+    EXPECT_EQ(mine.count(), 9);
+    EXPECT_EQ(mine.rings()[1].phi_offset_degrees, 10.0f);
+    angles.back().second += 7;  // no longer equally spaced
+    EXPECT_THROW(directionSetFromAngles(angles), Error);
+}
+
+}  // namespace
+}  // namespace btf
