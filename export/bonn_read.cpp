@@ -134,7 +134,9 @@ void readSampling(ByteReader& r, BonnBtf& btf) {
 
 void readScalars(ByteReader& r, int scalar_size, uint64_t count, std::vector<float>& out,
                  const char* what) {
-    r.need(count * uint64_t(scalar_size), what);
+    // count * scalar_size can pass 2^64 for a forged header: divide instead.
+    if (count > uint64_t(r.left()) / uint64_t(scalar_size))
+        r.fail(std::string("truncated: ") + what + " missing");
     out.resize(size_t(count));
     for (float& v : out) {
         if (scalar_size == 2) v = float(Imath::half(Imath::half::FromBits, r.get<uint16_t>(what)));
