@@ -202,6 +202,9 @@ struct Package {
     Image ambient;
     Image diffuse;
     Image specular;
+    // Read with PackageForm::Stored only: the compact parts in their stored codes, by name;
+    // their images above are then left empty.
+    StoredParts stored;
 };
 
 // Where the texture data of a package lives, from its level sizes and component slots.
@@ -266,12 +269,20 @@ void writePackage(const std::filesystem::path& path, const Package& package);
 // is read part by part, so the BTF parts' data is never decompressed for Surface.
 enum class PackageParts { All, Surface };
 
+// In which form readPackage returns the parts: every part as float values (the Package
+// above), or, for uploading (what btf-view reads), a compact package's half, unorm16, srgb8 and
+// unorm8 parts and its index maps as Package::stored texels, exactly what runtime/textures.h
+// uploads, their images left empty (float parts, and every part of a float package, stay
+// values). Stored skips decoding to float, and no CPU reconstruction can use such a package.
+enum class PackageForm { Values, Stored };
+
 // Reads and validates. Throws Error with one line naming the file and the problem: not an
 // EXR / truncated, a missing or unexpected part, a missing attribute or one of the wrong type
 // or value, a part whose size or channels disagree with the attributes. Reads format versions
 // kOldestPackageFormatVersion..kPackageFormatVersion; a compact package is decoded to the
 // exact values it stores (core/package_storage.h), its index maps computed.
-Package readPackage(const std::filesystem::path& path, PackageParts parts = PackageParts::All);
+Package readPackage(const std::filesystem::path& path, PackageParts parts = PackageParts::All,
+                    PackageForm form = PackageForm::Values);
 
 // Validates the header and the surface parts only (a package read with PackageParts::Surface).
 void validateSurfacePackage(const Package& package, const std::string& where);

@@ -3,9 +3,11 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/names.h"
 #include "core/relief_map.h"
 
+#include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
@@ -463,6 +465,52 @@ Image readPart(OIIO::ImageInput& in, int s, const std::string& name, PartEncodin
     return raw;
 }
 
+// Part s in its stored codes (PackageForm::Stored), refused where readPart refuses its values.
+StoredTexels readStoredPart(OIIO::ImageInput& in, int s, const std::string& name,
+                            PartEncoding encoding, const std::string& where) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const size_t count = size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels);
+    const auto refuse = [&](size_t i, const std::string& what) {
+        throw Error(where + ": part '" + name + "' holds " + what + " at texel " +
+                    std::to_string(i / size_t(spec.nchannels)));
+    };
+    // new[] without (): the buffers are written whole, not zero-filled first
+    if (encoding == PartEncoding::Unorm16) {
+        if (spec.width < 2 || spec.height < 2)
+            throw Error(where + ": part 'relief' is smaller than 2x2");
+        const std::unique_ptr<uint32_t[]> wide(new uint32_t[count]);
+        if (!in.read_image(s, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT, wide.get()))
+            unreadable(in, name, where);
+        std::shared_ptr<uint16_t[]> codes(new uint16_t[count]);
+        for (size_t i = 0; i < count; ++i) {
+            if (wide[i] > 65535) refuse(i, "code " + std::to_string(wide[i]) + ", outside unorm16");
+            codes[i] = uint16_t(wide[i]);
+        }
+        return {encoding, spec.width, spec.height, spec.nchannels,
+                std::shared_ptr<const uint8_t[]>(codes, reinterpret_cast<uint8_t*>(codes.get()))};
+    }
+    std::shared_ptr<uint16_t[]> halves(new uint16_t[count]);
+    if (!in.read_image(s, 0, 0, spec.nchannels, OIIO::TypeDesc::HALF, halves.get()))
+        unreadable(in, name, where);
+    if (encoding == PartEncoding::Half) {
+        for (size_t i = 0; i < count; ++i)
+            if ((halves[i] & 0x7c00) == 0x7c00) refuse(i, "a non-finite value");
+        return {encoding, spec.width, spec.height, spec.nchannels,
+                std::shared_ptr<const uint8_t[]>(halves, reinterpret_cast<uint8_t*>(halves.get()))};
+    }
+    std::shared_ptr<uint8_t[]> codes(new uint8_t[count]);
+    for (size_t i = 0; i < count; ++i) {
+        const int code = halfBitsToCode(halves[i]);
+        if (code < 0) {
+            Imath::half h;
+            h.setBits(halves[i]);
+            refuse(i, std::to_string(float(h)) + ", not an " + encodingName(encoding) + " code");
+        }
+        codes[i] = uint8_t(code);
+    }
+    return {encoding, spec.width, spec.height, spec.nchannels, codes};
+}
+
 bool surfacePart(const std::string& name) {
     return name == "relief" || name == "ambient" || name == "diffuse" || name == "specular";
 }
@@ -470,7 +518,8 @@ bool surfacePart(const std::string& name) {
 // Reads the wanted parts into `package` (mean_fit into `fit_image`), each decoded as it
 // comes; returns the names seen (all of them, read or not).
 std::vector<std::string> readParts(OIIO::ImageInput& in, Package& package, Image& fit_image,
-                                   PackageParts wanted, const std::string& where) {
+                                   PackageParts wanted, PackageForm form,
+                                   const std::string& where) {
     std::vector<std::string> seen;
     OIIO::ROI display;
     for (int s = 0; in.seek_subimage(s, 0); ++s) {
@@ -489,21 +538,98 @@ std::vector<std::string> readParts(OIIO::ImageInput& in, Package& package, Image
         const PartEncoding encoding = declaredEncoding(spec, name, package.info, where);
         checkPartSpec(spec, name, encoding, display, where);
         if (wanted == PackageParts::Surface && !surfacePart(name)) continue;
+        if (form == PackageForm::Stored && encoding != PartEncoding::Float) {
+            package.stored[name] = readStoredPart(in, s, name, encoding, where);
+            continue;
+        }
         Image& image = entry->image ? package.*(entry->image) : fit_image;
         image = readPart(in, s, name, encoding, package.info, where);
     }
     return seen;
 }
 
+// A part's shape, from its stored texels or its image.
+std::array<int, 3> shapeOf(const Package& p, const std::string& name, const Image& image) {
+    const auto it = p.stored.find(name);
+    if (it != p.stored.end()) return {it->second.width, it->second.height, it->second.channels};
+    return {image.width, image.height, image.channels};
+}
+
+void checkShape(const std::array<int, 3>& shape, const std::string& name,
+                const std::array<int, 3>& expected, const std::string& where) {
+    if (shape != expected)
+        throw Error(where + ": part '" + name + "' is " + std::to_string(shape[0]) + "x" +
+                    std::to_string(shape[1]) + " with " + std::to_string(shape[2]) +
+                    " channels, expected " + std::to_string(expected[0]) + "x" +
+                    std::to_string(expected[1]) + " with " + std::to_string(expected[2]));
+}
+
+void checkFiniteValues(const Image& image, const std::string& name, const std::string& where) {
+    const long bad = findNonFinite(image);
+    if (bad >= 0)
+        throw Error(where + ": part '" + name + "' holds a non-finite value at texel " +
+                    std::to_string(bad / image.channels));
+}
+
+// The surface parts of a package read in stored form, as validateSurfacePackage checks them.
+void validateStoredSurface(const Package& p, const std::string& where) {
+    const std::array<int, 3> relief = shapeOf(p, "relief", p.relief);
+    if (!kHeightSize.admits(relief[0]) || !kHeightSize.admits(relief[1]))
+        throw Error(where + ": part 'relief' is " + std::to_string(relief[0]) + "x" +
+                    std::to_string(relief[1]) + ", expected sides in " + rangeText(kHeightSize));
+    const std::pair<const char*, const Image*> maps[] = {
+        {"ambient", &p.ambient}, {"diffuse", &p.diffuse}, {"specular", &p.specular}};
+    for (const auto& [name, image] : maps) {
+        const std::array<int, 3> shape = shapeOf(p, name, *image);
+        const int channels = image == &p.ambient ? 3 : 4;
+        const bool one = shape[0] == 1 && shape[1] == 1;
+        checkShape(shape, name, {one ? 1 : relief[0], one ? 1 : relief[1], channels}, where);
+        checkFiniteValues(*image, name, where);
+    }
+}
+
+// What validatePackage checks, for a package read in stored form: the header (through
+// validateSurfacePackage on a 2 x 2 stand-in surface), the stored parts' shapes (their codes
+// were checked while decoding) and the float parts' shapes and values.
+void validateStoredPackage(const Package& p, PackageParts parts, const std::string& where) {
+    Package head;
+    head.info = p.info;
+    head.relief = Image(2, 2, 4);
+    head.ambient = Image(1, 1, 3);
+    head.diffuse = head.specular = Image(1, 1, 4);
+    validateSurfacePackage(head, where);
+    validateStoredSurface(p, where);
+    if (parts == PackageParts::Surface) return;
+    const PackageLayout layout = packageLayout(p.info);
+    const int views = p.info.directionSet().count();
+    checkShape(shapeOf(p, "eigen", p.eigen), "eigen", {layout.eigen_size.x, layout.eigen_size.y, 4},
+               where);
+    checkShape(shapeOf(p, "weight", p.weight), "weight",
+               {layout.weight_size.x, layout.weight_size.y, 4}, where);
+    checkShape(shapeOf(p, "mean", p.mean), "mean", {views, views, 3}, where);
+    checkFiniteValues(p.mean, "mean", where);
+    checkShape(shapeOf(p, "projection", p.projection), "projection", {2, views, 3}, where);
+    checkFiniteValues(p.projection, "projection", where);
+    if (p.mean_fit.has_value() != (p.info.mean == MeanMode::Fit))
+        throw Error(where + (p.mean_fit ? ": part 'mean_fit' is present but btf:mean is direct"
+                                        : ": btf:mean is fit but part 'mean_fit' is missing"));
+    if (!p.mean_fit) return;
+    checkFiniteValues(meanFitImage(*p.mean_fit), "mean_fit", where);
+    const float shininess = p.mean_fit->shininess;
+    if (!(shininess >= kMinFitShininess && shininess <= kMaxFitShininess))
+        throw Error(where + ": part 'mean_fit' has shininess " + std::to_string(shininess) +
+                    ", outside [1, 10000]");
+}
+
 }  // namespace
 
-Package readPackage(const std::filesystem::path& path, PackageParts parts) {
+Package readPackage(const std::filesystem::path& path, PackageParts parts, PackageForm form) {
     const std::string where = "package " + path.string();
     const auto in = openPackage(path, where);
     Package package;
     package.info = readHeader(in->spec(0, 0), where);
     Image fit_image;
-    const std::vector<std::string> seen = readParts(*in, package, fit_image, parts, where);
+    const std::vector<std::string> seen = readParts(*in, package, fit_image, parts, form, where);
     for (const PartEntry& part : kParts) {
         const bool present = std::find(seen.begin(), seen.end(), part.name) != seen.end();
         if (!present && part.image && storedInFile(package.info, part.name))
@@ -515,13 +641,20 @@ Package readPackage(const std::filesystem::path& path, PackageParts parts) {
                         std::to_string(fit_image.channels) + " channels, expected 4x1 with 3");
         package.mean_fit = meanFitFromImage(fit_image);
     }
+    const bool stored =
+        form == PackageForm::Stored && package.info.storage == PackageStorage::Compact;
     if (parts == PackageParts::Surface) {
-        validateSurfacePackage(package, where);
+        stored ? validateStoredPackage(package, parts, where)
+               : validateSurfacePackage(package, where);
         return package;
     }
-    if (package.info.storage == PackageStorage::Compact)
+    if (package.info.storage == PackageStorage::Compact && stored) {
+        package.stored["index"] = compactIndexCodes();
+        package.stored["index_weight"] = compactIndexWeightCodes();
+    } else if (package.info.storage == PackageStorage::Compact) {
         compactIndexMaps(package.index, package.index_weight);
-    validatePackage(package, where);
+    }
+    stored ? validateStoredPackage(package, parts, where) : validatePackage(package, where);
     return package;
 }
 

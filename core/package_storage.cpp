@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <utility>
 
@@ -233,32 +234,93 @@ void compactBtfParts(Package& p) {
     compactIndexMaps(p.index, p.index_weight);
 }
 
-void compactIndexMaps(Image& index, Image& weight) {
-    // The same for every package: built once per process.
-    static const std::pair<Image, Image> maps = [] {
+namespace {
+
+// The 8-bit index maps, codes as the GPU's unorm8 textures hold them: the direction indices,
+// and weights x 255 rounded so that they sum to 255 exactly (largest remainders). The same
+// for every package: built once per process.
+const std::pair<StoredTexels, StoredTexels>& indexCodes() {
+    static const std::pair<StoredTexels, StoredTexels> codes = [] {
         const Image full = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
-        Image i(kIndexMapWidth, kIndexMapHeight, 3), w(kIndexMapWidth, kIndexMapHeight, 3);
+        const size_t count = full.texelCount() * 3;
+        std::shared_ptr<uint8_t[]> index(new uint8_t[count]), weight(new uint8_t[count]);
         for (size_t t = 0; t < full.texelCount(); ++t) {
             std::array<int, 3> code{};
             std::array<float, 3> rest{};
             for (int c = 0; c < 3; ++c) {
-                i.data[t * 3 + c] = full.data[t * 6 + c];
+                index[t * 3 + c] = uint8_t(full.data[t * 6 + c]);
                 const float scaled = full.data[t * 6 + 3 + c] * 255.0f;
                 code[size_t(c)] = int(std::floor(scaled));
                 rest[size_t(c)] = scaled - float(code[size_t(c)]);
             }
-            // largest remainders first, so the codes sum to 255 exactly
             std::array<int, 3> order{0, 1, 2};
             std::sort(order.begin(), order.end(),
                       [&](int a, int b) { return rest[size_t(a)] > rest[size_t(b)]; });
             int missing = 255 - (code[0] + code[1] + code[2]);
             for (int n = 0; n < 3 && missing > 0; ++n, --missing) ++code[size_t(order[size_t(n)])];
-            for (int c = 0; c < 3; ++c) w.data[t * 3 + c] = float(code[size_t(c)]) / 255.0f;
+            for (int c = 0; c < 3; ++c) weight[t * 3 + c] = uint8_t(code[size_t(c)]);
         }
-        return std::make_pair(i, w);
+        const auto texels = [&](std::shared_ptr<uint8_t[]> data) {
+            return StoredTexels{PartEncoding::Unorm8, full.width, full.height, 3, std::move(data)};
+        };
+        return std::make_pair(texels(index), texels(weight));
     }();
-    index = maps.first;
-    weight = maps.second;
+    return codes;
+}
+
+}  // namespace
+
+void compactIndexMaps(Image& index, Image& weight) {
+    const StoredTexels& i = compactIndexCodes();
+    const StoredTexels& w = compactIndexWeightCodes();
+    index = Image(i.width, i.height, 3);
+    weight = Image(w.width, w.height, 3);
+    for (size_t n = 0; n < index.data.size(); ++n) {
+        index.data[n] = float(i.data[n]);
+        weight.data[n] = unorm8Value(w.data[n]);
+    }
+}
+
+const StoredTexels& compactIndexCodes() {
+    return indexCodes().first;
+}
+
+const StoredTexels& compactIndexWeightCodes() {
+    return indexCodes().second;
+}
+
+size_t storedChannelBytes(PartEncoding encoding) {
+    return encoding == PartEncoding::Half || encoding == PartEncoding::Unorm16 ? 2 : 1;
+}
+
+size_t StoredTexels::bytes() const {
+    return size_t(width) * size_t(height) * size_t(channels) * storedChannelBytes(encoding);
+}
+
+float storedValue(const StoredTexels& texels, size_t i) {
+    if (storedChannelBytes(texels.encoding) == 1) {
+        const int code = texels.data[i];
+        const bool linear =
+            texels.encoding == PartEncoding::Unorm8 || (texels.channels == 4 && i % 4 == 3);
+        return linear ? unorm8Value(code) : srgb8Value(code);
+    }
+    uint16_t bits = 0;
+    std::memcpy(&bits, &texels.data[i * 2], 2);
+    if (texels.encoding == PartEncoding::Unorm16) return unorm16Value(bits);
+    Imath::half h;
+    h.setBits(bits);
+    return float(h);
+}
+
+int halfBitsToCode(uint16_t bits) {
+    static const std::array<int16_t, 65536> table = [] {
+        std::array<int16_t, 65536> t;
+        t.fill(-1);
+        for (int k = 0; k < 256; ++k) t[Imath::half(float(k)).bits()] = int16_t(k);
+        t[0x8000] = 0;  // -0 reads as code 0, as the float decoding takes it
+        return t;
+    }();
+    return table[bits];
 }
 
 }  // namespace btf

@@ -20,6 +20,8 @@
 #include "core/modes.h"
 
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -86,5 +88,34 @@ void compactBtfParts(Package& package);
 // stored in the file: indices as they are, weights rounded to multiples of 1/255 that sum to
 // exactly 1 (largest remainders), as the GPU's 8-bit texture holds them.
 void compactIndexMaps(Image& index, Image& weight);
+
+// A part in the codes its compact encoding stores and the GPU takes (runtime/textures.h), row
+// 0 first, `channels` per texel: half bits or unorm16 codes (2 bytes each, native order), or
+// srgb8 / unorm8 codes (1 byte). Immutable once read, so copies share the data.
+struct StoredTexels {
+    PartEncoding encoding = PartEncoding::Float;
+    int width = 0, height = 0, channels = 0;
+    std::shared_ptr<const uint8_t[]> data;
+
+    bool empty() const { return !data; }
+    size_t bytes() const;
+};
+
+// A package's parts kept as stored texels, by part name (readPackage with PackageForm::Stored).
+using StoredParts = std::map<std::string, StoredTexels>;
+
+// 2 for half and unorm16, 1 for srgb8 and unorm8 (float has no stored texels).
+size_t storedChannelBytes(PartEncoding encoding);
+
+// The value of stored channel value i (decoded as readPackage decodes it).
+float storedValue(const StoredTexels& texels, size_t i);
+
+// compactIndexMaps as the GPU's unorm8 textures hold them: index codes = the direction
+// indices, weight codes = weight x 255.
+const StoredTexels& compactIndexCodes();
+const StoredTexels& compactIndexWeightCodes();
+
+// The srgb8 / unorm8 code 0..255 a half with these bits holds, or -1 when it holds no code.
+int halfBitsToCode(uint16_t bits);
 
 }  // namespace btf

@@ -101,6 +101,12 @@ public:
 private:
     void upload(const std::string& name, int unit, const Image& image, const GlStorage& storage,
                 int channels);
+    void uploadStored(const std::string& name, int unit, const StoredTexels& texels,
+                      const GlStorage& storage);
+    void create(const std::string& name, int unit, int width, int height, int channels,
+                const GlStorage& storage, const void* data);
+    void floatRelief(const Image& relief);
+    void storedRelief(const StoredTexels& relief);
     void uploadBtf(const Package& package);
 
     std::vector<TextureInfo> textures_;

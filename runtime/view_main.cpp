@@ -255,9 +255,11 @@ json statsJson(const Arguments& a, const RenderSettings& settings, const Camera&
 int runHeadless(const Arguments& a, const RenderSettings& settings) {
     Timer total;
     HeadlessSeconds seconds;
-    // Relief rendering needs the surface parts only: the BTF parts are not even read.
+    // Relief rendering needs the surface parts only: the BTF parts are not even read. Stored
+    // form: the parts stay in the codes the GPU takes (nothing here reconstructs on the CPU).
     const Package package = readPackage(
-        a.package, settings.mode == RenderMode::Relief ? PackageParts::Surface : PackageParts::All);
+        a.package, settings.mode == RenderMode::Relief ? PackageParts::Surface : PackageParts::All,
+        PackageForm::Stored);
     seconds.read_package = total.seconds();
     // The camera checks the view (size, theta, --distance) before any GL work is done.
     const Camera camera = makeCamera(package.info, headlessView(a, package.info), a.repeat);

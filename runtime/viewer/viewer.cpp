@@ -426,7 +426,7 @@ int runViewer(const fs::path& package_path, const ViewerOptions& options) {
     validate(options);
     // The package first: a missing or corrupt file is the error to report even without a
     // display.
-    const Package package = readPackage(package_path);
+    const Package package = readPackage(package_path, PackageParts::All, PackageForm::Stored);
 
     WindowContext window(options.view.width, options.view.height,
                          "btf-view - " + package_path.filename().string(), options.debug_context);

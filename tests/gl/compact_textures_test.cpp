@@ -4,9 +4,11 @@
 // derived in the shader against the same package uploaded as float.
 #include "core/package.h"
 #include "core/package_storage.h"
+#include "runtime/gl_context.h"
 #include "runtime/headless.h"
 #include "runtime/textures.h"
 #include "test_package.h"
+#include "test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +16,8 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <stdexcept>
+#include <vector>
 
 namespace btf {
 namespace {
@@ -119,6 +123,89 @@ TEST(CompactTextures, ReliefMatchesTheFloatUpload) {
     // GL specifies sRGB decoding only approximately: llvmpipe's differs from the exact decode
     // (core/package_storage.h srgb8Value) by up to about 4e-4 here, so 1e-3
     EXPECT_LT(reliefDifference(compact, as_float), 1e-3);
+}
+
+// Level 0 of texture `t` read back as floats.
+std::vector<float> readBack(const TextureInfo& t) {
+    static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
+    std::vector<float> texels(size_t(t.width) * size_t(t.height) * size_t(t.channels));
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(t.id, 0, kFormat[t.channels - 1], GL_FLOAT,
+                      GLsizei(texels.size() * sizeof(float)), texels.data());
+    return texels;
+}
+
+// What btf-view uploads (the package read in stored form) is what the values upload.
+TEST(CompactTextures, StoredFormUploadsTheSameTexels) {
+    const Package compact = compactPackage();
+    const auto file = test::tempDir("compact-stored-upload") / "c.btf.exr";
+    writePackage(file, compact);
+    const Package values = readPackage(file);
+    const Package stored = readPackage(file, PackageParts::All, PackageForm::Stored);
+    ASSERT_FALSE(stored.stored.empty());
+    GlContext context(false);
+    const PackageTextures a(values), b(stored);
+    ASSERT_EQ(a.textures().size(), b.textures().size());
+    EXPECT_EQ(a.minHeight(), b.minHeight());
+    EXPECT_EQ(a.maxHeight(), b.maxHeight());
+    for (size_t n = 0; n < a.textures().size(); ++n) {
+        const TextureInfo& x = a.textures()[n];
+        const TextureInfo& y = b.textures()[n];
+        SCOPED_TRACE(x.name);
+        EXPECT_EQ(x.name, y.name);
+        EXPECT_EQ(x.format, y.format);
+        EXPECT_EQ(x.width, y.width);
+        EXPECT_EQ(x.height, y.height);
+        EXPECT_EQ(x.channels, y.channels);
+        EXPECT_EQ(x.bytes, y.bytes);
+        EXPECT_TRUE(readBack(x) == readBack(y));
+    }
+}
+
+// Mip level `level` of texture `t` read back as floats.
+std::vector<float> readBackLevel(const TextureInfo& t, int level) {
+    static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
+    const int w = std::max(t.width >> level, 1), h = std::max(t.height >> level, 1);
+    std::vector<float> texels(size_t(w) * size_t(h) * size_t(t.channels));
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(t.id, level, kFormat[t.channels - 1], GL_FLOAT,
+                      GLsizei(texels.size() * sizeof(float)), texels.data());
+    return texels;
+}
+
+const TextureInfo& texture(const PackageTextures& textures, const std::string& name) {
+    for (const TextureInfo& t : textures.textures())
+        if (t.name == name) return t;
+    throw std::runtime_error("no texture " + name);
+}
+
+// The srgb8 Td's mip chain (made on the CPU) against the driver's chain of the same values
+// uploaded as float (glGenerateMipmap).
+TEST(CompactTextures, MipChainFollowsTheDriversBoxFilter) {
+    const Package compact = compactPackage();
+    ASSERT_EQ(compact.info.colour_encoding[1], PartEncoding::Srgb8);
+    Package as_float = compact;
+    as_float.info.colour_encoding[1] = PartEncoding::Float;
+    GlContext context(false);
+    const PackageTextures a(compact), b(as_float);
+    const TextureInfo& x = texture(a, "diffuse");
+    const TextureInfo& y = texture(b, "diffuse");
+    ASSERT_EQ(x.levels, y.levels);
+    ASSERT_GT(x.levels, 2);
+    for (int level = 1; level < x.levels; ++level) {
+        const std::vector<float> p = readBackLevel(x, level), q = readBackLevel(y, level);
+        ASSERT_EQ(p.size(), q.size());
+        float worst = 0.0f;
+        for (size_t i = 0; i < p.size(); ++i) {
+            // reading an sRGB texture back gives its codes / 255, undecoded (RGB; A is linear)
+            const float linear = i % 4 == 3 ? p[i] : srgb8Value(int(std::lround(p[i] * 255.0f)));
+            worst = std::max(worst, std::abs(linear - q[i]));
+        }
+        // the compact level is rounded to sRGB codes: up to half the largest step in linear
+        // (4.5e-3, codes 254 to 255), so 5e-3; a misplaced filter footprint is off by the
+        // pattern's steps of 0.09
+        EXPECT_LT(worst, 5e-3f) << "level " << level;
+    }
 }
 
 }  // namespace

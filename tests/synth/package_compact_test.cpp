@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <random>
 
 using namespace btf;
@@ -245,4 +246,129 @@ TEST(PackageStorage, SurfaceReadSkipsTheBtfParts) {
     EXPECT_TRUE(sameBits(s.relief, p.relief));
     EXPECT_TRUE(sameBits(s.diffuse, p.diffuse));
     EXPECT_TRUE(sameBits(s.specular, p.specular));
+}
+
+namespace {
+
+// A compact package with every stored encoding: half eigen, weight and Ts, srgb8 Td, unorm16
+// relief, a float 1 x 1 Ta.
+fs::path writeCompact(const std::string& dir, Package* package = nullptr) {
+    setLogLevel(LogLevel::Quiet);
+    const Package p =
+        packScene(makeScene(20, PackageStorage::Compact), syntheticSurfaceBtf(16, 0.1f, 3));
+    const fs::path file = test::tempDir(dir) / "compact.btf.exr";
+    writePackage(file, p);
+    if (package) *package = p;
+    return file;
+}
+
+// Every stored value of `texels` against channels 0..channels-1 of `values`' texels.
+void expectStoredValues(const StoredTexels& texels, const Image& values, int value_offset = 0) {
+    ASSERT_EQ(texels.width, values.width);
+    ASSERT_EQ(texels.height, values.height);
+    const size_t count = values.texelCount() * size_t(texels.channels);
+    for (size_t i = 0; i < count; ++i) {
+        const size_t t = i / size_t(texels.channels), c = i % size_t(texels.channels);
+        ASSERT_EQ(storedValue(texels, i),
+                  values.data[t * size_t(values.channels) + size_t(value_offset) + c])
+            << "value " << i;
+    }
+}
+
+// Rewrites `from` part by part through OpenImageIO as floats (each part keeps its pixel
+// type), `edit` changing the named part's values first.
+void rewritePart(const fs::path& from, const fs::path& to, const std::string& name,
+                 const std::function<void(std::vector<float>&)>& edit) {
+    auto in = OIIO::ImageInput::open(from.string());
+    ASSERT_TRUE(in);
+    std::vector<OIIO::ImageSpec> specs;
+    std::vector<std::vector<float>> pixels;
+    for (int s = 0; in->seek_subimage(s, 0); ++s) {
+        specs.push_back(in->spec());
+        pixels.emplace_back(size_t(in->spec().width) * in->spec().height * in->spec().nchannels);
+        ASSERT_TRUE(in->read_image(s, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT,
+                                   pixels.back().data()));
+        if (in->spec().get_string_attribute("oiio:subimagename") == name) edit(pixels.back());
+    }
+    in.reset();
+    auto out = OIIO::ImageOutput::create(to.string());
+    ASSERT_TRUE(out->open(to.string(), int(specs.size()), specs.data())) << out->geterror();
+    for (size_t i = 0; i < specs.size(); ++i) {
+        if (i > 0) {
+            ASSERT_TRUE(out->open(to.string(), specs[i], OIIO::ImageOutput::AppendSubimage));
+        }
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels[i].data()));
+    }
+    ASSERT_TRUE(out->close());
+}
+
+std::string refusal(const fs::path& file, PackageForm form) {
+    try {
+        readPackage(file, PackageParts::All, form);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+}  // namespace
+
+TEST(PackageStorage, StoredFormHoldsTheValuesItStores) {
+    Package p;
+    const fs::path file = writeCompact("package-stored-form", &p);
+    const Package values = readPackage(file);
+    const Package stored = readPackage(file, PackageParts::All, PackageForm::Stored);
+    EXPECT_TRUE(stored.eigen.empty() && stored.weight.empty() && stored.relief.empty() &&
+                stored.diffuse.empty() && stored.specular.empty() && stored.index.empty() &&
+                stored.index_weight.empty());
+    for (const char* name :
+         {"eigen", "weight", "relief", "diffuse", "specular", "index", "index_weight"})
+        EXPECT_EQ(stored.stored.count(name), 1u) << name;
+    expectStoredValues(stored.stored.at("eigen"), values.eigen);
+    expectStoredValues(stored.stored.at("weight"), values.weight);
+    expectStoredValues(stored.stored.at("diffuse"), values.diffuse);
+    expectStoredValues(stored.stored.at("specular"), values.specular);
+    expectStoredValues(stored.stored.at("index_weight"), values.index_weight);
+    // relief: height and cone ratio (channels 0 and 1 of the 4 the values hold)
+    ASSERT_EQ(kReliefCone, kReliefHeight + 1);
+    expectStoredValues(stored.stored.at("relief"), values.relief, kReliefHeight);
+    const StoredTexels& index = stored.stored.at("index");
+    for (size_t i = 0; i < values.index.data.size(); ++i)
+        ASSERT_EQ(float(index.data[i]), values.index.data[i]) << "index value " << i;
+    // the float parts are the values
+    EXPECT_TRUE(sameBits(stored.ambient, values.ambient));
+    EXPECT_TRUE(sameBits(stored.mean, values.mean));
+    EXPECT_TRUE(sameBits(stored.projection, values.projection));
+    EXPECT_EQ(stored.info.colour_encoding, values.info.colour_encoding);
+    // the surface read in stored form: the same relief texels, no BTF part
+    const Package surface = readPackage(file, PackageParts::Surface, PackageForm::Stored);
+    EXPECT_EQ(surface.stored.count("eigen"), 0u);
+    EXPECT_TRUE(surface.mean.empty());
+    expectStoredValues(surface.stored.at("relief"), values.relief, kReliefHeight);
+}
+
+TEST(PackageStorage, StoredFormRefusesWhatTheValuesReadRefuses) {
+    const fs::path good = writeCompact("package-stored-refusals");
+    const fs::path bad = good.parent_path() / "bad.btf.exr";
+    const struct {
+        const char* part;
+        std::function<void(std::vector<float>&)> edit;
+        const char* needle;
+    } cases[] = {
+        {"eigen", [](std::vector<float>& v) { v[5] = NAN; }, "non-finite"},
+        {"weight", [](std::vector<float>& v) { v[2] = INFINITY; }, "non-finite"},
+        {"diffuse", [](std::vector<float>& v) { v[1] = 0.5f; }, "not an srgb8 code"},
+        {"diffuse", [](std::vector<float>& v) { v[1] = 256.0f; }, "not an srgb8 code"},
+        {"relief", [](std::vector<float>& v) { v[0] = 70000.0f; }, "outside unorm16"},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(std::string(c.part) + " " + c.needle);
+        rewritePart(good, bad, c.part, c.edit);
+        for (PackageForm form : {PackageForm::Values, PackageForm::Stored}) {
+            const std::string message = refusal(bad, form);
+            EXPECT_NE(message.find("part '" + std::string(c.part) + "'"), std::string::npos)
+                << message;
+            EXPECT_NE(message.find(c.needle), std::string::npos) << message;
+        }
+    }
 }
