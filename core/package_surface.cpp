@@ -35,6 +35,11 @@ Image packageTexture(const Image& in, int channels, const std::string& name) {
     return out;
 }
 
+bool compactStorage(const Scene& scene) {
+    // The compact reader computes the default set's index maps (core/package_storage.h).
+    return scene.btf.storage == PackageStorage::Compact && scene.btf.directions.isThesis();
+}
+
 void addDirectionParts(Package& p, float depth, bool tiled) {
     const DirectionSet set = p.info.directionSet();
     const Image index = set.buildIndexMap(kIndexMapWidth, kIndexMapHeight);
@@ -73,7 +78,7 @@ Package surfacePackage(const Scene& scene, const Image* relief) {
     p.ambient = packageTexture(scene.ambient.image, 3, "ambient");
     p.diffuse = packageTexture(scene.diffuse.image, 4, "diffuse");
     p.specular = packageTexture(scene.specular.image, 4, "specular");
-    if (scene.btf.storage == PackageStorage::Compact) compactSurfaceParts(p);
+    if (compactStorage(scene)) compactSurfaceParts(p);
     return p;
 }
 

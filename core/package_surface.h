@@ -26,6 +26,11 @@ Image packageTexture(const Image& in, int channels, const std::string& name);
 // of the surface when tiled, the projected volume's bounding box otherwise).
 void addDirectionParts(Package& package, float depth, bool tiled);
 
+// Whether the scene's package is stored compact: btf.storage = compact and the default
+// direction set (a compact package's index maps are computed from that set on reading); other
+// sets are stored as float.
+bool compactStorage(const Scene& scene);
+
 // A package with the scene's header fields, relief map (or `relief` when given, e.g. built
 // in parallel) and Ta / Td / Ts, and no BTF parts.
 Package surfacePackage(const Scene& scene, const Image* relief = nullptr);

@@ -235,7 +235,7 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
         if (plan.slice) {
             stats["mode"] = "slice";
             stats["slice"] = a.views;
-            options.views = sliceViews(*plan.slice);
+            options.views = sliceViews(*plan.slice, scene.btf.directions.count());
         }
         raw = tracer.traceBtf(options, &trace_stats);
     }
@@ -257,7 +257,8 @@ RawBtf mergeRun(const Arguments& a, const Scene& scene, json& stats) {
     stats["mode"] = "merge";
     Timer stage;
     std::vector<fs::path> parts(a.parts.begin(), a.parts.end());
-    RawBtf raw = mergeRawParts(parts, stats["content_hash"], scene.btf.resolution);
+    RawBtf raw =
+        mergeRawParts(parts, stats["content_hash"], scene.btf.resolution, scene.btf.directions);
     stats["seconds"]["read_parts"] = stage.seconds();
     logInfo("btf-synth: merged " + std::to_string(parts.size()) + " parts");
     return raw;
@@ -300,8 +301,8 @@ void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, c
         const RawBtfInfo info{scene.json.dump(), scene.btf.seed};
         if (plan.slice)
             writeRawPart(a.raw_out, raw,
-                         {info, hash, plan.slice->index, plan.slice->count, sliceViews(*plan.slice),
-                          raw.resolution});
+                         {info, hash, plan.slice->index, plan.slice->count,
+                          sliceViews(*plan.slice, scene.btf.directions.count()), raw.resolution});
         else
             writeRawBtf(a.raw_out, raw, info);
         stats["seconds"]["write_raw"] = stage.seconds();

@@ -21,12 +21,11 @@
 namespace btf {
 namespace {
 
-constexpr int kViews = kDirectionCount;
-
 struct Context {
     const PyramidShape& shape;
     const std::vector<float>& coverage;  // true coverage pyramids of all views
     BorderMode border;
+    int views;  // n: the direction set's count; level matrices have n x n columns
     // Coverage of level k in view v (s_k^2 values).
     const float* cover(int view, int level) const {
         return &coverage[size_t(view) * shape.total + shape.offset(level)];
@@ -36,14 +35,14 @@ struct Context {
 void validate(const RawBtf& raw, const BtfSettings& settings) {
     const int r = raw.resolution;
     if (r < 1) throw Error("raw BTF: resolution " + std::to_string(r) + " is not positive");
-    const size_t pixels = size_t(r) * r;
-    if (raw.rgb.size() != size_t(kImageCount) * pixels * 3)
+    const size_t pixels = size_t(r) * r, views = size_t(raw.count());
+    if (raw.rgb.size() != views * views * pixels * 3)
         throw Error("raw BTF: " + std::to_string(raw.rgb.size()) + " RGB values, expected " +
-                    std::to_string(size_t(kImageCount) * pixels * 3) + " for resolution " +
+                    std::to_string(views * views * pixels * 3) + " for resolution " +
                     std::to_string(r));
-    if (raw.mask.size() != size_t(kViews) * pixels)
+    if (raw.mask.size() != views * pixels)
         throw Error("raw BTF: " + std::to_string(raw.mask.size()) + " mask values, expected " +
-                    std::to_string(size_t(kViews) * pixels));
+                    std::to_string(views * pixels));
     for (size_t i = 0; i < raw.mask.size(); ++i)
         if (!(raw.mask[i] >= 0.0f && raw.mask[i] <= 1.0f))
             throw Error("raw BTF: mask of view " + std::to_string(i / pixels) + " pixel " +
@@ -59,8 +58,8 @@ void validate(const RawBtf& raw, const BtfSettings& settings) {
 void centreOnMean(Eigen::MatrixXf& x, const Context& ctx, int level, int channel,
                   std::vector<float>& mean) {
     const Eigen::Index p = x.rows();
-    tbb::parallel_for(0, kImageCount, [&](int j) {
-        const float* w = ctx.cover(j / kViews, level);
+    tbb::parallel_for(0, int(x.cols()), [&](int j) {
+        const float* w = ctx.cover(j / ctx.views, level);
         double sum = 0.0, weight = 0.0;
         for (Eigen::Index i = 0; i < p; ++i) {
             // Border none treats the image as it is, black border included.
@@ -75,10 +74,10 @@ void centreOnMean(Eigen::MatrixXf& x, const Context& ctx, int level, int channel
     });
 }
 
-// The reconstruction W E^T of the images of one view (81 columns), P x 81.
-Eigen::MatrixXf viewReconstruction(const PcaResult& pca, Eigen::Index rows, int view) {
-    if (pca.components() == 0) return Eigen::MatrixXf::Zero(rows, kViews);
-    return pca.weights * pca.eigen.middleRows(Eigen::Index(view) * kViews, kViews).transpose();
+// The reconstruction W E^T of the images of one view (n columns), P x n.
+Eigen::MatrixXf viewReconstruction(const PcaResult& pca, Eigen::Index rows, int view, int views) {
+    if (pca.components() == 0) return Eigen::MatrixXf::Zero(rows, views);
+    return pca.weights * pca.eigen.middleRows(Eigen::Index(view) * views, views).transpose();
 }
 
 // The entries of a level matrix that the PCA weights below 1 (see compress.h, "Coverage
@@ -102,8 +101,9 @@ struct WeightedEntries {
 WeightedEntries collectWeightedEntries(const Eigen::MatrixXf& x, const Context& ctx, int level,
                                        bool impute) {
     WeightedEntries entries;
-    entries.views.resize(kViews);
-    tbb::parallel_for(0, kViews, [&](int view) {
+    const int views = ctx.views;
+    entries.views.resize(size_t(views));
+    tbb::parallel_for(0, views, [&](int view) {
         WeightedEntries::View& v = entries.views[size_t(view)];
         const float* cover = ctx.cover(view, level);
         for (Eigen::Index i = 0; i < x.rows(); ++i) {
@@ -113,10 +113,10 @@ WeightedEntries collectWeightedEntries(const Eigen::MatrixXf& x, const Context& 
             v.rows.push_back(i);
             v.weights.push_back(cover[i] > 0.0f ? cover[i] : 0.0f);
         }
-        v.data.resize(Eigen::Index(v.rows.size()), kViews);
+        v.data.resize(Eigen::Index(v.rows.size()), views);
         for (size_t r = 0; r < v.rows.size(); ++r)
             v.data.row(Eigen::Index(r)) =
-                x.row(v.rows[r]).segment(Eigen::Index(view) * kViews, kViews);
+                x.row(v.rows[r]).segment(Eigen::Index(view) * views, views);
     });
     return entries;
 }
@@ -127,7 +127,8 @@ WeightedEntries collectWeightedEntries(const Eigen::MatrixXf& x, const Context& 
 // fit (nullptr), the listed entries get their original values back.
 void blendWeightedEntries(Eigen::MatrixXf& x, const WeightedEntries& entries,
                           const PcaResult* pca) {
-    tbb::parallel_for(0, kViews, [&](int view) {
+    const int views = int(entries.views.size());
+    tbb::parallel_for(0, views, [&](int view) {
         const WeightedEntries::View& v = entries.views[size_t(view)];
         if (v.rows.empty()) return;
         const Eigen::Index n = Eigen::Index(v.rows.size());
@@ -136,14 +137,14 @@ void blendWeightedEntries(Eigen::MatrixXf& x, const WeightedEntries& entries,
             Eigen::MatrixXf w(n, pca->components());
             for (Eigen::Index r = 0; r < n; ++r) w.row(r) = pca->weights.row(v.rows[size_t(r)]);
             const Eigen::MatrixXf rec =
-                w * pca->eigen.middleRows(Eigen::Index(view) * kViews, kViews).transpose();
+                w * pca->eigen.middleRows(Eigen::Index(view) * views, views).transpose();
             for (Eigen::Index r = 0; r < n; ++r) {
                 const float a = v.weights[size_t(r)];
                 value.row(r) = a * v.data.row(r) + (1.0f - a) * rec.row(r);
             }
         }
         for (Eigen::Index r = 0; r < n; ++r)
-            x.row(v.rows[size_t(r)]).segment(Eigen::Index(view) * kViews, kViews) = value.row(r);
+            x.row(v.rows[size_t(r)]).segment(Eigen::Index(view) * views, views) = value.row(r);
     });
 }
 
@@ -155,13 +156,14 @@ struct Residual {
 
 Residual coveredResidual(const Eigen::MatrixXf& x, const PcaResult& pca, const Context& ctx,
                          int level) {
-    std::vector<std::array<double, 4>> sums(kViews, {0.0, 0.0, 0.0, 0.0});
-    tbb::parallel_for(0, kViews, [&](int view) {
+    const int views = ctx.views;
+    std::vector<std::array<double, 4>> sums(size_t(views), {0.0, 0.0, 0.0, 0.0});
+    tbb::parallel_for(0, views, [&](int view) {
         const float* cover = ctx.cover(view, level);
-        const Eigen::MatrixXf rec = viewReconstruction(pca, x.rows(), view);
+        const Eigen::MatrixXf rec = viewReconstruction(pca, x.rows(), view, views);
         std::array<double, 4> s{0.0, 0.0, 0.0, 0.0};  // sum d^2, count, sum c d^2, sum c
-        for (int l = 0; l < kViews; ++l) {
-            const auto column = x.col(Eigen::Index(view) * kViews + l);
+        for (int l = 0; l < views; ++l) {
+            const auto column = x.col(Eigen::Index(view) * views + l);
             for (Eigen::Index i = 0; i < x.rows(); ++i)
                 if (cover[i] > 0.0f) {
                     const double d = double(column[i]) - rec(i, l);
@@ -235,16 +237,17 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
 void addUpsampledResidual(const Eigen::MatrixXf& x, const ChannelBasis& basis, const Context& ctx,
                           int level, Eigen::MatrixXf& finer) {
     const int s = ctx.shape.sizes[size_t(level)], fine = ctx.shape.sizes[size_t(level) - 1];
-    tbb::parallel_for(0, kViews, [&](int view) {
-        const auto block = x.middleCols(Eigen::Index(view) * kViews, kViews);
+    const int views = ctx.views;
+    tbb::parallel_for(0, views, [&](int view) {
+        const auto block = x.middleCols(Eigen::Index(view) * views, views);
         Eigen::MatrixXf residual = block;
         if (basis.components() > 0)
             residual.noalias() -=
                 basis.weights *
-                basis.eigen.middleRows(Eigen::Index(view) * kViews, kViews).transpose();
+                basis.eigen.middleRows(Eigen::Index(view) * views, views).transpose();
         const float* cover = ctx.cover(view, level - 1);
-        for (int l = 0; l < kViews; ++l) {
-            auto column = finer.col(Eigen::Index(view) * kViews + l);
+        for (int l = 0; l < views; ++l) {
+            auto column = finer.col(Eigen::Index(view) * views + l);
             for (int y = 0; y < fine; ++y)
                 for (int xx = 0; xx < fine; ++xx) {
                     const Eigen::Index p = Eigen::Index(y) * fine + xx;
@@ -304,13 +307,14 @@ struct ErrorSums {
 ErrorSums viewErrors(const RawBtf& raw, const CompressedBtf& btf,
                      const std::vector<float>& fit_table, int view) {
     const size_t pixels = raw.pixelCount();
+    const int views = raw.count();
     std::array<Eigen::MatrixXf, 3> rec;
     for (int c = 0; c < 3; ++c)
-        rec[c] = reconstructChannel(btf, c, view * kViews, kViews, 0, nullptr);
+        rec[c] = reconstructChannel(btf, c, view * views, views, 0, nullptr);
     const float* mask = raw.viewMask(view);
     ErrorSums e;
-    for (int l = 0; l < kViews; ++l) {
-        const int j = view * kViews + l;
+    for (int l = 0; l < views; ++l) {
+        const int j = view * views + l;
         const float* rgb = raw.image(view, l);
         glm::vec3 fit_shift(0.0f);
         if (btf.mean_fit)
@@ -343,9 +347,9 @@ ErrorSums viewErrors(const RawBtf& raw, const CompressedBtf& btf,
 void measureErrors(const RawBtf& raw, const CompressedBtf& btf, CompressStats& stats) {
     const size_t pixels = raw.pixelCount();
     std::vector<float> fit_table;
-    if (btf.mean_fit) fit_table = evalMeanFitTable(*btf.mean_fit);
-    std::vector<ErrorSums> partial(kViews);
-    tbb::parallel_for(0, kViews,
+    if (btf.mean_fit) fit_table = evalMeanFitTable(*btf.mean_fit, btf.directions);
+    std::vector<ErrorSums> partial(size_t(raw.count()));
+    tbb::parallel_for(0, raw.count(),
                       [&](int view) { partial[view] = viewErrors(raw, btf, fit_table, view); });
     ErrorSums total;
     for (const ErrorSums& e : partial) total += e;
@@ -362,7 +366,8 @@ void measureErrors(const RawBtf& raw, const CompressedBtf& btf, CompressStats& s
         stats.image_mse_fitted = fitted;
         stats.rgb_mse_fitted = total.rgb_fit / (3.0 * n);
     }
-    stats.covered_fraction = total.count / (double(kImageCount) * double(pixels));
+    stats.covered_fraction =
+        total.count / (double(raw.count()) * double(raw.count()) * double(pixels));
 }
 
 }  // namespace
@@ -452,8 +457,9 @@ CompressedBtf emptyCompressed(const RawBtf& raw, const BtfSettings& settings) {
     out.border = settings.border;
     out.impute_passes = settings.border == BorderMode::Impute ? settings.impute_passes : 0;
     out.mean_mode = settings.mean;
+    out.directions = raw.directions;
     out.levels.resize(size_t(out.levelCount()));
-    out.mean.assign(size_t(kImageCount) * 3, 0.0f);
+    out.mean.assign(size_t(raw.count()) * size_t(raw.count()) * 3, 0.0f);
     return out;
 }
 
@@ -469,7 +475,7 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
     Timer filter_timer;
     const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
     double seconds_filter = filter_timer.seconds(), seconds_pca = 0.0;
-    const Context ctx{shape, coverage, settings.border};
+    const Context ctx{shape, coverage, settings.border, raw.count()};
     std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
     Progress progress("compress", size_t(levels) * 3);
     // One channel at a time (closed loop; see compress.h, "Memory" and "Closed loop"), the
@@ -481,7 +487,7 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
 
     MeanFitResult fit;
     if (settings.mean == MeanMode::Fit) {
-        fit = fitMean(out.mean);
+        fit = fitMean(out.mean, out.directions);
         out.mean_fit = fit.fit;
     }
     if (!stats) return out;
@@ -504,12 +510,13 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
 
 void reconstructYCbCr(const CompressedBtf& btf, int view, int light, float* out, int finest_level,
                       bool fitted_mean) {
-    if (view < 0 || view >= kViews || light < 0 || light >= kViews)
+    const int views = btf.directions.count();
+    if (view < 0 || view >= views || light < 0 || light >= views)
         throw Error("reconstructYCbCr: view/light index out of range");
     if (fitted_mean && !btf.mean_fit) throw Error("reconstructYCbCr: the BTF has no fitted mean");
     std::vector<float> fit_table;
-    if (fitted_mean) fit_table = evalMeanFitTable(*btf.mean_fit);
-    const int j = view * kViews + light;
+    if (fitted_mean) fit_table = evalMeanFitTable(*btf.mean_fit, btf.directions);
+    const int j = view * views + light;
     const size_t pixels = size_t(btf.resolution) * btf.resolution;
     for (int c = 0; c < 3; ++c) {
         const Eigen::MatrixXf rec =

@@ -88,6 +88,7 @@ struct CompressedBtf {
     BorderMode border = BorderMode::Average;
     int impute_passes = 0;
     MeanMode mean_mode = MeanMode::Direct;
+    DirectionSet directions;  // the raw BTF's set: n views x n lights, n = directions.count()
     std::vector<std::array<ChannelBasis, 3>> levels;  // [k][c]
     std::vector<float> mean;                          // 6561 x 3: mean[(view * 81 + light) * 3 + c]
     std::optional<MeanFit> mean_fit;                  // with mean_mode Fit

@@ -13,8 +13,8 @@
 namespace btf {
 
 std::vector<float> viewCoveragePyramids(const RawBtf& raw, const PyramidShape& shape) {
-    std::vector<float> coverage(size_t(kDirectionCount) * shape.total);
-    tbb::parallel_for(0, kDirectionCount, [&](int view) {
+    std::vector<float> coverage(size_t(raw.count()) * shape.total);
+    tbb::parallel_for(0, raw.count(), [&](int view) {
         buildCoveragePyramid(shape, raw.viewMask(view), &coverage[size_t(view) * shape.total]);
     });
     return coverage;
@@ -25,23 +25,24 @@ void buildLevelMatrices(const RawBtf& raw, const PyramidShape& shape,
                         int last_level, const std::array<bool, 3>& channels,
                         std::vector<std::array<Eigen::MatrixXf, 3>>& matrices) {
     const size_t pixels = raw.pixelCount();
+    const int n = raw.count(), images = n * n;
     matrices.resize(size_t(last_level - first_level + 1));
     for (int k = first_level; k <= last_level; ++k)
         for (int c = 0; c < 3; ++c)
             if (channels[c])
-                matrices[k - first_level][c].resize(Eigen::Index(shape.pixels(k)), kImageCount);
+                matrices[k - first_level][c].resize(Eigen::Index(shape.pixels(k)), images);
 
     struct Scratch {
         std::vector<float> plane, levels, gaussian;
     };
     tbb::enumerable_thread_specific<Scratch> scratch;
     std::atomic<int> bad_image{-1};
-    tbb::parallel_for(0, kImageCount, [&](int image) {
+    tbb::parallel_for(0, images, [&](int image) {
         Scratch& s = scratch.local();
         s.plane.resize(pixels);
         s.levels.resize(shape.total);
         s.gaussian.resize(shape.total);
-        const int view = image / kDirectionCount, light = image % kDirectionCount;
+        const int view = image / n, light = image % n;
         const float* rgb = raw.image(view, light);
         for (size_t i = 0; i < pixels * 3; ++i)
             if (!std::isfinite(rgb[i])) {
@@ -62,8 +63,8 @@ void buildLevelMatrices(const RawBtf& raw, const PyramidShape& shape,
     });
     if (bad_image.load() >= 0) {
         const int image = bad_image.load();
-        throw Error("raw BTF: image view " + std::to_string(image / kDirectionCount) + " light " +
-                    std::to_string(image % kDirectionCount) + " holds a non-finite value");
+        throw Error("raw BTF: image view " + std::to_string(image / n) + " light " +
+                    std::to_string(image % n) + " holds a non-finite value");
     }
 }
 

@@ -12,26 +12,27 @@
 namespace btf {
 namespace {
 
-constexpr int kPairs = kDirectionCount * kDirectionCount;
-// Lower bound on n.h before taking its logarithm: the 81 directions have n.h >= cos(85 deg),
-// so this only guards the arithmetic.
+// Lower bound on n.h before taking its logarithm: the sets' directions have n.h >= cos(85
+// deg), so this only guards the arithmetic.
 constexpr double kMinCosHalf = 1e-6;
 
 struct Geometry {
     std::vector<double> n_dot_l, n_dot_h;
 };
 
-Geometry directionGeometry() {
+// n.l and n.h of every (view, light) pair of the set, index view * n + light.
+Geometry directionGeometry(const DirectionSet& set) {
     Geometry g;
-    g.n_dot_l.resize(kPairs);
-    g.n_dot_h.resize(kPairs);
-    for (int view = 0; view < kDirectionCount; ++view)
-        for (int light = 0; light < kDirectionCount; ++light) {
-            const glm::vec3 v = direction(view).vector(), l = direction(light).vector();
+    const int n = set.count();
+    g.n_dot_l.resize(size_t(n) * size_t(n));
+    g.n_dot_h.resize(size_t(n) * size_t(n));
+    for (int view = 0; view < n; ++view)
+        for (int light = 0; light < n; ++light) {
+            const glm::vec3 v = set.direction(view).vector(), l = set.direction(light).vector();
             const glm::vec3 sum = l + v;
             const float len = glm::length(sum);
             const float h_z = len > 1e-6f ? sum.z / len : 1.0f;  // as evalMeanFit
-            const int j = view * kDirectionCount + light;
+            const int j = view * n + light;
             g.n_dot_l[j] = std::clamp(double(l.z), 0.0, 1.0);
             g.n_dot_h[j] = std::clamp(double(h_z), kMinCosHalf, 1.0);
         }
@@ -56,15 +57,17 @@ struct Functor {
     const Geometry& g;
     const std::vector<float>& mean;
     int inputs() const { return 10; }
-    int values() const { return 3 * kPairs; }
+    int pairs() const { return int(g.n_dot_l.size()); }
+    int values() const { return 3 * pairs(); }
 
     int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& r) const {
         const double s = shininessOf(x[9]);
-        for (int j = 0; j < kPairs; ++j) {
+        const int n_pairs = pairs();
+        for (int j = 0; j < n_pairs; ++j) {
             const double lobe = std::pow(g.n_dot_h[j], s);
             for (int c = 0; c < 3; ++c)
-                r[c * kPairs + j] = x[c] + x[3 + c] * g.n_dot_l[j] + x[6 + c] * lobe -
-                                    double(mean[size_t(j) * 3 + c]);
+                r[c * n_pairs + j] = x[c] + x[3 + c] * g.n_dot_l[j] + x[6 + c] * lobe -
+                                     double(mean[size_t(j) * 3 + c]);
         }
         return 0;
     }
@@ -72,12 +75,13 @@ struct Functor {
         const double s = shininessOf(x[9]);
         // Outside the clamp the shininess does not move with t.
         const bool inside = s > double(kMinFitShininess) && s < double(kMaxFitShininess);
+        const int n_pairs = pairs();
         jac.setZero();
-        for (int j = 0; j < kPairs; ++j) {
+        for (int j = 0; j < n_pairs; ++j) {
             const double lobe = std::pow(g.n_dot_h[j], s);
             const double dlobe_dt = inside ? lobe * std::log(g.n_dot_h[j]) * s : 0.0;
             for (int c = 0; c < 3; ++c) {
-                const int row = c * kPairs + j;
+                const int row = c * n_pairs + j;
                 jac(row, c) = 1.0;
                 jac(row, 3 + c) = g.n_dot_l[j];
                 jac(row, 6 + c) = lobe;
@@ -90,9 +94,10 @@ struct Functor {
 
 // The 9 linear parameters for a fixed shininess by least squares; returns the squared error.
 double linearFit(const Geometry& g, const std::vector<float>& mean, double s, double* x) {
-    Eigen::MatrixXd a(kPairs, 3);
-    Eigen::MatrixXd b(kPairs, 3);
-    for (int j = 0; j < kPairs; ++j) {
+    const int n_pairs = int(g.n_dot_l.size());
+    Eigen::MatrixXd a(n_pairs, 3);
+    Eigen::MatrixXd b(n_pairs, 3);
+    for (int j = 0; j < n_pairs; ++j) {
         a(j, 0) = 1.0;
         a(j, 1) = g.n_dot_l[j];
         a(j, 2) = std::pow(g.n_dot_h[j], s);
@@ -130,21 +135,22 @@ const char* statusName(int status) {
 
 }  // namespace
 
-std::vector<float> evalMeanFitTable(const MeanFit& fit) {
-    std::vector<float> table(size_t(kPairs) * 3);
-    for (int view = 0; view < kDirectionCount; ++view)
-        for (int light = 0; light < kDirectionCount; ++light) {
+std::vector<float> evalMeanFitTable(const MeanFit& fit, const DirectionSet& set) {
+    const int n = set.count();
+    std::vector<float> table(size_t(n) * size_t(n) * 3);
+    for (int view = 0; view < n; ++view)
+        for (int light = 0; light < n; ++light) {
             const glm::vec3 value =
-                evalMeanFit(fit, direction(light).vector(), direction(view).vector());
-            for (int c = 0; c < 3; ++c)
-                table[(size_t(view) * kDirectionCount + light) * 3 + c] = value[c];
+                evalMeanFit(fit, set.direction(light).vector(), set.direction(view).vector());
+            for (int c = 0; c < 3; ++c) table[(size_t(view) * n + light) * 3 + c] = value[c];
         }
     return table;
 }
 
-MeanFitResult fitMean(const std::vector<float>& mean) {
+MeanFitResult fitMean(const std::vector<float>& mean, const DirectionSet& set) {
     Timer timer;
-    const Geometry g = directionGeometry();
+    const Geometry g = directionGeometry(set);
+    const int n_pairs = int(g.n_dot_l.size());
 
     // Start: the best shininess of a doubling grid, its linear parameters exact.
     Eigen::VectorXd x(10);
@@ -179,7 +185,7 @@ MeanFitResult fitMean(const std::vector<float>& mean) {
         result.fit.ka[c] = float(x[c]);
         result.fit.kd[c] = float(x[3 + c]);
         result.fit.ks[c] = float(x[6 + c]);
-        result.mse[c] = r.segment(c * kPairs, kPairs).squaredNorm() / kPairs;
+        result.mse[c] = r.segment(c * n_pairs, n_pairs).squaredNorm() / n_pairs;
     }
     result.fit.shininess = float(shininessOf(x[9]));
     result.evaluations = int(lm.nfev);

@@ -6,6 +6,8 @@
 // exactly for each grid value. The model is core/package.h's evalMeanFit.
 #pragma once
 
+#include "core/directions.h"
+
 #include "core/package.h"
 
 #include <array>
@@ -22,11 +24,14 @@ struct MeanFitResult {
     std::string status;   // LM's stopping reason
 };
 
-// `mean` holds 6561 x 3 values: mean[(view * 81 + light) * 3 + c]. Precondition: finite.
-// The result is finite, with shininess in [kMinFitShininess, kMaxFitShininess].
-MeanFitResult fitMean(const std::vector<float>& mean);
+// `mean` holds n^2 x 3 values for the n directions of `set`: mean[(view * n + light) * 3 +
+// c] (6561 x 3 for the default set). Precondition: finite. The result is finite, with
+// shininess in [kMinFitShininess, kMaxFitShininess].
+MeanFitResult fitMean(const std::vector<float>& mean,
+                      const DirectionSet& set = DirectionSet::thesis());
 
-// The fitted model at the 81 x 81 direction pairs, in the same layout as `mean`.
-std::vector<float> evalMeanFitTable(const MeanFit& fit);
+// The fitted model at the set's n x n direction pairs, in the same layout as `mean`.
+std::vector<float> evalMeanFitTable(const MeanFit& fit,
+                                    const DirectionSet& set = DirectionSet::thesis());
 
 }  // namespace btf

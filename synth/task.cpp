@@ -36,9 +36,9 @@ Share parseShare(const std::string& text, const char* flag, int max_count) {
     return {int(i), int(n), flag};
 }
 
-std::vector<int> sliceViews(const Share& slice) {
+std::vector<int> sliceViews(const Share& slice, int count) {
     std::vector<int> views;
-    for (int v = slice.index; v < kDirectionCount; v += slice.count) views.push_back(v);
+    for (int v = slice.index; v < count; v += slice.count) views.push_back(v);
     return views;
 }
 

@@ -3,6 +3,8 @@
 // the same command runs unchanged under Slurm, a Kubernetes indexed job or by hand.
 #pragma once
 
+#include "core/directions.h"
+
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -20,9 +22,10 @@ struct Share {
 // Parses "I/N" (0 <= I < N <= max_count). Throws Error "FLAG: ..." otherwise.
 Share parseShare(const std::string& text, const char* flag, int max_count);
 
-// The views of slice I of N: I, I + N, I + 2N, ... below 81. Strided rather than in blocks so
-// every slice holds views of every ring (grazing views cost more shadow rays).
-std::vector<int> sliceViews(const Share& slice);
+// The views of slice I of N: I, I + N, I + 2N, ... below `count` (the direction set's size).
+// Strided rather than in blocks so every slice holds views of every ring (grazing views cost
+// more shadow rays).
+std::vector<int> sliceViews(const Share& slice, int count = kDirectionCount);
 
 // --task when given, else SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN of SLURM_ARRAY_TASK_COUNT,
 // else JOB_COMPLETION_INDEX (count unknown); nothing when none is set. Throws Error on a

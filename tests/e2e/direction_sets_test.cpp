@@ -14,6 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 namespace btf {
 namespace {
 
@@ -38,6 +41,16 @@ TEST(DirectionSetsPipeline, Ubo2003PackageRendersItsReconstruction) {
     const DirectionSet set = package.info.directionSet();
     ASSERT_EQ(set, DirectionSet::ubo2003());
     EXPECT_EQ(set.name(), "ubo2003-81");
+    // Stored as float (compact storage computes the default set's index maps on reading), so
+    // the interpolation maps are the set's own.
+    EXPECT_EQ(package.info.storage, PackageStorage::Float);
+    const Image index = set.buildIndexMap(kIndexMapWidth, kIndexMapHeight);
+    for (size_t t = 0; t < index.texelCount(); ++t)
+        for (int c = 0; c < 3; ++c) {
+            ASSERT_EQ(package.index.data[t * 3 + size_t(c)], index.data[t * 6 + size_t(c)]);
+            ASSERT_EQ(package.index_weight.data[t * 3 + size_t(c)],
+                      index.data[t * 6 + 3 + size_t(c)]);
+        }
 
     HeadlessRenderer gl(package);
     const int r = package.info.resolution;
@@ -70,6 +83,51 @@ TEST(DirectionSetsPipeline, Ubo2003PackageRendersItsReconstruction) {
                 }
             EXPECT_GT(covered, 0);
         }
+}
+
+// Relative RMS error of a package's reconstruction against the traced images of `set`'s
+// stones at R = 8, over covered pixels of a few (view, light) pairs.
+double packedError(const std::string& set, Package* out) {
+    Scene scene = smallStones(set);
+    scene.btf.resolution = 8;
+    TraceOptions options;
+    options.progress = false;
+    const RawBtf raw = traceBtf(scene, options);
+    const auto file = test::tempDir("direction_sets") / (set + ".btf.exr");
+    Stage2Options stage2;
+    stage2.measure_errors = false;
+    runStage2(raw, scene, file, stage2);
+    const Package package = readPackage(file);
+    double error = 0.0, power = 0.0;
+    for (int view : {0, 20, 50, 80})
+        for (int light : {0, 33, 60, 80}) {
+            const Image rec = reconstructImage(package, view, light);
+            const float* rgb = raw.image(view, light);
+            for (size_t p = 0; p < raw.pixelCount(); ++p) {
+                if (raw.viewMask(view)[p] < 1.0f) continue;
+                for (int c = 0; c < 3; ++c) {
+                    const double d = double(rec.data[p * 3 + size_t(c)]) - rgb[p * 3 + size_t(c)];
+                    error += d * d;
+                    power += double(rgb[p * 3 + size_t(c)]) * rgb[p * 3 + size_t(c)];
+                }
+            }
+        }
+    if (out) *out = package;
+    return std::sqrt(error / power);
+}
+
+TEST(DirectionSetsPipeline, Ubo2014PacksAndReconstructs) {
+    Package package;
+    const double error = packedError("ubo2014-151", &package);
+    ASSERT_EQ(package.info.directionSet(), DirectionSet::ubo2014());
+    EXPECT_EQ(package.mean.width, 151);
+    EXPECT_EQ(package.projection.height, 151);
+    const double thesis = packedError("ecke2012-81", nullptr);
+    std::printf("relative RMS error at R = 8: ubo2014-151 %.3g, ecke2012-81 %.3g\n", error, thesis);
+    // Measured 0.297 against the default set's 0.371 (UBO2014's rings stop at 75 degrees, so
+    // fewer grazing images); 1.5 x leaves room, and a layout off by one view or light
+    // scrambles the images (an error near 1).
+    EXPECT_LT(error, 1.5 * thesis);
 }
 
 TEST(DirectionSetsPipeline, Ubo2014TracesAndItsRawFileRoundTrips) {
