@@ -2,9 +2,11 @@
 
 #include "core/error.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -49,15 +51,67 @@ extern "C" void onInterrupt(int signal_number) {
     _exit(128 + signal_number);
 }
 
+std::string hostName() {
+    char name[256] = {};
+    if (gethostname(name, sizeof name - 1) != 0 || !name[0]) return "host";
+    std::string host(name);
+    // The tag is split at '-' from the right and must stay one path component.
+    for (char& c : host)
+        if (c == '/' || c == '-') c = '_';
+    return host;
+}
+
+// The PID in a temporary's TAG "HOST-PID-RANDOM" when HOST is this machine, else -1.
+long pidOnThisHost(const std::string& tag) {
+    const size_t last = tag.rfind('-');
+    if (last == std::string::npos || last == 0) return -1;
+    const size_t before = tag.rfind('-', last - 1);
+    if (before == std::string::npos || tag.substr(0, before) != hostName()) return -1;
+    const std::string pid = tag.substr(before + 1, last - before - 1);
+    if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos)
+        return -1;
+    return std::stol(pid);
+}
+
 }  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
+    removeStaleTemporaries(target_);
     std::random_device rd;
-    const auto tag = std::to_string(getpid()) + "-" + std::to_string(rd() % 1000000u);
+    const auto tag =
+        hostName() + "-" + std::to_string(getpid()) + "-" + std::to_string(rd() % 1000000u);
     // ".NAME.tmp-TAG.ext": hidden, same folder (rename stays atomic), same extension.
     const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
     temp_ = dir / ("." + target_.stem().string() + ".tmp-" + tag + target_.extension().string());
     registerPending(temp_);
+}
+
+int removeStaleTemporaries(const std::filesystem::path& target) {
+    namespace fs = std::filesystem;
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    const std::string prefix = target.stem().string() + ".tmp-";
+    const std::string ext = target.extension().string();
+    int removed = 0;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+        const std::string name = entry.path().filename().string();
+        const size_t start = name.find_first_not_of('.');
+        if (start == 0 || start == std::string::npos ||
+            name.compare(start, prefix.size(), prefix) != 0 ||
+            name.size() < start + prefix.size() + ext.size() ||
+            name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
+            continue;
+        const std::string tag =
+            name.substr(start + prefix.size(), name.size() - start - prefix.size() - ext.size());
+        const long pid = pidOnThisHost(tag);
+        // Only a writer that is gone: kill(pid, 0) fails with ESRCH. A live one (or a reused
+        // PID) keeps its file, and so does a writer on another host sharing the folder.
+        if (pid <= 0 || pid == long(getpid()) || kill(pid_t(pid), 0) == 0 || errno != ESRCH)
+            continue;
+        std::error_code remove_ec;
+        if (fs::remove(entry.path(), remove_ec)) ++removed;
+    }
+    return removed;
 }
 
 AtomicFile::~AtomicFile() {
@@ -92,6 +146,9 @@ void removePendingTempFiles() noexcept {
 void installInterruptCleanup() {
     std::signal(SIGINT, onInterrupt);
     std::signal(SIGTERM, onInterrupt);
+    // Past a file-size limit (RLIMIT_FSIZE) a write then fails with EFBIG, which the writer
+    // reports in one line, instead of the signal killing the process mid-file.
+    std::signal(SIGXFSZ, SIG_IGN);
 }
 
 void requireOutputFolder(const std::filesystem::path& path, const char* flag) {

@@ -1,5 +1,6 @@
 // Atomic output: write to a temporary file beside the target, rename over it on commit.
-// An interrupted or failed write leaves the target as it was and no temporary behind.
+// An interrupted or failed write leaves the target as it was and no temporary behind; a
+// killed one (SIGKILL, a crash) leaves a temporary that the next write of the target removes.
 #pragma once
 
 #include <filesystem>
@@ -25,6 +26,11 @@ private:
     std::filesystem::path temp_;
     bool committed_ = false;
 };
+
+// Removes the temporaries that writers of `target` killed on this host left behind
+// (".STEM.tmp-HOST-PID-N.EXT" whose PID no longer runs); returns how many. Every AtomicFile
+// calls it for its target first, so the next write of a file cleans up after a kill -9.
+int removeStaleTemporaries(const std::filesystem::path& target);
 
 // Writes `text` to `path` through an AtomicFile. Throws Error "cannot write PATH" when the
 // temporary cannot be written (a missing folder, a full disk) or renamed; the target is then

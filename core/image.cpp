@@ -2,6 +2,8 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/exr_header_check.h"
+#include "core/limits.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -20,17 +22,41 @@ std::string oneLine(std::string text) {
     return text;
 }
 
+// Sizes from the header, before allocating for them: every image the project reads has sides
+// within kImageSide and at most 16 channels (Texture::rgba), and none can decode to more than
+// its file justifies (core/limits.h).
+void checkDeclaredSize(const OIIO::ImageSpec& spec, const std::filesystem::path& path) {
+    const std::string size = std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                             " with " + std::to_string(spec.nchannels) + " channels";
+    if (!kImageSide.admits(spec.width) || !kImageSide.admits(spec.height) || spec.nchannels < 1 ||
+        spec.nchannels > 16)
+        throw Error("cannot read image " + path.string() + ": it is " + size +
+                    "; sides must be in " + rangeText(kImageSide) + " and channels in [1, 16]");
+    std::error_code ec;
+    const double bytes =
+        double(spec.width) * spec.height * spec.nchannels * double(spec.format.size());
+    if (!fileCanHold(bytes, double(std::filesystem::file_size(path, ec))))
+        throw Error("cannot read image " + path.string() + ": its header says " + size +
+                    ", more than the file's size can hold (truncated or corrupt?)");
+}
+
 }  // namespace
 
 Image readImage(const std::filesystem::path& path) {
-    if (!std::filesystem::exists(path)) throw Error("image file not found: " + path.string());
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error("image file not found: " + path.string());
+    // A FIFO would block the open, a device or folder read forever or fail obscurely.
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw Error("cannot read image " + path.string() + ": not a regular file");
     // Alpha is data here (Oren-Nayar sigma, shininess), not coverage: ask OIIO not to
     // premultiply the colour of unassociated-alpha formats (PNG, TIFF) by it on reading.
+    checkExrHeaders(path, "cannot read image " + path.string());
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     auto in = OIIO::ImageInput::open(path.string(), &config);
     if (!in) throw Error("cannot read image " + path.string() + ": " + oneLine(OIIO::geterror()));
     const OIIO::ImageSpec& spec = in->spec();
+    checkDeclaredSize(spec, path);
     Image image(spec.width, spec.height, spec.nchannels);
     // OIIO converts any stored format to float; integer formats map to [0, 1].
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.data.data())) {

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace btf {
@@ -42,6 +43,25 @@ inline bool isIntegral(const nlohmann::json& v) {
     return v.is_number_integer() ||
            (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>() &&
             std::abs(v.get<double>()) < 9007199254740992.0);
+}
+
+// JSON from outside (a scene file, a --set value), refusing nesting deeper than
+// kMaxJsonDepth while parsing: the document's recursive walks (dump, comparison) would
+// otherwise overflow the stack. Returns a discarded value on a syntax error.
+template <typename Input>
+nlohmann::json parseJson(Input&& input, const std::string& what) {
+    const auto limit_depth = [&](int depth, nlohmann::json::parse_event_t,
+                                 nlohmann::json&) -> bool {
+        if (depth > kMaxJsonDepth)
+            throw Error(what + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                        " levels");
+        return true;
+    };
+    try {
+        return nlohmann::json::parse(std::forward<Input>(input), limit_depth, false);
+    } catch (const nlohmann::json::exception&) {
+        return nlohmann::json::value_t::discarded;  // a number beyond double's range
+    }
 }
 
 // Reads one JSON object: refuses keys it does not know up front, then hands out typed

@@ -44,6 +44,12 @@ inline constexpr Limit kLimits[] = {kResolution,   kSpp,        kComponents,
                                     kImputePasses, kBounces,    kBounceSamples,
                                     kTextureSize,  kHeightSize, kBaseRepeat};
 
+// JSON read from outside: scene files nest 4 levels and hold a few kilobytes (textures are
+// files of their own), so 64 levels and 16 MiB are far beyond any scene and well within what
+// the parser and its recursive walks handle.
+inline constexpr int kMaxJsonDepth = 64;
+inline constexpr int64_t kMaxSceneFileBytes = int64_t{16} << 20;
+
 // Ranges of command-line values (not scene keys, so not in kLimits, which the scene tests
 // walk), checked where the command line is read.
 // A rendered or traced image's side (btf-view --size, the window, btf-check's Embree images,
@@ -60,6 +66,16 @@ static_assert(kCheckSize.max <= kCheckDrawnSide.max && kCheckDrawnSide.max <= kI
               "btf-check's images are traced and rendered images");
 static_assert(kCurvedSamplesPerAxis.max * kCurvedSamplesPerAxis.max == kCheckSpp.max,
               "btf-check's curved side takes every --spp it admits");
+
+// What a file can hold once decoded, checked against what its header declares before the
+// reader allocates for it: deflate (the zip compression of every EXR written here, and PNG's)
+// expands at most 1032:1 (258-byte matches in 2 bits); 1100 leaves room for chunk tables and
+// headers, the slack for files of a few bytes.
+inline constexpr double kMaxDecodedPerFileByte = 1100.0;
+inline constexpr double kDecodedSlackBytes = 1 << 20;
+constexpr bool fileCanHold(double decoded_bytes, double file_bytes) {
+    return decoded_bytes <= kMaxDecodedPerFileByte * file_bytes + kDecodedSlackBytes;
+}
 
 constexpr bool isPowerOfTwo(int64_t x) {
     return x > 0 && (x & (x - 1)) == 0;

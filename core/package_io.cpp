@@ -3,6 +3,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/exr_header_check.h"
 #include "core/limits.h"
 #include "core/names.h"
 #include "core/relief_map.h"
@@ -357,6 +358,7 @@ std::unique_ptr<OIIO::ImageInput> openPackage(const std::filesystem::path& path,
                                               const std::string& where) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw Error(where + ": no such file");
+    checkExrHeaders(path, where);
     auto in = OIIO::ImageInput::open(path.string());
     if (!in) {
         std::string message = OIIO::geterror();
@@ -515,10 +517,21 @@ bool surfacePart(const std::string& name) {
     return name == "relief" || name == "ambient" || name == "diffuse" || name == "specular";
 }
 
+// A part's declared size against what the file can hold (core/limits.h), before allocating.
+void checkPartBudget(const OIIO::ImageSpec& spec, const std::string& name, double file_bytes,
+                     const std::string& where) {
+    const double bytes =
+        double(spec.width) * spec.height * spec.nchannels * double(spec.format.size());
+    if (spec.width < 1 || spec.height < 1 || !fileCanHold(bytes, file_bytes))
+        throw Error(where + ": part '" + name + "' claims " + std::to_string(spec.width) + "x" +
+                    std::to_string(spec.height) + " with " + std::to_string(spec.nchannels) +
+                    " channels, more than the file's size can hold (truncated or corrupt?)");
+}
+
 // Reads the wanted parts into `package` (mean_fit into `fit_image`), each decoded as it
 // comes; returns the names seen (all of them, read or not).
 std::vector<std::string> readParts(OIIO::ImageInput& in, Package& package, Image& fit_image,
-                                   PackageParts wanted, PackageForm form,
+                                   PackageParts wanted, PackageForm form, double file_bytes,
                                    const std::string& where) {
     std::vector<std::string> seen;
     OIIO::ROI display;
@@ -538,6 +551,7 @@ std::vector<std::string> readParts(OIIO::ImageInput& in, Package& package, Image
         const PartEncoding encoding = declaredEncoding(spec, name, package.info, where);
         checkPartSpec(spec, name, encoding, display, where);
         if (wanted == PackageParts::Surface && !surfacePart(name)) continue;
+        checkPartBudget(spec, name, file_bytes, where);
         if (form == PackageForm::Stored && encoding != PartEncoding::Float) {
             package.stored[name] = readStoredPart(in, s, name, encoding, where);
             continue;
@@ -629,7 +643,10 @@ Package readPackage(const std::filesystem::path& path, PackageParts parts, Packa
     Package package;
     package.info = readHeader(in->spec(0, 0), where);
     Image fit_image;
-    const std::vector<std::string> seen = readParts(*in, package, fit_image, parts, form, where);
+    std::error_code ec;
+    const double file_bytes = double(std::filesystem::file_size(path, ec));
+    const std::vector<std::string> seen =
+        readParts(*in, package, fit_image, parts, form, file_bytes, where);
     for (const PartEntry& part : kParts) {
         const bool present = std::find(seen.begin(), seen.end(), part.name) != seen.end();
         if (!present && part.image && storedInFile(package.info, part.name))

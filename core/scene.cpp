@@ -277,15 +277,19 @@ Scene loadScene(const fs::path& file, const std::vector<std::string>& overrides)
     const std::string label = "scene " + file.string();
     std::error_code ec;
     if (!fs::is_regular_file(file, ec)) throw Error(label + ": file not found");
+    if (fs::file_size(file, ec) > uintmax_t(kMaxSceneFileBytes))
+        throw Error(label + ": " + std::to_string(fs::file_size(file, ec)) +
+                    " bytes; a scene file holds at most " +
+                    std::to_string(kMaxSceneFileBytes >> 20) + " MiB (textures are files)");
     std::ifstream stream(file);
     if (!stream) throw Error(label + ": cannot open the file");
-    json doc = json::parse(stream, nullptr, false);
+    json doc = parseJson(stream, label);
     if (doc.is_discarded()) {
         // Parse again with exceptions for the position of the error.
         std::ifstream again(file);
         try {
             doc = json::parse(again);
-        } catch (const json::parse_error& e) {
+        } catch (const json::exception& e) {  // a syntax error or a number out of range
             throw Error(label + ": invalid JSON: " + e.what());
         }
     }

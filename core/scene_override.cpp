@@ -26,7 +26,7 @@ void applyOverride(json& doc, const std::string& assignment) {
         start = dot + 1;
     }
     // VALUE is JSON when it parses as JSON (16, true, [8,2,2], {"value": [1]}), else a string.
-    json value = json::parse(text, nullptr, false);
+    json value = parseJson(text, where);
     if (value.is_discarded()) value = text;
 
     json* node = &doc;

@@ -2,6 +2,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/exr_header_check.h"
 #include "core/limits.h"
 
 #include <OpenImageIO/imageio.h>
@@ -275,6 +276,7 @@ struct RawReader {
 
     std::unique_ptr<OIIO::ImageInput> open() const {
         if (!std::filesystem::exists(name)) throw fail("file not found");
+        checkExrHeaders(name, "raw BTF " + name);
         auto in = OIIO::ImageInput::open(name);
         if (!in) throw fail("cannot open: " + OIIO::geterror());
         return in;

@@ -1,0 +1,145 @@
+// The fuzz targets' bodies (README, "Hardening"): each feeds one input to a reader the way a
+// command would and lets only btf::Error through, so anything else (another exception, a
+// sanitizer report, an allocation libFuzzer's -malloc_limit_mb refuses) is a finding. Shared
+// by the libFuzzer programs (tests/fuzz/fuzz_*.cpp, scripts/fuzz.sh) and the unit test that
+// replays every kept crasher (tests/synth/corrupt_inputs_test.cpp).
+#pragma once
+
+#include "core/error.h"
+#include "core/image.h"
+#include "core/package.h"
+#include "core/scene.h"
+#include "synth/raw_io.h"
+
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace btf::fuzz {
+
+namespace fs = std::filesystem;
+
+// A private folder (in memory under /dev/shm when there is one) holding the input file and a
+// small texture, t.png, that fuzzed scenes can name as a file slot.
+inline const fs::path& workDir() {
+    static const fs::path dir = [] {
+        std::error_code ec;
+        const fs::path base =
+            fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path();
+        const fs::path d = base / ("btf-fuzz-" + std::to_string(getpid()));
+        fs::create_directories(d);
+        Image texture(4, 4, 3, 0.5f);
+        writeImage(d / "t.png", texture);
+        return d;
+    }();
+    return dir;
+}
+
+inline fs::path writeInput(const uint8_t* data, size_t size, const std::string& name) {
+    const fs::path path = workDir() / name;
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+    return path;
+}
+
+// Whether any "size" in the document (a generator's or the sky's) asks for more than 128
+// texels a side: legal up to core/limits.h, but seconds per input, which would starve the
+// fuzzer; the limits themselves are tested at their edges in tests/core/limits_test.cpp.
+inline bool costly(const nlohmann::json& doc) {
+    if (doc.is_object()) {
+        for (const auto& [key, value] : doc.items()) {
+            if (key == "size") {
+                if (value.is_number() && value.get<double>() > 128) return true;
+                if (value.is_array())
+                    for (const auto& x : value)
+                        if (!x.is_number() || x.get<double>() > 128) return true;
+            }
+            if (costly(value)) return true;
+        }
+    } else if (doc.is_array()) {
+        for (const auto& x : doc)
+            if (costly(x)) return true;
+    }
+    return false;
+}
+
+// The scene reader with --set overrides: the input is the scene file's text, then up to 8
+// overrides, each after a NUL byte. A scene that loads must load again, identically, from its
+// effective JSON (README, "Scenes").
+inline void scene(const uint8_t* data, size_t size) {
+    std::vector<std::string> pieces(1);
+    for (size_t i = 0; i < size; ++i) {
+        if (data[i] == 0) {
+            if (pieces.size() == 9) break;
+            pieces.emplace_back();
+        } else {
+            pieces.back() += char(data[i]);
+        }
+    }
+    const std::vector<std::string> overrides(pieces.begin() + 1, pieces.end());
+    nlohmann::json doc = nlohmann::json::parse(pieces[0], nullptr, false);
+    if (!doc.is_discarded()) {
+        try {
+            for (const auto& o : overrides) applyOverride(doc, o);
+        } catch (const Error&) {
+        }
+        if (costly(doc)) return;
+    }
+    const fs::path file = writeInput(reinterpret_cast<const uint8_t*>(pieces[0].data()),
+                                     pieces[0].size(), "scene.json");
+    Scene loaded;
+    try {
+        loaded = loadScene(file, overrides);
+    } catch (const Error&) {
+        return;
+    }
+    const Scene again = sceneFromJson(loaded.json, workDir());
+    if (again.json != loaded.json)
+        throw std::logic_error("the effective scene JSON does not load back to itself");
+}
+
+// The package reader, surface parts only and whole.
+inline void package(const uint8_t* data, size_t size) {
+    const fs::path file = writeInput(data, size, "in.btf.exr");
+    try {
+        readPackage(file, PackageParts::Surface);
+    } catch (const Error&) {
+    }
+    try {
+        readPackage(file);
+    } catch (const Error&) {
+    }
+}
+
+// The whole raw BTF reader (btf-synth --from-raw).
+inline void raw(const uint8_t* data, size_t size) {
+    const fs::path file = writeInput(data, size, "raw.exr");
+    try {
+        RawBtfInfo info;
+        readRawBtf(file, &info);
+    } catch (const Error&) {
+    }
+}
+
+// The partial raw BTF readers (btf-synth merge, batch's resume check).
+inline void rawPart(const uint8_t* data, size_t size) {
+    const fs::path file = writeInput(data, size, "part.exr");
+    try {
+        readRawPartHeader(file);
+    } catch (const Error&) {
+    }
+    try {
+        RawBtf raw;
+        RawPartInfo info;
+        readRawPart(file, raw, &info);
+    } catch (const Error&) {
+    }
+}
+
+}  // namespace btf::fuzz
