@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 namespace btf {
 namespace {
@@ -24,6 +25,43 @@ Scene smallStones(const std::string& set) {
     // 32^2 heights, 16^2 images at their centres: walls, shadows, two lobes; a second or so.
     return loadScene(test::sourcePath("scenes/stones.json"),
                      {"btf.spp=1", "height.size=32", "btf.resolution=16", "btf.directions=" + set});
+}
+
+// The GL BTF path (nearest, lod 0, rectified) against the package's own reconstruction.
+void expectGlReconstructs(const Package& package, const std::vector<int>& views,
+                          const std::vector<int>& lights) {
+    const DirectionSet set = package.info.directionSet();
+    HeadlessRenderer gl(package);
+    const int r = package.info.resolution;
+    for (int view : views)
+        for (int light : lights) {
+            const Direction v = set.direction(view), l = set.direction(light);
+            ViewSpec spec;
+            spec.theta = v.theta;
+            spec.phi = v.phi;
+            spec.rectified = true;
+            spec.width = spec.height = r;
+            RenderSettings settings;
+            settings.mode = RenderMode::Btf;
+            settings.interpolation = Interpolation::Nearest;
+            settings.lod = 0.0f;
+            settings.light = l.vector();
+            const Image image = gl.render(makeCamera(gl.textures().info(), spec), settings);
+            const Image reference = reconstructImage(package, view, light, 0);
+            double scale = 0.0;
+            for (float x : reference.data) scale = std::max(scale, double(std::abs(x)));
+            int covered = 0;
+            for (int y = 0; y < r; ++y)
+                for (int x = 0; x < r; ++x) {
+                    if (image.at(x, y, 3) < 0.5f) continue;
+                    ++covered;
+                    for (int c = 0; c < 3; ++c)
+                        // float sums of ~70 terms in another order: ~1e-6 of the values' scale
+                        ASSERT_NEAR(image.at(x, y, c), reference.at(x, y, c), 2e-5 * (1.0 + scale))
+                            << "view " << view << " light " << light << " pixel " << x << "," << y;
+                }
+            EXPECT_GT(covered, 0);
+        }
 }
 
 TEST(DirectionSetsPipeline, Ubo2003PackageRendersItsReconstruction) {
@@ -52,37 +90,7 @@ TEST(DirectionSetsPipeline, Ubo2003PackageRendersItsReconstruction) {
                       index.data[t * 6 + 3 + size_t(c)]);
         }
 
-    HeadlessRenderer gl(package);
-    const int r = package.info.resolution;
-    for (int view : {0, 4, 15, 30, 66})
-        for (int light : {0, 8, 45, 70}) {
-            const Direction v = set.direction(view), l = set.direction(light);
-            ViewSpec spec;
-            spec.theta = v.theta;
-            spec.phi = v.phi;
-            spec.rectified = true;
-            spec.width = spec.height = r;
-            RenderSettings settings;
-            settings.mode = RenderMode::Btf;
-            settings.interpolation = Interpolation::Nearest;
-            settings.lod = 0.0f;
-            settings.light = l.vector();
-            const Image image = gl.render(makeCamera(gl.textures().info(), spec), settings);
-            const Image reference = reconstructImage(package, view, light, 0);
-            double scale = 0.0;
-            for (float x : reference.data) scale = std::max(scale, double(std::abs(x)));
-            int covered = 0;
-            for (int y = 0; y < r; ++y)
-                for (int x = 0; x < r; ++x) {
-                    if (image.at(x, y, 3) < 0.5f) continue;
-                    ++covered;
-                    for (int c = 0; c < 3; ++c)
-                        // float sums of ~70 terms in another order: ~1e-6 of the values' scale
-                        ASSERT_NEAR(image.at(x, y, c), reference.at(x, y, c), 2e-5 * (1.0 + scale))
-                            << "view " << view << " light " << light << " pixel " << x << "," << y;
-                }
-            EXPECT_GT(covered, 0);
-        }
+    expectGlReconstructs(package, {0, 4, 15, 30, 66}, {0, 8, 45, 70});
 }
 
 // Relative RMS error of a package's reconstruction against the traced images of `set`'s
@@ -122,6 +130,7 @@ TEST(DirectionSetsPipeline, Ubo2014PacksAndReconstructs) {
     ASSERT_EQ(package.info.directionSet(), DirectionSet::ubo2014());
     EXPECT_EQ(package.mean.width, 151);
     EXPECT_EQ(package.projection.height, 151);
+    expectGlReconstructs(package, {0, 20, 77, 150}, {0, 33, 100, 150});
     const double thesis = packedError("ecke2012-81", nullptr);
     std::printf("relative RMS error at R = 8: ubo2014-151 %.3g, ecke2012-81 %.3g\n", error, thesis);
     // Measured 0.297 against the default set's 0.371 (UBO2014's rings stop at 75 degrees, so
