@@ -5,8 +5,9 @@
 //     them without the horizon walk, synth/horizon.h), replayed with nothing around it;
 //   - `btf-synth SCENE -o X.btf.exr` at the scene's settings as a child process, from its
 //     start to the package on disk (wall time and peak RSS from wait4), and the ratio;
-//   - the tracer against the bare loop over the same rays, and Embree calls per covered
-//     sample (a primary sample that hit the surface);
+//   - the tracer as btf-synth runs it (the horizon table deciding shadow tests without a
+//     ray) against the bare loop over the naive rays, and the tracer's Embree calls per
+//     covered sample (a primary sample that hit the surface);
 //   - stage 2 (synth/stage2.h, no error pass, as btf-synth without --stats) at each spp and
 //     its ratio to 1 spp;
 //   - peak RSS over the raw BTF and the memory model's prediction (synth/memory_model.h) at
@@ -107,13 +108,16 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
     RawBtf raw;
     {
         const Tracer tracer(scene);
-        // The tracer alone, then the naive rays recorded and replayed bare.
+        // The tracer alone as btf-synth runs it (shadow tests the horizon table decides need
+        // no ray), then the naive rays recorded and replayed bare. Every decided test is one
+        // naive shadow ray (tests/synth/horizon_test.cpp checks the count).
         TraceStats stats;
         double cpu = cpuSeconds();
-        raw = tracer.traceBtf({false, {}, nullptr, false}, &stats);
+        raw = tracer.traceBtf({false, {}, nullptr}, &stats);
         row.trace_cpu = cpuSeconds() - cpu;
         row.trace = stats.trace_seconds;
-        row.rays = stats.primary_rays + stats.shadow_rays + stats.bounce_rays;
+        const uint64_t traced = stats.primary_rays + stats.shadow_rays + stats.bounce_rays;
+        row.rays = traced + stats.horizon_decisions;
         row.hits = stats.hits;
         const int step = o.record_views > 0 ? o.record_views : spp <= 4 ? 1 : 4;
         TraceOptions record{false, {}, nullptr, false};
@@ -131,8 +135,9 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
         const double bare_cpu = cpuSeconds() - cpu;
         const uint64_t recorded_rays =
             recorded.primary_rays + recorded.shadow_rays + recorded.bounce_rays;
-        // Calls per logical ray (tiled rays split per tile) from the recorded views.
-        row.calls = uint64_t(double(calls) * double(row.rays) / double(recorded_rays));
+        // The tracer's Embree calls: calls per logical ray (tiled rays split per tile) from
+        // the recorded views.
+        row.calls = uint64_t(double(calls) * double(traced) / double(recorded_rays));
         row.bare = bare * double(row.rays) / double(recorded_rays);
         row.bare_cpu = bare_cpu * double(row.rays) / double(recorded_rays);
     }
@@ -184,7 +189,8 @@ void printSpp(const std::vector<SppRow>& rows, int scene_spp) {
                     r.spp == scene_spp ? "  <- the scene's" : "");
     }
     std::printf(
-        "calls/hit: Embree calls per covered sample. Targets at the scene's spp: synth/bare <= "
+        "calls/hit: the tracer's Embree calls per covered sample. Targets at the scene's spp: "
+        "synth/bare <= "
         "1.0, bare/trace >= 0.9, stage 2 at 4 spp <= 1.25 x 1 spp\n");
 }
 

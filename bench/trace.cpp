@@ -3,7 +3,7 @@
 // peak memory at R = 128. Every ratio is measured in one run.
 //
 //   bench-trace [--scene scenes/stones.json] [--set KEY=VALUE]... [--quick]
-//               [--only stage|ratio|growth] [--micro [google-benchmark flags]]
+//               [--only stage|ratio|growth|horizon] [--micro [google-benchmark flags]]
 //
 // --quick skips the R = 128 row and the slow rows of the growth table; --micro also runs the
 // Google Benchmark micro-benchmarks (samplers, one primary ray).
@@ -60,7 +60,8 @@ void renderVersusBareLoop(bool quick) {
     const Tracer tracer(s);
     // All 81 views (13 M rays, 420 MB of logged rays), or every ninth with --quick (then the
     // renderer's time includes allocating all 81 views' output for 9: a lower ratio).
-    TraceOptions options{false, {}, nullptr};
+    // Rays per second of the tracer itself: a ray for every shadow test.
+    TraceOptions options{false, {}, nullptr, false};
     for (int v = 0; v < kDirectionCount; v += quick ? 9 : 1) options.views.push_back(v);
     RayRecorder recorder;
     options.record = &recorder;
@@ -174,6 +175,35 @@ void defaultStage() {
                 (unsigned long long)stats.reflectance_evaluations);
 }
 
+// The scene's own settings traced with a ray for every shadow test and with the horizon
+// table and walk (synth/horizon.h), interleaved, best of 2: CPU seconds and rays.
+void horizonStage(bool quick) {
+    std::printf("\n== Shadow tests with and without the horizon table (the scene's settings) ==\n");
+    const Scene s = scene({});
+    TraceStats setup;
+    double cpu = cpuSeconds();
+    const Tracer tracer(s, &setup);
+    std::printf("setup (BVH, normals, horizon table) %.2f CPU s\n", cpuSeconds() - cpu);
+    TraceOptions options{false, {}, nullptr};
+    for (int v = 0; v < kDirectionCount; v += quick ? 3 : 1) options.views.push_back(v);
+    double best[2] = {1e30, 1e30};
+    TraceStats stats[2];
+    for (int run = 0; run < 2; ++run)
+        for (int h = 0; h < 2; ++h) {
+            options.horizon = h == 1;
+            TraceStats st;
+            cpu = cpuSeconds();
+            tracer.traceBtf(options, &st);
+            best[h] = std::min(best[h], cpuSeconds() - cpu);
+            stats[h] = st;
+        }
+    for (int h = 0; h < 2; ++h)
+        std::printf("%-8s views %zu: %.2f CPU s, %llu shadow rays, %llu decided without a ray\n",
+                    h ? "horizon" : "rays", options.views.size(), best[h],
+                    (unsigned long long)stats[h].shadow_rays,
+                    (unsigned long long)stats[h].horizon_decisions);
+}
+
 // --- micro-benchmarks ------------------------------------------------------------------------
 
 void BM_CosineSample(benchmark::State& state) {
@@ -222,6 +252,7 @@ int main(int argc, char** argv) {
         if (only.empty() || only == "stage") defaultStage();
         if (only.empty() || only == "ratio") renderVersusBareLoop(quick);
         if (only.empty() || only == "growth") growthTable(quick);
+        if (only.empty() || only == "horizon") horizonStage(quick);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench-trace: %s\n", e.what());
         return 1;

@@ -1,7 +1,12 @@
 #include "synth/horizon.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace btf {
@@ -19,11 +24,52 @@ int floorDiv(int a, int b) {
     return a >= 0 ? a / b : -((-a + b - 1) / b);
 }
 
+// The table's 2-bit decisions per (cell, light).
+constexpr uint8_t kUndecided = 0, kInView = 1, kOccluded = 2;
+
+// Along one axis of a row-major grid of vertex values (`columns` x `rows`): for every cell
+// t of that axis, padded by `pad` cells on each side, the max (or min) over its vertex
+// window [t - box, t + box + 1] (of cell values with extra = 0: [t - box, t + box]). A max over a window clamped to the grid, or -inf where it
+// misses the grid; a min only over a window wholly inside the grid (the surface ends at its
+// border: past it a ray can be below nothing), else -inf.
+std::vector<float> windowExtreme(const std::vector<float>& in, int columns, int rows, int pad,
+                                 int box, bool along_columns, bool take_max, int extra = 1) {
+    const int out_columns = along_columns ? columns - extra + 2 * pad : columns;
+    const int out_rows = along_columns ? rows : rows - extra + 2 * pad;
+    const int last = (along_columns ? columns : rows) - 1;
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    std::vector<float> out(size_t(out_columns) * size_t(out_rows));
+    for (int r = 0; r < out_rows; ++r)
+        for (int c = 0; c < out_columns; ++c) {
+            const int cell = (along_columns ? c : r) - pad;
+            const int first = cell - box, end = cell + box + extra;
+            const bool inside = first >= 0 && end <= last;
+            float e = take_max ? -kInf : inside ? kInf : -kInf;
+            for (int t = std::max(first, 0); t <= std::min(end, last) && (take_max || inside);
+                 ++t) {
+                const float v = along_columns ? in[size_t(r) * size_t(columns) + size_t(t)]
+                                              : in[size_t(t) * size_t(columns) + size_t(c)];
+                e = take_max ? std::max(e, v) : std::min(e, v);
+            }
+            out[size_t(r) * size_t(out_columns) + size_t(c)] = e;
+        }
+    return out;
+}
+
 }  // namespace
 
+// Per cell of the field: the highest and lowest vertex within `box` cells around it (the
+// profile bounds of a line sample in that cell), and the range of shadow-ray origin heights
+// over the cell (lowest surface point plus the least lift, highest plus the most).
+struct HorizonBounds::CellBounds {
+    int pad = 0;                          // box_* cover cells -pad .. n + pad - 1 per axis
+    std::vector<float> box_max, box_min;  // padded grid, row-major
+    std::vector<double> z_low, z_high;    // the field's cells
+};
+
 HorizonBounds::HorizonBounds(const HeightFieldMesh& mesh, const glm::vec3* lights, int light_count,
-                             float lift)
-    : mesh_(mesh), cu_(mesh.cellsU()), cv_(mesh.cellsV()), tiled_(mesh.tiled()) {
+                             float lift, const HorizonOptions& options)
+    : mesh_(mesh), cu_(mesh.cellsU()), cv_(mesh.cellsV()), tiled_(mesh.tiled()), lift_(lift) {
     margin_ = 0.1 * double(lift);
     wx_ = 1.0 / cu_;
     wy_ = 1.0 / cv_;
@@ -70,6 +116,199 @@ HorizonBounds::HorizonBounds(const HeightFieldMesh& mesh, const glm::vec3* light
         e.dy = v.y / horizontal;
         e.slope = v.z / horizontal;
     }
+    if (options.table && !tiled_) buildTable(options);
+}
+
+void HorizonBounds::buildTable(const HorizonOptions& options) {
+    // Lights of one azimuth share a sweep: directions within 1e-7 rad of each other drift
+    // apart by far less than the half cell the profile box spares over the whole tile.
+    for (int i = 0; i < int(lights_.size()); ++i) {
+        Light& l = lights_[size_t(i)];
+        if (l.kind != Light::Slanted) continue;
+        for (size_t g = 0; g < groups_.size() && l.group < 0; ++g)
+            if (std::abs(groups_[g].dx - l.dx) < 1e-7 && std::abs(groups_[g].dy - l.dy) < 1e-7)
+                l.group = int(g);
+        if (l.group < 0) {
+            l.group = int(groups_.size());
+            groups_.push_back({l.dx, l.dy, {}});
+        }
+        groups_[size_t(l.group)].lights.push_back(i);
+    }
+    if (groups_.empty()) return;
+    const CellBounds cells = cellBounds(options.box_cells);
+    bytes_per_cell_ = (lights_.size() + 3) / 4;
+    table_.assign(size_t(cu_) * size_t(cv_) * bytes_per_cell_, 0);
+    // One azimuth at a time, its lines in parallel: a line's cells are its own, and the lights
+    // sharing a byte of the table share its azimuth or are written by a later sweep.
+    for (size_t g = 0; g < groups_.size(); ++g) sweepGroup(int(g), options, cells);
+}
+
+HorizonBounds::CellBounds HorizonBounds::cellBounds(int box) const {
+    const int vu = cu_ + 1, vv = cv_ + 1;
+    std::vector<float> heights(size_t(vu) * size_t(vv));
+    for (int k = 0; k < vv; ++k)
+        for (int i = 0; i < vu; ++i)
+            heights[size_t(k) * size_t(vu) + size_t(i)] = mesh_.vertexHeight(i, k);
+    CellBounds b;
+    // Separable: the vertex window of cell i along an axis is [i - box, i + box + 1]; the
+    // grid is padded by `box` cells, whose boxes still reach into the field.
+    b.pad = box;
+    const int padded_u = cu_ + 2 * box;
+    b.box_max = windowExtreme(windowExtreme(heights, vu, vv, box, box, true, true), padded_u, vv,
+                              box, box, false, true);
+    b.box_min = windowExtreme(windowExtreme(heights, vu, vv, box, box, true, false), padded_u, vv,
+                              box, box, false, false);
+    const size_t cells = size_t(cu_) * size_t(cv_);
+    b.z_low.resize(cells);
+    b.z_high.resize(cells);
+    const double lift = lift_;
+    for (int k = 0; k < cv_; ++k)
+        for (int i = 0; i < cu_; ++i) {
+            const double h00 = mesh_.vertexHeight(i, k), h10 = mesh_.vertexHeight(i + 1, k);
+            const double h01 = mesh_.vertexHeight(i, k + 1), h11 = mesh_.vertexHeight(i + 1, k + 1);
+            // The two triangles' normals (the diagonal fu = fv, as cellTest): the tracer lifts
+            // origins by lift / max(n_g.z, kLeastLiftNormalZ).
+            const auto normalZ = [&](double gu, double gv) {
+                return 1.0 / std::sqrt(1.0 + gu * gu + gv * gv);
+            };
+            const double nz = std::min(normalZ((h10 - h00) / wx_, (h11 - h10) / wy_),
+                                       normalZ((h11 - h01) / wx_, (h01 - h00) / wy_));
+            const double most_lift =
+                lift / std::max(nz * (1.0 - 1e-4), double(kLeastLiftNormalZ)) * (1.0 + 1e-4);
+            const size_t c = size_t(k) * size_t(cu_) + size_t(i);
+            // Slack of half the least lift below and a twentieth above: the hit point's own
+            // rounding (float coordinates of order 1) is orders of magnitude smaller.
+            b.z_low[c] = std::min({h00, h10, h01, h11}) + 0.5 * lift;
+            b.z_high[c] = std::max({h00, h10, h01, h11}) + most_lift + 0.05 * lift;
+        }
+    return b;
+}
+
+// Per cell of the padded grid: the steepest rise along (dx, dy) of any triangle within `box`
+// cells of it (rounded up), -inf where there is none.
+std::vector<float> HorizonBounds::boxedRise(double dx, double dy, int box) const {
+    std::vector<float> rise(size_t(cu_) * size_t(cv_));
+    for (int k = 0; k < cv_; ++k)
+        for (int i = 0; i < cu_; ++i) {
+            const double h00 = mesh_.vertexHeight(i, k), h10 = mesh_.vertexHeight(i + 1, k);
+            const double h01 = mesh_.vertexHeight(i, k + 1), h11 = mesh_.vertexHeight(i + 1, k + 1);
+            const double r = std::max(((h10 - h00) * dx) / wx_ + ((h11 - h10) * dy) / wy_,
+                                      ((h11 - h01) * dx) / wx_ + ((h01 - h00) * dy) / wy_);
+            rise[size_t(k) * size_t(cu_) + size_t(i)] = std::nextafter(
+                float(r + 1e-9 * std::abs(r)), std::numeric_limits<float>::infinity());
+        }
+    return windowExtreme(windowExtreme(rise, cu_, cv_, box, box, true, true, 0), cu_ + 2 * box, cv_,
+                         box, box, false, true, 0);
+}
+
+// One azimuth's sweep. In cell units the light's horizontal direction steps one cell along
+// its major axis (a) and `slope` cells along the other (b) per step, a horizontal distance
+// `step` (tile units). Line l holds the samples (a + 1/2, l + slope (a + 1/2)), one per
+// major cell; the cell a sample lies in belongs to that line, so a cell's centre is within
+// half a cell of its line across it, and a ray from any point of the cell, at distances
+// (j - a -+ 1/2) step, lies within 1 cell along a and 1 + |slope| / 2 <= 1.5 cells along b
+// of sample j: inside the box of 2 cells around the sample's cell, with half a cell spare.
+struct HorizonBounds::Sweep {
+    const HorizonBounds& h;
+    const CellBounds& cells;
+    std::vector<float> rise;  // boxedRise along the azimuth
+    std::vector<int> lights;
+    std::vector<double> climb;  // per light of the azimuth: its rise per step
+    bool swap = false, flip = false;
+    int na = 0, nb = 0, near = 1;
+    double slope = 0, step = 0;
+
+    // Sweep coordinates (a along the light, b across) to the cell of a grid padded by `pad`.
+    size_t cellIndex(int a, int b, int pad) const {
+        const int i = flip ? na - 1 - a : a;
+        const int u = (swap ? b : i) + pad, v = (swap ? i : b) + pad;
+        return size_t(v) * size_t(h.cu_ + 2 * pad) + size_t(u);
+    }
+    int rowOf(int line, int a) const { return int(std::floor(line + slope * (a + 0.5))); }
+    // Samples of `line` whose row is within the padded grid, with one to spare either way;
+    // first > last when there are none.
+    std::pair<int, int> samples(int line) const;
+    void line(int line, uint8_t* table) const;
+};
+
+std::pair<int, int> HorizonBounds::Sweep::samples(int line) const {
+    const int pad = cells.pad;
+    if (slope == 0.0) {
+        if (line < -pad || line >= nb + pad) return {0, -1};
+        return {0, na - 1 + pad};
+    }
+    const double t0 = (-pad - line) / slope - 0.5, t1 = (nb + pad - line) / slope - 0.5;
+    const double lo = std::clamp(std::floor(std::min(t0, t1)) - 1, -1.0, double(na + pad));
+    const double hi = std::clamp(std::ceil(std::max(t0, t1)) + 1, -1.0, double(na + pad));
+    return {std::max(0, int(lo)), std::min(na - 1 + pad, int(hi))};
+}
+
+// Far to near along the line, keeping per light the highest profile point relative to its
+// ray, max (z_j - climb x_j), over the samples beyond the near distance (`visible`, upper
+// bounds at the nearest distance each sample stands for) and over all samples (`occluded`,
+// lower bounds at the farthest), and the near samples' steepest rise.
+void HorizonBounds::Sweep::line(int line, uint8_t* table) const {
+    constexpr float kNone = -std::numeric_limits<float>::infinity();
+    const int pad = cells.pad;
+    const size_t count = lights.size();
+    std::vector<double> visible(count, -std::numeric_limits<double>::infinity());
+    std::vector<double> occluded = visible;
+    std::vector<float> near_rise(static_cast<size_t>(near), kNone);  // a ring
+    const auto [first, last] = samples(line);
+    for (int a = last; a >= first; --a) {
+        const int b = rowOf(line, a);
+        const bool padded = b >= -pad && b < nb + pad;
+        near_rise[size_t(a % near)] = padded ? rise[cellIndex(a, b, pad)] : kNone;
+        const int aj = a + near, bj = rowOf(line, aj);
+        const float top = aj < na + pad && bj >= -pad && bj < nb + pad
+                              ? cells.box_max[cellIndex(aj, bj, pad)]
+                              : kNone;
+        if (top != kNone)
+            for (size_t k = 0; k < count; ++k)
+                visible[k] = std::max(visible[k], top + h.margin_ - climb[k] * (aj - 0.5));
+        if (a >= na || b < 0 || b >= nb) continue;
+        const float bottom = cells.box_min[cellIndex(a, b, pad)];
+        if (bottom != kNone)
+            for (size_t k = 0; k < count; ++k)
+                occluded[k] = std::max(occluded[k], bottom - h.margin_ - climb[k] * (a + 0.5));
+        const size_t c = cellIndex(a, b, 0);
+        // Within the near distance the ray climbs from at least the lift above the surface,
+        // which rises no faster than its steepest triangle along the light there.
+        const float near_slope = *std::max_element(near_rise.begin(), near_rise.end());
+        uint8_t* bytes = table + c * h.bytes_per_cell_;
+        for (size_t k = 0; k < count; ++k) {
+            const double t = h.lights_[size_t(lights[k])].slope;
+            // A guard of 1e-12 over the double rounding of these sums (of order 1e-16).
+            uint8_t d = kUndecided;
+            if (occluded[k] > cells.z_high[c] - climb[k] * a + 1e-12)
+                d = kOccluded;
+            else if (t > double(near_slope) && visible[k] < cells.z_low[c] - climb[k] * a - 1e-12)
+                d = kInView;
+            const int l = lights[k];
+            bytes[l / 4] = uint8_t(bytes[l / 4] | (d << (2 * (l % 4))));
+        }
+    }
+}
+
+void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells) {
+    const Group& group = groups_[size_t(g)];
+    Sweep sw{*this, cells, boxedRise(group.dx, group.dy, options.box_cells), group.lights, {}};
+    const double du = group.dx * cu_, dv = group.dy * cv_;  // cells per unit distance
+    sw.swap = std::abs(dv) > std::abs(du);
+    sw.na = sw.swap ? cv_ : cu_;
+    sw.nb = sw.swap ? cu_ : cv_;
+    const double major = sw.swap ? dv : du;
+    sw.slope = (sw.swap ? du : dv) / std::abs(major);
+    sw.step = 1.0 / std::abs(major);
+    sw.flip = major < 0.0;
+    sw.near = std::max(options.near_steps, 1);
+    for (int l : sw.lights) sw.climb.push_back(lights_[size_t(l)].slope * sw.step);
+    const int spread = int(std::ceil(std::abs(sw.slope) * sw.na)) + 2;
+    tbb::parallel_for(tbb::blocked_range<int>(-spread, sw.nb + spread + 1, 16),
+                      [&](const tbb::blocked_range<int>& lines) {
+                          for (int line = lines.begin(); line != lines.end(); ++line)
+                              sw.line(line, table_.data());
+                      });
 }
 
 float HorizonBounds::blockMax(int m, int bx, int by) const {
@@ -112,13 +351,26 @@ int HorizonBounds::cellTest(const glm::dvec3& o, const Light& l, int cx, int cy,
 
 HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light) const {
     const Light& l = lights_[size_t(light)];
+    if (table_.empty() || l.group < 0) return walk(origin, light);
+    const int i = std::clamp(int(std::floor(double(origin.x) / wx_)), 0, cu_ - 1);
+    const int k = std::clamp(int(std::floor(double(origin.y) / wy_)), 0, cv_ - 1);
+    const uint8_t byte =
+        table_[(size_t(k) * size_t(cu_) + size_t(i)) * bytes_per_cell_ + size_t(light / 4)];
+    const int d = (byte >> (2 * (light % 4))) & 3;
+    return d == kInView ? Shadow::InView : d == kOccluded ? Shadow::Occluded : Shadow::Undecided;
+}
+
+HorizonBounds::Shadow HorizonBounds::walk(const glm::vec3& origin, int light,
+                                          double max_distance) const {
+    const Light& l = lights_[size_t(light)];
     if (l.kind != Light::Slanted) return l.kind == Light::Up ? Shadow::InView : Shadow::Undecided;
     const glm::dvec3 o(origin);
     const int top_level = int(levels_.size()) - 1;
     double s = 0.0;
     int m = 0;
     for (int step = 0; step < kMaxWalkSteps; ++step) {
-        const double ray = o.z + s * l.slope;  // lowest height of the ray from s on
+        if (s >= max_distance) return Shadow::InView;  // clear by the margin up to here
+        const double ray = o.z + s * l.slope;          // lowest height of the ray from s on
         if (ray > double(top_) + margin_) return Shadow::InView;
         const double px = o.x + s * l.dx, py = o.y + s * l.dy;
         if (!tiled_ && (px < 0.0 || px > 1.0 || py < 0.0 || py > 1.0)) return Shadow::InView;

@@ -17,6 +17,18 @@
 // either side, so every decision is the one a watertight Embree ray would report, and images
 // are bit-identical with or without the test (tests/synth/horizon_test.cpp compares against
 // brute-force rays). Tiled surfaces wrap.
+//
+// The horizon table (non-tiled fields) decides most tests with one lookup and no walk: per
+// surface cell and light, InView, Occluded or undecided (2 bits), for a ray from any point
+// of the cell at any origin height the tracer gives it there. One sweep per light azimuth
+// along parallel lines of cells keeps, per light, the highest profile point relative to the
+// light's ray (max of z - slope x), so each cell costs a constant per light. InView: beyond
+// the near distance every profile point is below the ray by the margin, the profile being
+// the highest vertex within a box around each line sample that holds every ray position the
+// sample stands for (whatever the point in the cell and the line's offset from it), and the
+// light climbs faster than the steepest triangle toward it within the near distance (the ray
+// starts the lift above the surface). Occluded: some lowest vertex of such a box lies above
+// the ray by the margin. Anything else is left to the walk's caller (the tracer: a ray).
 #pragma once
 
 #include "synth/mesh.h"
@@ -25,28 +37,60 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace btf {
 
+struct HorizonOptions {
+    bool table = true;  // build the horizon table where the field allows (non-tiled)
+    // Line steps (cells along the line's major axis) over which the table bounds the surface
+    // by its steepest rise toward the light rather than by its profile: the profile bound is
+    // loose by the cell's own extent over the distance, the rise bound grows with the area it
+    // covers (chosen on stones with bench-trace --only horizon).
+    int near_steps = 8;
+    // Cells around each line sample whose vertices bound the profile there; 2 holds every ray
+    // position the sample stands for (horizon.cpp). Tests lower it to break the table.
+    int box_cells = 2;
+};
+
 class HorizonBounds {
 public:
     // `lights`: unit vectors, in the order the tracer passes them; `lift`: the least height
-    // of a shadow ray's origin above the surface.
-    HorizonBounds(const HeightFieldMesh& mesh, const glm::vec3* lights, int light_count,
-                  float lift);
+    // of a shadow ray's origin above the surface, the lift of ray origins above the hit's
+    // plane being lift / max(n_g.z, kLeastLiftNormalZ) (synth/trace.cpp).
+    HorizonBounds(const HeightFieldMesh& mesh, const glm::vec3* lights, int light_count, float lift,
+                  const HorizonOptions& options = {});
+
+    static constexpr float kLeastLiftNormalZ = 0.05f;
 
     enum class Shadow { InView, Occluded, Undecided };
     // The shadow ray from `origin` (u, v inside the tile; height at least the lift above the
-    // surface there) toward light `light`.
+    // surface there) toward light `light`: the table, then the walk.
     Shadow test(const glm::vec3& origin, int light) const;
+    // The walk alone, over horizontal distances up to `max_distance` (InView: clear that far).
+    Shadow walk(const glm::vec3& origin, int light,
+                double max_distance = std::numeric_limits<double>::infinity()) const;
+    bool hasTable() const { return !table_.empty(); }
+    int azimuthCount() const { return int(groups_.size()); }
 
 private:
     struct Light {
         enum Kind : uint8_t { Below, Up, Slanted } kind = Below;
         double dx = 0, dy = 0;  // horizontal direction, unit
         double slope = 0;       // tan(elevation)
+        int group = -1;         // azimuth of the table
     };
+    struct Group {
+        double dx = 0, dy = 0;
+        std::vector<int> lights;
+    };
+    struct CellBounds;
+    struct Sweep;
+    void buildTable(const HorizonOptions& options);
+    CellBounds cellBounds(int box) const;
+    std::vector<float> boxedRise(double dx, double dy, int box) const;
+    void sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells);
     // Max height of block (bx, by) of level m, unwrapped indices; -inf outside a walled block.
     float blockMax(int m, int bx, int by) const;
     // The ray against cell (cx, cy) (unwrapped) for s in [s0, s1]: -1 below, +1 clear, 0 close.
@@ -61,6 +105,11 @@ private:
     std::vector<std::vector<float>> levels_;  // level m: max height over 2^m x 2^m cells
     std::vector<std::array<int, 2>> sizes_;   // blocks per axis at level m
     std::vector<Light> lights_;
+    std::vector<Group> groups_;
+    float lift_ = 0;
+    // Per cell, 2 bits per light (horizon.cpp kInView, kOccluded), four lights to a byte.
+    size_t bytes_per_cell_ = 0;
+    std::vector<uint8_t> table_;
 };
 
 }  // namespace btf

@@ -19,6 +19,9 @@ constexpr uint64_t kLibraries = 150 * kMiB;
 // indices, Embree's BVH and the relief surface's normals: fitted as kLibraries (R = 8, where
 // the trace is the peak).
 constexpr uint64_t kTraceBytesPerSample = 160;
+// Per height sample while tracing with shadows on a non-tiled field: the horizon table's
+// 2 bits per light (synth/horizon.h). Its build's scratch is freed before the raw BTF exists.
+constexpr uint64_t kHorizonTableBytesPerSample = (uint64_t(kDirectionCount) + 3) / 4;
 // Per height sample in stage 2: the package's relief map (4 floats), built beside the PCA.
 constexpr uint64_t kReliefBytesPerSample = 16;
 
@@ -37,6 +40,7 @@ MemoryEstimate estimatePeakMemory(const Scene& scene) {
               textureBytes(scene.diffuse) + textureBytes(scene.specular);
     m.raw_btf = (kImages * pixels * 3 + uint64_t(kDirectionCount) * pixels) * sizeof(float);
     m.trace = samples * kTraceBytesPerSample;
+    if (scene.shadows && !scene.tiled) m.trace += samples * kHorizonTableBytesPerSample;
     // Stage 2 at its peak (synth/compress.h, "Memory"): level 0's and level 1's matrices of
     // one channel (R^2 + R^2 / 4 rows of 6561 floats) and the package's relief map.
     const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);

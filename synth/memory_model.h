@@ -9,7 +9,8 @@
 //   scene       the height map and the non-constant Ta / Td / Ts textures as floats;
 //   raw_btf     6561 R^2 RGB floats + 81 R^2 coverage floats;
 //   trace       the tracer's mesh, Embree BVH and shading normals: 160 bytes per height
-//               sample (fitted);
+//               sample (fitted), plus the horizon table's 21 bytes (2 bits per light) with
+//               shadows on a non-tiled field;
 //   stage2      what stage 2 holds beside the raw BTF at its peak: one channel's level-0 and
 //               level-1 matrices, (R^2 + R^2 / 4) x 6561 floats, and the package's relief
 //               map, 16 bytes per height sample;

@@ -457,7 +457,9 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
                 const int view = views[vi];
                 const int row0 = int(task % size_t(tasks_per_view)) * rows_per_task;
                 ViewSetup setup = im.viewSetup(im.directions.direction(view));
-                if (options.horizon && im.horizon) setup.horizon = &*im.horizon;
+                if (options.horizon && im.horizon &&
+                    (im.horizon->hasTable() || options.horizon_walk))
+                    setup.horizon = &*im.horizon;
                 float* mask = raw.viewMask(view);
                 for (int py = row0; py < std::min(r, row0 + rows_per_task); ++py) {
                     for (int px = 0; px < r; ++px) {

@@ -63,10 +63,12 @@ struct TraceOptions {
     std::vector<int> views;         // views to trace, indices into the set; empty = all 81.
                                     // Views not traced stay 0 with coverage 0.
     RayRecorder* record = nullptr;  // benchmarks only: log every Embree call
-    // Decide shadow tests by the horizon walk where it can (synth/horizon.h): the same
-    // images with fewer rays, but on stones the walk costs more than the Embree rays it
-    // saves, so it is off unless asked for.
-    bool horizon = false;
+    // Decide shadow tests by the horizon table where the field has one (synth/horizon.h):
+    // the same images, bit for bit, with fewer rays.
+    bool horizon = true;
+    // Where the field has no table (tiled), decide by the horizon walk instead: the same
+    // images again, but the walk costs more than the Embree rays it saves, so only on request.
+    bool horizon_walk = false;
 };
 
 struct TraceStats {
@@ -76,14 +78,14 @@ struct TraceStats {
     uint64_t bounce_rays = 0;
     // (hit or path vertex, light) pairs shaded; minus shadow_rays, the shadow tests that
     // needed no ray (unlit side, light behind the facet, top height, wall, shadows off,
-    // flat field, decided by the horizon walk).
+    // flat field, decided by the horizon table or walk).
     uint64_t light_evaluations = 0;
-    // Of those, the tests the horizon walk decided without a ray (synth/horizon.h).
+    // Of those, the tests the horizon table or walk decided without a ray (synth/horizon.h).
     uint64_t horizon_decisions = 0;
     // Of those, the pairs lit (unshadowed, n.l > 0) whose reflectance was evaluated.
     uint64_t reflectance_evaluations = 0;
     uint64_t hits = 0;         // primary samples that hit the surface
-    double setup_seconds = 0;  // mesh + BVH + shading-normal map + horizon pyramid
+    double setup_seconds = 0;  // mesh + BVH + shading-normal map + horizon pyramid and table
     double trace_seconds = 0;  // rendering
     nlohmann::json toJson() const;
     TraceStats& operator+=(const TraceStats& other);

@@ -1,9 +1,13 @@
-// The horizon walk (synth/horizon.h) decides shadow tests only as the ray would: the raw BTF
-// traced with it is bit-identical to the one traced with a ray for every test, on the
-// default scene, solid objects, V-grooves (walled and tiled), random tiled heights and with
-// interreflection; and it does decide tests, both ways, so the comparison is not vacuous.
+// The horizon table and walk (synth/horizon.h) decide shadow tests only as the ray would:
+// the raw BTF traced with them is bit-identical to the one traced with a ray for every test,
+// on the default scene, solid objects, V-grooves (walled and tiled), random tiled heights and
+// with interreflection; they do decide tests, both ways, so the comparison is not vacuous;
+// and a table built with too small a profile box disagrees with the rays, so the comparison
+// can catch a table that is not conservative.
 #include "synth/horizon.h"
+#include "core/directions.h"
 #include "core/scene.h"
+#include "synth/rng.h"
 #include "synth/trace.h"
 #include "test_util.h"
 #include "trace_test_util.h"
@@ -23,7 +27,8 @@ struct Pair {
 Pair traceBoth(const Scene& scene, std::vector<int> views = {}) {
     const Tracer tracer(scene);
     Pair p;
-    p.with = tracer.traceBtf({false, views, nullptr, true}, &p.with_stats);
+    // The table where the field has one, the walk elsewhere.
+    p.with = tracer.traceBtf({false, views, nullptr, true, true}, &p.with_stats);
     p.without = tracer.traceBtf({false, views, nullptr, false}, &p.without_stats);
     return p;
 }
@@ -95,13 +100,62 @@ TEST(Horizon, DecidesStraightUpBelowTheHorizonAndAWall) {
     const HorizonBounds bounds(mesh, lights, 4, lift);
     using Shadow = HorizonBounds::Shadow;
     const glm::vec3 low(0.2f, 0.5f, lift);              // on the low floor, the step toward +u
-    EXPECT_EQ(bounds.test(low, 0), Shadow::InView);     // nothing above a height field
-    EXPECT_EQ(bounds.test(low, 1), Shadow::Undecided);  // on the horizon: the ray's call
-    EXPECT_EQ(bounds.test(low, 2), Shadow::Occluded);   // the step's face is in the way
-    EXPECT_EQ(bounds.test(low, 3), Shadow::InView);     // away from the step, off the block
+    EXPECT_EQ(bounds.walk(low, 0), Shadow::InView);     // nothing above a height field
+    EXPECT_EQ(bounds.walk(low, 1), Shadow::Undecided);  // on the horizon: the ray's call
+    EXPECT_EQ(bounds.walk(low, 2), Shadow::Occluded);   // the step's face is in the way
+    EXPECT_EQ(bounds.walk(low, 3), Shadow::InView);     // away from the step, off the block
+    // The table (2 rows: no profile box fits inside the block, so it never finds a point
+    // below the surface) decides the open side and leaves the rest undecided.
+    ASSERT_TRUE(bounds.hasTable());
+    EXPECT_EQ(bounds.test(low, 0), Shadow::InView);
+    EXPECT_EQ(bounds.test(low, 1), Shadow::Undecided);
+    EXPECT_EQ(bounds.test(low, 3), Shadow::InView);
+    EXPECT_NE(bounds.test(low, 2), Shadow::InView);
     // Brute force agrees where the walk decided.
     EXPECT_TRUE(mesh.occluded(low, lights[2], 0.0f, 1e30f));
     EXPECT_FALSE(mesh.occluded(low, lights[3], 0.0f, 1e30f));
+}
+
+// Decisions of the table alone against Embree rays from random points lifted off the
+// stones field toward the 81 lights: {tests decided, decisions the ray contradicts}.
+std::pair<int, int> tableAgainstRays(const HorizonOptions& options) {
+    const Scene s = loadScene(test::sourcePath("scenes/stones.json"), {"height.size=128"});
+    const HeightFieldMesh mesh(s.height, s.depth, false);
+    std::vector<glm::vec3> lights;
+    for (int l = 0; l < kDirectionCount; ++l) lights.push_back(direction(l).vector());
+    const float lift = 2e-5f * (1.0f + s.depth);  // the tracer's (glsl::rayLift)
+    const HorizonBounds bounds(mesh, lights.data(), int(lights.size()), lift, options);
+    EXPECT_TRUE(bounds.hasTable());
+    Rng rng(3, 0, 0, 0, 0);
+    int decided = 0, wrong = 0;
+    for (int n = 0; n < 4000; ++n) {
+        const float u = rng.uniform(), v = rng.uniform();
+        const glm::vec3 origin(u, v, mesh.surfaceHeight(u, v) + lift);
+        for (int l = 0; l < int(lights.size()); ++l) {
+            const HorizonBounds::Shadow d = bounds.test(origin, l);
+            if (d == HorizonBounds::Shadow::Undecided) continue;
+            ++decided;
+            const bool occluded = mesh.occluded(origin, lights[size_t(l)], 0.0f, 1e30f);
+            if (occluded != (d == HorizonBounds::Shadow::Occluded)) ++wrong;
+        }
+    }
+    return {decided, wrong};
+}
+
+TEST(Horizon, TableAgreesWithRaysAndABrokenTableDoesNot) {
+    const auto [decided, wrong] = tableAgainstRays({});
+    EXPECT_EQ(wrong, 0);
+    // Not vacuous: a tenth of the 4000 x 81 pairs at least (nearly a fifth are decided here;
+    // many of the rest face away from their light, which the tracer never asks, and a 128^2
+    // field is coarse against the profile boxes).
+    EXPECT_GT(decided, 4000 * 81 / 10);
+    // Profile boxes of the sample's own cell only miss ray positions up to a cell and a half
+    // off the line: the table then claims views that the ray finds blocked (from a near
+    // distance of one step, where the profile decides most).
+    HorizonOptions broken;
+    broken.box_cells = 0;
+    broken.near_steps = 1;
+    EXPECT_GT(tableAgainstRays(broken).second, 0);
 }
 
 }  // namespace
