@@ -11,6 +11,7 @@
 #include "core/package_storage.h"
 #include "core/scene.h"
 #include "synth/cli.h"
+#include "synth/raw_io.h"
 #include "synth/stage2.h"
 #include "synth/trace.h"
 #include "test_util.h"
@@ -165,6 +166,38 @@ TEST(Import, RefusalsNameTheFile) {
     const std::string error = importError(folder);
     EXPECT_NE(error.find(resized.filename().string()), std::string::npos) << error;
     EXPECT_NE(error.find("8 x 8 pixels"), std::string::npos) << error;
+}
+
+// The UBO2003 zip btf-export writes (JPEG, quality 95) imports back: the same set and size,
+// the mean ABRDF within what JPEG and 8 bits lose.
+TEST(Import, Ubo2003ZipFromBtfExportImports) {
+    const Original& o = original();
+    const fs::path dir = test::tempDir("import_zip");
+    writeRawBtf(dir / "vg.raw.exr", o.raw, {o.scene.json.dump(), 0});
+    ASSERT_EQ(test::runCommand(test::binPath("btf-export").string() + " " +
+                               (dir / "vg.raw.exr").string() + " --format ubo2003 -o " +
+                               (dir / "vg.zip").string() + " 2>/dev/null"),
+              0);
+    const fs::path imported = dir / "zip.btf.exr";
+    ASSERT_EQ(runSynth({"--from-images", (dir / "vg.zip").string(), "-o", imported.string(), "-q"}),
+              0);
+    const Package got = readPackage(imported);
+    EXPECT_EQ(got.info.directionSet(), DirectionSet::ubo2003());
+    EXPECT_EQ(got.info.resolution, 16);
+    const fs::path first = dir / "original.btf.exr";
+    Stage2Options options;
+    options.measure_errors = false;
+    runStage2(o.raw, o.scene, first, options);
+    const Package reference = readPackage(first);
+    double error = 0.0, power = 0.0;
+    for (size_t i = 0; i < got.mean.data.size(); ++i) {
+        const double d = double(got.mean.data[i]) - double(reference.mean.data[i]);
+        error += d * d;
+        power += double(reference.mean.data[i]) * reference.mean.data[i];
+    }
+    std::printf("zip import: mean ABRDF relative RMS %.3g\n", std::sqrt(error / power));
+    // JPEG at quality 95 of smooth 16 x 16 images, averaged into the mean: well under 1%.
+    EXPECT_LT(std::sqrt(error / power), 0.01);
 }
 
 TEST(Import, AnglesFormKnownOrDefinedSets) {
