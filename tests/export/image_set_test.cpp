@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "export/zip_writer.h"
+#include "synth/import.h"
 #include "synth/raw_io.h"
 #include "synth/synthetic_btf.h"
 #include "test_util.h"
@@ -160,6 +161,28 @@ TEST(ImageSetExport, Ubo2003ZipHoldsTheJpegsByName) {
             worst = std::max(worst, std::abs(int(codes[i]) - int(srgbCode(rgb[i]))));
     }
     EXPECT_LE(worst, 6);
+}
+
+TEST(ImageSetExport, ZipsImportBackThroughBtfSynthsReader) {
+    const auto dir = test::tempDir("import");
+    ImageSetOptions exr;
+    exr.type = ImageFileType::Exr;
+    writeImageSet(source(), exr, dir / "exr.zip");
+    const RawBtf from_exr = importImageSet(dir / "exr.zip");
+    EXPECT_TRUE(from_exr.directions == source().btf.directions);  // the names give the set
+    EXPECT_EQ(from_exr.rgb, source().btf.rgb);                    // EXR: every value exactly
+
+    writeImageSet(source(), {}, dir / "png.zip");
+    const RawBtf from_png = importImageSet(dir / "png.zip");
+    ASSERT_EQ(from_png.rgb.size(), source().btf.rgb.size());
+    double worst = 0.0;
+    for (size_t i = 0; i < from_png.rgb.size(); ++i) {
+        const double want = std::clamp(source().btf.rgb[i], 0.0f, 1.0f);
+        worst = std::max(worst, std::abs(double(from_png.rgb[i]) - want));
+    }
+    // Half an 8-bit code in sRGB, carried through the decoding's steepest slope (2.4 / 1.055
+    // at 1): 0.0045 in linear; 1e-6 for float. Highlights above 1 come back as 1.
+    EXPECT_LE(worst, 2.4 / 1.055 * 0.5 / 255.0 + 1e-6);
 }
 
 TEST(ImageSetExport, RefusalsLeaveNothingBehind) {
