@@ -4,6 +4,7 @@
 #include "core/limits.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -139,7 +140,34 @@ PartNeeds readHeader(Cursor& c, bool tiled) {
 
 }  // namespace
 
-void checkExrHeaders(const std::filesystem::path& path, const std::string& where) {
+// Headers parsed, `c` at the first offset table: every chunk's offset inside the file and the
+// last chunk whole (its header: part number when multi-part, the y or tile coordinates, the
+// size).
+static void checkChunks(Cursor& c, const std::filesystem::path& path, int64_t chunks,
+                        bool multi_part, bool tiled) {
+    if (multi_part) c.at += 1;  // the empty header closing the list
+    int64_t last = 0;
+    for (int64_t k = 0; k < chunks; ++k) {
+        int64_t offset = 0;
+        if (c.bytes.size() - c.at < 8) c.fail("offset tables cut short");
+        std::memcpy(&offset, &c.bytes[c.at], 8);
+        c.at += 8;
+        if (offset <= 0 || uint64_t(offset) >= c.file_size) c.fail("a chunk lies past the end");
+        last = std::max(last, offset);
+    }
+    const size_t header = (multi_part ? 4 : 0) + (tiled ? 16 : 4);
+    char size_bytes[4];
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(std::streamoff(last + int64_t(header)));
+    if (!in.read(size_bytes, 4)) c.fail("the last chunk is cut short");
+    int32_t size;
+    std::memcpy(&size, size_bytes, 4);
+    if (size < 0 || uint64_t(last) + header + 4 + uint64_t(size) > c.file_size)
+        c.fail("the last chunk is cut short");
+}
+
+static void walkExr(const std::filesystem::path& path, const std::string& where,
+                    bool verify_chunks) {
     std::error_code ec;
     const uint64_t file_size = std::filesystem::file_size(path, ec);
     if (ec) return;  // the reader reports a missing or unreadable file
@@ -173,6 +201,31 @@ void checkExrHeaders(const std::filesystem::path& path, const std::string& where
                    " bytes of pixels, more than the file's size can hold");
         if (!multi_part) break;
         if (c.at < bytes.size() && bytes[c.at] == 0) break;  // the empty header ends the list
+    }
+    if (verify_chunks) checkChunks(c, path, chunks, multi_part, tiled);
+}
+
+void checkExrHeaders(const std::filesystem::path& path, const std::string& where) {
+    walkExr(path, where, false);
+}
+
+void checkExrWritten(const std::filesystem::path& path, const std::string& where) {
+    std::string ext = path.extension().string();
+    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext == ".png") {
+        static const char kEnd[] = "\0\0\0\0IEND\xAE\x42\x60\x82";
+        std::ifstream in(path, std::ios::binary | std::ios::ate);
+        char tail[12] = {};
+        const bool whole = in && in.tellg() >= 12 && in.seekg(-12, std::ios::end) &&
+                           in.read(tail, 12) && std::memcmp(tail, kEnd, 12) == 0;
+        if (!whole)
+            throw Error(where + ": the written file is cut short (disk full or too large?)");
+        return;
+    }
+    try {
+        walkExr(path, where, true);
+    } catch (const Error&) {
+        throw Error(where + ": the written file is cut short (disk full or too large?)");
     }
 }
 

@@ -14,4 +14,10 @@ namespace btf {
 // larger than the file. Reads at most the headers (stops at the first offset table).
 void checkExrHeaders(const std::filesystem::path& path, const std::string& where);
 
+// After writing: throws Error("WHERE: ...") unless the file at `path` holds every chunk its
+// offset tables point to (OpenEXR through OpenImageIO lets a failed write pass silently, so a
+// full disk or a file-size limit would otherwise leave a short file that looks written). A
+// PNG must end with its IEND chunk. Other formats pass unchecked.
+void checkExrWritten(const std::filesystem::path& path, const std::string& where);
+
 }  // namespace btf

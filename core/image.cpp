@@ -93,6 +93,8 @@ void writeImage(const std::filesystem::path& path, const Image& image) {
     }
     if (!ok || !out->close())
         throw Error("cannot write " + path.string() + ": " + oneLine(out->geterror()));
+    out.reset();
+    checkExrWritten(file.tempPath(), "cannot write " + path.string());
     file.commit();
 }
 

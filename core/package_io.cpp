@@ -207,6 +207,7 @@ void writePackage(const std::filesystem::path& path, const Package& package) {
     }
     if (!out->close()) throw Error(where + ": cannot finish writing: " + out->geterror());
     out.reset();
+    checkExrWritten(file.tempPath(), where);
     file.commit();
 }
 

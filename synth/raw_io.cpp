@@ -138,6 +138,8 @@ void writeRawFile(const std::filesystem::path& path, const RawBtf& raw, const Ra
             throw Error("cannot write " + path.string() + ": " + out->geterror());
     }
     if (!out->close()) throw Error("cannot write " + path.string() + ": " + out->geterror());
+    out.reset();
+    checkExrWritten(file.tempPath(), "cannot write " + path.string());
     file.commit();
 }
 

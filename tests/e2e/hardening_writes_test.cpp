@@ -1,0 +1,292 @@
+// Crash-safe writes (README, "Hardening"): every command killed with SIGKILL at pseudo-random
+// points leaves each output whole or absent under its final name, never truncated; the next
+// run removes the temporaries the killed ones left (core/atomic_file.h). A file-size limit
+// (RLIMIT_FSIZE) and a full disk (a small tmpfs, where the test may mount one) fail a write
+// with one line and exit 1, leave no file under the final name and keep the earlier one.
+#include "core/image.h"
+#include "core/package.h"
+#include "synth/raw_io.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <thread>
+
+namespace btf {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const std::string kPlane = BTF_SOURCE_DIR "/scenes/plane.json";
+const std::string kGroove = BTF_SOURCE_DIR "/scenes/vgroove.json";
+// R = 8, an 8^2 height map, 1 spp: a run is mostly process start and the writes.
+const std::vector<std::string> kTiny{"--set", "btf.resolution=8", "--set", "height.size=8",
+                                     "--set", "btf.spp=1"};
+
+enum class Kind { Package, Raw, Json, Png };
+struct Output {
+    fs::path path;
+    Kind kind;
+};
+
+std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+}
+
+// Starts `args` (argv[0] a path) with stdout and stderr to `log`; `file_limit` > 0 sets
+// RLIMIT_FSIZE in the child first.
+pid_t start(const std::vector<std::string>& args, const fs::path& log, rlim_t file_limit = 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const std::string log_name = log.string();
+    const pid_t pid = fork();
+    if (pid == 0) {  // async-signal-safe calls only until exec
+        const int fd = open(log_name.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+        if (file_limit > 0) {
+            const rlimit limit{file_limit, file_limit};
+            setrlimit(RLIMIT_FSIZE, &limit);
+        }
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    return pid;
+}
+
+int finish(pid_t pid) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string slurp(const fs::path& file) {
+    std::ifstream in(file);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Files in `dir` (recursively) whose names start with '.': core/atomic_file.h's temporaries.
+std::vector<std::string> temporaries(const fs::path& dir) {
+    std::vector<std::string> found;
+    for (const auto& entry : fs::recursive_directory_iterator(dir))
+        if (entry.path().filename().string()[0] == '.') found.push_back(entry.path().string());
+    return found;
+}
+
+// "" when `output` is absent or reads back whole, else what is wrong with it.
+std::string wholeOrAbsent(const Output& output) {
+    if (!fs::exists(output.path)) return "";
+    try {
+        switch (output.kind) {
+            case Kind::Package:
+                readPackage(output.path);
+                break;
+            case Kind::Raw:
+                readRawBtf(output.path);
+                break;
+            case Kind::Json: {
+                std::ifstream in(output.path);
+                if (nlohmann::json::parse(in).is_discarded()) return "unreadable JSON";
+                break;
+            }
+            case Kind::Png:
+                readImage(output.path);
+                break;
+        }
+    } catch (const std::exception& e) {
+        return output.path.string() + ": " + e.what();
+    }
+    return "";
+}
+
+// Kills `args` at `kills` pseudo-random times, every outputs whole or absent after each; then
+// one uninterrupted run, which must leave every output whole and no temporary behind.
+// Returns how many kills left a temporary (landed while a file was being written).
+int killRepeatedly(const std::vector<std::string>& args, const std::vector<Output>& outputs,
+                   const fs::path& dir, int kills, uint32_t seed) {
+    const fs::path log = dir / "log.txt";
+    const auto t0 = Clock::now();
+    EXPECT_EQ(finish(start(args, log)), 0) << slurp(log);
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::mt19937 rng(seed);
+    // Most of a run is before its writes, which come last: kills spread over the whole run
+    // but weighted toward its end.
+    std::uniform_real_distribution<double> when(0.2 * seconds, 1.1 * seconds);
+    int mid_write = 0;
+    for (int k = 0; k < kills; ++k) {
+        if (k % 2)  // every other kill hits a first write rather than an overwrite
+            for (const Output& o : outputs) fs::remove(o.path);
+        const pid_t pid = start(args, log);
+        std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+        kill(pid, SIGKILL);
+        finish(pid);
+        for (const Output& o : outputs) EXPECT_EQ(wholeOrAbsent(o), "") << "kill " << k;
+        if (!temporaries(dir).empty()) ++mid_write;
+    }
+    EXPECT_EQ(finish(start(args, log)), 0) << slurp(log);
+    for (const Output& o : outputs) {
+        EXPECT_TRUE(fs::exists(o.path)) << o.path;
+        EXPECT_EQ(wholeOrAbsent(o), "");
+    }
+    EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
+    return mid_write;
+}
+
+class KillNine : public testing::Test {
+protected:
+    void SetUp() override {
+        if (!fs::exists(test::binPath("btf-synth"))) GTEST_SKIP() << "btf-synth not built";
+        synth_ = test::binPath("btf-synth").string();
+    }
+    std::string synth_;
+};
+
+TEST_F(KillNine, PackageAndStatsAreWholeOrAbsent) {
+    const fs::path dir = test::tempDir("package");
+    const std::vector<Output> outputs{{dir / "p.btf.exr", Kind::Package},
+                                      {dir / "p.stats.json", Kind::Json}};
+    const auto args = with(
+        {synth_, kPlane, "-o", outputs[0].path.string(), "--stats", outputs[1].path.string(), "-q"},
+        kTiny);
+    const int mid_write = killRepeatedly(args, outputs, dir, 20, 1);
+    RecordProperty("kills_mid_write", mid_write);
+}
+
+TEST_F(KillNine, RawBtfIsWholeOrAbsent) {
+    const fs::path dir = test::tempDir("raw");
+    const std::vector<Output> outputs{{dir / "r.exr", Kind::Raw}};
+    const auto args = with({synth_, kPlane, "--raw-out", outputs[0].path.string(), "-q"}, kTiny);
+    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, dir, 20, 2));
+}
+
+TEST_F(KillNine, MergeIsWholeOrAbsent) {
+    const fs::path dir = test::tempDir("merge");
+    const fs::path parts = dir / "parts";
+    fs::create_directories(parts);
+    std::vector<std::string> merge{synth_, "merge", kPlane};
+    for (int i = 0; i < 2; ++i) {
+        const std::string part = (parts / ("part" + std::to_string(i) + ".exr")).string();
+        const auto slice = with(
+            {synth_, kPlane, "--views", std::to_string(i) + "/2", "--raw-out", part, "-q"}, kTiny);
+        ASSERT_EQ(finish(start(slice, dir / "slice.txt")), 0) << slurp(dir / "slice.txt");
+        merge.push_back(part);
+    }
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const std::vector<Output> outputs{{out / "m.btf.exr", Kind::Package}};
+    const auto args = with(with(merge, {"-o", outputs[0].path.string(), "-q"}), kTiny);
+    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, out, 20, 3));
+}
+
+TEST_F(KillNine, BatchIsWholeOrAbsent) {
+    const fs::path dir = test::tempDir("batch");
+    const fs::path out = dir / "out";
+    const std::vector<Output> outputs{{out / "plane.btf.exr", Kind::Package},
+                                      {out / "vgroove.btf.exr", Kind::Package},
+                                      {out / "plane.stats.json", Kind::Json},
+                                      {out / "batch.json", Kind::Json}};
+    const auto args = with({synth_, "batch", kPlane, kGroove, "-o", out.string(), "-q"}, kTiny);
+    fs::create_directories(out);
+    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, out, 20, 4));
+}
+
+TEST_F(KillNine, CheckOutputsAreWholeOrAbsent) {
+    if (!fs::exists(test::binPath("btf-check"))) GTEST_SKIP() << "btf-check not built";
+    const fs::path dir = test::tempDir("check");
+    const std::vector<Output> outputs{{dir / "check.json", Kind::Json},
+                                      {dir / "pair_00_v30_45_l60_0.png", Kind::Png}};
+    const std::vector<std::string> args{test::binPath("btf-check").string(),
+                                        kPlane,
+                                        "-o",
+                                        dir.string(),
+                                        "--size",
+                                        "16",
+                                        "--pairs",
+                                        "30,45:60,0",
+                                        "-q"};
+    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, dir, 20, 5));
+}
+
+// Bytes and modification time of a file, to see that a failed run left it alone.
+std::string fingerprint(const fs::path& file) {
+    return slurp(file) + "@" + std::to_string(fs::last_write_time(file).time_since_epoch().count());
+}
+
+// A run that cannot write its output: one line on stderr naming it, exit 1, no file under
+// the final name when there was none, the earlier file untouched when there was one, and no
+// temporary left.
+void expectRefusedWrite(const std::vector<std::string>& args, const fs::path& target,
+                        const fs::path& dir, rlim_t file_limit) {
+    const fs::path log = dir.parent_path() / "refused.txt";  // outside a full disk
+    fs::remove(target);
+    EXPECT_EQ(finish(start(args, log, file_limit)), 1) << slurp(log);
+    const std::string err = slurp(log);
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find(target.string()), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(target));
+    EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
+}
+
+TEST_F(KillNine, AFileSizeLimitFailsInOneLineAndKeepsTheEarlierFile) {
+    const fs::path dir = test::tempDir("fsize");
+    const fs::path package = dir / "p.btf.exr", raw = dir / "r.exr";
+    const auto make = with({synth_, kPlane, "-o", package.string(), "-q"}, kTiny);
+    const auto make_raw = with({synth_, kPlane, "--raw-out", raw.string(), "-q"}, kTiny);
+    // The package is tens of kilobytes, the raw BTF megabytes: 4 KiB stops both part-way.
+    const rlim_t limit = 4096;
+    expectRefusedWrite(make, package, dir, limit);
+    expectRefusedWrite(make_raw, raw, dir, limit);
+    // An earlier package stays as it was when a later run cannot write.
+    ASSERT_EQ(finish(start(make, dir / "log.txt")), 0) << slurp(dir / "log.txt");
+    const std::string before = fingerprint(package);
+    EXPECT_EQ(finish(start(make, dir / "log.txt", limit)), 1);
+    EXPECT_EQ(fingerprint(package), before);
+    EXPECT_EQ(wholeOrAbsent({package, Kind::Package}), "");
+}
+
+// Unmounts on the way out, whatever the test did.
+struct Mount {
+    fs::path dir;
+    bool mounted = false;
+    ~Mount() {
+        if (mounted) umount(dir.c_str());
+    }
+};
+
+TEST_F(KillNine, AFullDiskFailsInOneLineAndKeepsTheEarlierFile) {
+    const fs::path dir = test::tempDir("full") / "disk";
+    fs::create_directories(dir);
+    Mount disk{dir};
+    // 256 KiB: room for a package, not for a raw BTF.
+    disk.mounted = mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=256k") == 0;
+    if (!disk.mounted)
+        GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+                     << "; needs root and CAP_SYS_ADMIN): the file-size limit test covers the "
+                        "same write paths";
+    const fs::path package = dir / "p.btf.exr", raw = dir / "r.exr";
+    const auto make = with({synth_, kPlane, "-o", package.string(), "-q"}, kTiny);
+    ASSERT_EQ(finish(start(make, dir / "log.txt")), 0) << slurp(dir / "log.txt");
+    const std::string before = fingerprint(package);
+    expectRefusedWrite(with({synth_, kPlane, "--raw-out", raw.string(), "-q"}, kTiny), raw, dir, 0);
+    EXPECT_EQ(fingerprint(package), before);
+    EXPECT_EQ(wholeOrAbsent({package, Kind::Package}), "");
+}
+
+}  // namespace
+}  // namespace btf
