@@ -194,6 +194,10 @@ RawBtf readRunRaw(const Arguments& a, const Scene& scene, json& stats) {
                     std::to_string(raw.resolution) + " but the scene asks for " +
                     std::to_string(scene.btf.resolution) +
                     " (use --set btf.resolution=" + std::to_string(raw.resolution) + ")");
+    if (raw.directions != scene.btf.directions)
+        throw Error("--from-raw " + a.from_raw + " has direction set " + raw.directions.name() +
+                    " but the scene asks for " + scene.btf.directions.name() +
+                    " (use --set btf.directions=" + raw.directions.name() + ")");
     return raw;
 }
 

@@ -52,7 +52,7 @@ Calibration traceRings(Scene scene, int resolution) {
     TraceStats setup;
     const Tracer tracer(scene, &setup);
     c.setup_seconds = setup.setup_seconds;
-    c.raw = RawBtf(resolution);
+    c.raw = RawBtf(resolution, scene.btf.directions);
     const DirectionSet& set = scene.btf.directions;
     for (int ring = 0; ring < set.ringCount(); ++ring) {
         const int first = set.ringStart(ring), count = set.rings()[size_t(ring)].phi_count;

@@ -36,8 +36,10 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
     const PackageLayout layout = packageLayout(info);
     const int levels = btf.levelCount();
     const int views = layout.directions;
-    if (btf.mean.size() != size_t(views) * size_t(views) * 3)
-        throw Error("packBtf: the BTF's direction count differs from the scene's btf.directions");
+    if (btf.directions != info.directionSet() ||
+        btf.mean.size() != size_t(views) * size_t(views) * 3)
+        throw Error("package: the BTF's direction set " + btf.directions.name() +
+                    " is not the scene's btf.directions " + scene.btf.directions.name());
 
     // Eigen map: tile (k, g) holds 4 components of one channel for all n x n directions.
     p.eigen = Image(layout.eigen_size.x, layout.eigen_size.y, 4);
