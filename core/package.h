@@ -251,6 +251,26 @@ glm::vec3 meanValue(const Package& package, int view, int light);  // (Y, Cb, Cr
 Image reconstructImage(const Package& package, int view, int light, int finest_level = 0,
                        bool fitted_mean = false);
 
+// reconstructImage for many images of one package (reconstructImage is this with one image):
+// the weights do not depend on the directions, so they are looked up once (weightValue),
+// nearest-upsampled to R x R per term; each image then costs one multiply-add per term and
+// pixel, summed in reconstructImage's order, so its results are the same bits.
+class PackageReconstruction {
+public:
+    explicit PackageReconstruction(const Package& package, int finest_level = 0);
+    Image image(int view, int light, bool fitted_mean = false) const;
+
+private:
+    struct Term {
+        int level, channel, component;
+    };
+    const Package& package_;
+    PackageLayout layout_;
+    DirectionSet set_;
+    std::vector<Term> terms_;     // level by level, channel, component: the summation order
+    std::vector<float> weights_;  // terms_.size() planes of R x R
+};
+
 // Bytes each part's level 0 takes on the GPU as runtime/textures.h uploads it (w x h x
 // channels x bytes per channel of its GPU format, which follows the storage), in part order.
 std::vector<std::pair<std::string, size_t>> packagePartBytes(const Package& package);

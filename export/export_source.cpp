@@ -40,9 +40,10 @@ ExportInput sniffInput(const std::filesystem::path& path) {
 void reconstructAll(const Package& package, RawBtf& out) {
     const int n = out.count();
     Progress progress("reconstruct", size_t(n));
+    const PackageReconstruction reconstruction(package, 0);
     tbb::parallel_for(0, n, [&](int view) {
         for (int light = 0; light < n; ++light) {
-            const Image image = reconstructImage(package, view, light, 0);
+            const Image image = reconstruction.image(view, light);
             std::memcpy(out.image(view, light), image.data.data(),
                         image.data.size() * sizeof(float));
         }

@@ -5,6 +5,7 @@
 #include "core/image.h"
 #include "core/package.h"
 #include "core/scene.h"
+#include "core/ycbcr.h"
 #include "export/bonn_read.h"
 #include "export/image_set.h"
 #include "synth/stage2.h"
@@ -63,6 +64,42 @@ TEST(ExportCli, PackageUtiaExrIsTheReconstructionExactly) {
     EXPECT_EQ(stats["files"], kDirectionCount * kDirectionCount);
     EXPECT_EQ(stats["input_kind"], "package");
     EXPECT_TRUE(stats["error"].is_null());
+}
+
+// README's formula texel by texel (what reconstructImage did before it batched the weights): the
+// oracle the batched path must match bit for bit, as it sums the same terms in the same order.
+Image texelByTexel(const Package& package, int view, int light, int finest_level) {
+    const PackageInfo& info = package.info;
+    const PackageLayout layout = packageLayout(info);
+    const int r = info.resolution;
+    const glm::vec3 mu = meanValue(package, view, light);
+    Image out(r, r, 3);
+    for (int y = 0; y < r; ++y) {
+        for (int x = 0; x < r; ++x) {
+            glm::vec3 ycc = mu;
+            for (int k = finest_level; k < info.levels(); ++k)
+                for (int c = 0; c < 3; ++c)
+                    for (int j = 0; j < info.level_components[k][c]; ++j)
+                        ycc[c] += weightValue(package, layout, k, c, j, x >> k, y >> k) *
+                                  eigenValue(package, layout, k, c, j, view, light);
+            const glm::vec3 rgb = ycbcrToRgb(ycc);
+            for (int c = 0; c < 3; ++c) out.at(x, y, c) = rgb[c];
+        }
+    }
+    return out;
+}
+
+TEST(ExportCli, BatchedReconstructionIsTheTexelByTexelSumExactly) {
+    const Package package = readPackage(packagePath());
+    ASSERT_GT(package.info.levels(), 1);  // so the upsampled coarse levels are covered
+    for (int finest = 0; finest < package.info.levels(); ++finest) {
+        const PackageReconstruction batched(package, finest);
+        for (auto [view, light] : {std::pair{0, 0}, {12, 70}, {80, 3}, {45, 45}}) {
+            const Image want = texelByTexel(package, view, light, finest);
+            EXPECT_EQ(batched.image(view, light).data, want.data) << view << " " << light;
+            EXPECT_EQ(reconstructImage(package, view, light, finest).data, want.data);
+        }
+    }
 }
 
 TEST(ExportCli, PackageBonnFileReadsBackWithTheReportedError) {
