@@ -9,7 +9,6 @@ namespace btf {
 namespace {
 
 constexpr uint64_t kMiB = uint64_t(1) << 20;
-constexpr uint64_t kImages = uint64_t(kDirectionCount) * kDirectionCount;
 
 // Resident whatever the scene (code and data of the shared libraries, the C++, TBB and
 // Embree runtimes, allocator arenas): fitted to getrusage on stones at R = 8, 32 and 64
@@ -20,8 +19,11 @@ constexpr uint64_t kLibraries = 150 * kMiB;
 // the trace is the peak).
 constexpr uint64_t kTraceBytesPerSample = 160;
 // Per height sample while tracing with shadows on a non-tiled field: the horizon table's
-// 2 bits per light (synth/horizon.h). Its build's scratch is freed before the raw BTF exists.
-constexpr uint64_t kHorizonTableBytesPerSample = (uint64_t(kDirectionCount) + 3) / 4;
+// 2 bits per light of the set (synth/horizon.h). Its build's scratch is freed before the raw
+// BTF exists.
+uint64_t horizonTableBytesPerSample(uint64_t lights) {
+    return (lights + 3) / 4;
+}
 // Per height sample in stage 2: the package's relief map (4 floats), built beside the PCA.
 constexpr uint64_t kReliefBytesPerSample = 16;
 
@@ -35,17 +37,19 @@ MemoryEstimate estimatePeakMemory(const Scene& scene) {
     MemoryEstimate m;
     const uint64_t r = uint64_t(scene.btf.resolution), pixels = r * r;
     const uint64_t samples = uint64_t(scene.height.width) * uint64_t(scene.height.height);
+    const uint64_t directions = uint64_t(scene.btf.directions.count());
+    const uint64_t images = directions * directions;
     m.libraries = kLibraries;
     m.scene = uint64_t(scene.height.data.size()) * sizeof(float) + textureBytes(scene.ambient) +
               textureBytes(scene.diffuse) + textureBytes(scene.specular);
-    m.raw_btf = (kImages * pixels * 3 + uint64_t(kDirectionCount) * pixels) * sizeof(float);
+    m.raw_btf = (images * pixels * 3 + directions * pixels) * sizeof(float);
     m.trace = samples * kTraceBytesPerSample;
-    if (scene.shadows && !scene.tiled) m.trace += samples * kHorizonTableBytesPerSample;
+    if (scene.shadows && !scene.tiled) m.trace += samples * horizonTableBytesPerSample(directions);
     // Stage 2 at its peak (synth/compress.h, "Memory"): level 0's and level 1's matrices of
-    // one channel (R^2 + R^2 / 4 rows of 6561 floats) and the package's relief map.
+    // one channel (R^2 + R^2 / 4 rows of n^2 floats) and the package's relief map.
     const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);
     const uint64_t level1 = sizes.size() > 1 ? uint64_t(sizes[1]) * uint64_t(sizes[1]) : 0;
-    m.stage2 = (pixels + level1) * kImages * sizeof(float) + samples * kReliefBytesPerSample;
+    m.stage2 = (pixels + level1) * images * sizeof(float) + samples * kReliefBytesPerSample;
     m.peak = m.libraries + m.scene + m.raw_btf + std::max(m.trace, m.stage2);
     return m;
 }

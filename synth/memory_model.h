@@ -7,12 +7,14 @@
 //   libraries   what the process holds before it reads the scene (code, TBB and Embree
 //               arenas): a constant measured on stones;
 //   scene       the height map and the non-constant Ta / Td / Ts textures as floats;
-//   raw_btf     6561 R^2 RGB floats + 81 R^2 coverage floats;
+//   raw_btf     n^2 R^2 RGB floats + n R^2 coverage floats, n the scene's direction count
+//               (btf.directions: 81 by default, 151 for ubo2014-151);
 //   trace       the tracer's mesh, Embree BVH and shading normals: 160 bytes per height
-//               sample (fitted), plus the horizon table's 21 bytes (2 bits per light) with
-//               shadows on a non-tiled field;
+//               sample (fitted), plus the horizon table's ceil(n / 4) bytes (2 bits per
+//               light: 21 for 81 lights) with shadows on a
+//               non-tiled field;
 //   stage2      what stage 2 holds beside the raw BTF at its peak: one channel's level-0 and
-//               level-1 matrices, (R^2 + R^2 / 4) x 6561 floats, and the package's relief
+//               level-1 matrices, (R^2 + R^2 / 4) x n^2 floats, and the package's relief
 //               map, 16 bytes per height sample;
 //   peak        libraries + scene + max(raw_btf + trace, raw_btf + stage2).
 #pragma once
