@@ -1,9 +1,31 @@
 #!/usr/bin/env bash
 # The README's test command: install what is missing, build, run the whole test suite.
 # Extra arguments go to ctest (e.g. -L unit, -R Lighting).
+#   --sanitize       AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/
+#                    (no benchmarks), labels unit and e2e
+#   --sanitize=unit  the same without the GL runtime: label unit only (what .ci/run runs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
+if [[ "${1:-}" == --sanitize* ]]; then
+  mode=${1#--sanitize}
+  shift
+  runtime=ON labels="unit|e2e"
+  [ "$mode" = "=unit" ] && runtime=OFF labels="unit"
+  launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBTF_SANITIZE=ON \
+    -DBTF_BUILD_BENCH=OFF -DBTF_BUILD_RUNTIME="$runtime" "${launcher[@]}" >/dev/null
+  jobs=$(nproc 2>/dev/null || echo 2)
+  cmake --build build-asan -j "$jobs" 2>&1 | grep -vE '^\[ *[0-9]+%\] (Building|Linking|Built)' || true
+  test "${PIPESTATUS[0]}" -eq 0
+  # Any report fails its test: UBSan halts on the first finding; leaks inside Mesa's driver
+  # are suppressed (tests/sanitize/lsan.supp says why), every other leak is reported.
+  export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=0
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export LSAN_OPTIONS=suppressions=$PWD/tests/sanitize/lsan.supp:print_suppressions=0
+  exec ctest --test-dir build-asan --output-on-failure -j "$jobs" -L "$labels" "$@"
+fi
 ./scripts/build.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 ctest --test-dir build --output-on-failure -j "$jobs" "$@"
