@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -89,22 +90,68 @@ std::vector<std::pair<std::string, fs::path>> zipFiles(const fs::path& zip, Extr
     return files;
 }
 
-std::vector<std::pair<std::string, fs::path>> folderFiles(const fs::path& folder) {
+bool hidden(const std::string& name) {
+    return name.empty() || name[0] == '.';
+}
+
+// A folder's images: its own files, or one level of view folders (the UTIA database's
+// tv%03d_pv%03d/ layout, which btf-export writes); never both, so that no layout is guessed.
+std::vector<std::pair<std::string, fs::path>> folderFiles(const fs::path& folder,
+                                                          const std::string& where) {
     std::vector<std::pair<std::string, fs::path>> files;
     for (const fs::directory_entry& e : fs::directory_iterator(folder)) {
         const std::string name = e.path().filename().string();
-        if (!e.is_regular_file() || name.empty() || name[0] == '.') continue;
-        files.emplace_back(name, e.path());
+        if (hidden(name)) continue;
+        if (e.is_regular_file()) files.emplace_back(name, e.path());
+        if (!e.is_directory()) continue;
+        for (const fs::directory_entry& f : fs::directory_iterator(e.path())) {
+            const std::string inner = f.path().filename().string();
+            if (hidden(inner)) continue;
+            const std::string listed = name + "/" + inner;
+            if (f.is_directory())
+                throw Error(where + ": " + listed +
+                            ": a folder inside a view folder (images are read from the folder "
+                            "or from one level of view folders)");
+            if (f.is_regular_file()) files.emplace_back(listed, f.path());
+        }
     }
     std::sort(files.begin(), files.end());
+    const auto top = std::find_if(files.begin(), files.end(), [](const auto& f) {
+        return f.first.find('/') == std::string::npos;
+    });
+    const auto nested = std::find_if(files.begin(), files.end(), [](const auto& f) {
+        return f.first.find('/') != std::string::npos;
+    });
+    if (top != files.end() && nested != files.end())
+        throw Error(where + ": " + top->first + ": an image beside view folders (" + nested->first +
+                    "); a set is one folder of images or one folder per view");
     return files;
+}
+
+// A view folder named tv%03d_pv%03d (in a folder or a zip) must hold that view's images only.
+void checkViewFolder(const std::string& listed, const ImageSetName& angles,
+                     const std::string& where) {
+    const size_t slash = listed.find_last_of('/');
+    if (slash == std::string::npos || slash == 0) return;
+    const size_t before = listed.find_last_of('/', slash - 1);
+    const size_t start = before == std::string::npos ? 0 : before + 1;
+    const std::string folder = listed.substr(start, slash - start);
+    int theta = 0, phi = 0;
+    char end = 0;
+    if (folder.size() != 11 ||
+        std::sscanf(folder.c_str(), "tv%3d_pv%3d%c", &theta, &phi, &end) != 2)
+        return;
+    // The pole's phi is arbitrary (setOfFiles).
+    if (theta == angles.view_theta && (theta == 0 || phi == angles.view_phi)) return;
+    throw Error(where + ": " + listed + ": its view is not the view of its folder " + folder + "/");
 }
 
 std::vector<SetFile> listSet(const fs::path& path, Extracted& extracted) {
     const std::string where = "--from-images " + path.string();
     std::error_code ec;
     if (!fs::exists(path, ec)) throw Error(where + ": not found");
-    const auto listed = fs::is_directory(path, ec) ? folderFiles(path) : zipFiles(path, extracted);
+    const auto listed =
+        fs::is_directory(path, ec) ? folderFiles(path, where) : zipFiles(path, extracted);
     std::vector<SetFile> files;
     std::optional<ImageSetNaming> naming;
     for (const auto& [name, file] : listed) {
@@ -116,6 +163,7 @@ std::vector<SetFile> listSet(const fs::path& path, Extracted& extracted) {
         if (naming && *naming != angles->naming)
             throw Error(where + ": " + name + ": mixes the UBO2003 and UTIA namings");
         naming = angles->naming;
+        checkViewFolder(name, *angles, where);
         files.push_back({name, file, *angles});
     }
     if (files.empty()) throw Error(where + ": no images");

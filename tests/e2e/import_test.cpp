@@ -168,36 +168,116 @@ TEST(Import, RefusalsNameTheFile) {
     EXPECT_NE(error.find("8 x 8 pixels"), std::string::npos) << error;
 }
 
-// The UBO2003 zip btf-export writes (JPEG, quality 95) imports back: the same set and size,
-// the mean ABRDF within what JPEG and 8 bits lose.
-TEST(Import, Ubo2003ZipFromBtfExportImports) {
+// The original raw BTF through `btf-export --format FORMAT -o OUT` (extra flags in `more`),
+// imported back by btf-synth --from-images.
+Package exportAndImport(const std::string& name, const std::string& format, const std::string& out,
+                        const std::string& more = "") {
     const Original& o = original();
-    const fs::path dir = test::tempDir("import_zip");
+    const fs::path dir = test::tempDir("import_" + name);
     writeRawBtf(dir / "vg.raw.exr", o.raw, {o.scene.json.dump(), 0});
-    ASSERT_EQ(test::runCommand(test::binPath("btf-export").string() + " " +
-                               (dir / "vg.raw.exr").string() + " --format ubo2003 -o " +
-                               (dir / "vg.zip").string() + " 2>/dev/null"),
+    const fs::path set = dir / out;
+    EXPECT_EQ(test::runCommand(test::binPath("btf-export").string() + " " +
+                               (dir / "vg.raw.exr").string() + " --format " + format + more +
+                               " -o " + set.string() + " 2>/dev/null"),
               0);
-    const fs::path imported = dir / "zip.btf.exr";
-    ASSERT_EQ(runSynth({"--from-images", (dir / "vg.zip").string(), "-o", imported.string(), "-q"}),
-              0);
-    const Package got = readPackage(imported);
-    EXPECT_EQ(got.info.directionSet(), DirectionSet::ubo2003());
-    EXPECT_EQ(got.info.resolution, 16);
-    const fs::path first = dir / "original.btf.exr";
+    const fs::path imported = dir / "imported.btf.exr";
+    EXPECT_EQ(runSynth({"--from-images", set.string(), "-o", imported.string(), "-q"}), 0);
+    return readPackage(imported);
+}
+
+// The original's stage 2 output.
+Package originalPackage(const std::string& name) {
+    const Original& o = original();
+    const fs::path first = test::tempDir("import_" + name) / "original.btf.exr";
     Stage2Options options;
     options.measure_errors = false;
     runStage2(o.raw, o.scene, first, options);
-    const Package reference = readPackage(first);
+    return readPackage(first);
+}
+
+double meanRelativeRms(const Package& got, const Package& reference) {
     double error = 0.0, power = 0.0;
     for (size_t i = 0; i < got.mean.data.size(); ++i) {
         const double d = double(got.mean.data[i]) - double(reference.mean.data[i]);
         error += d * d;
         power += double(reference.mean.data[i]) * reference.mean.data[i];
     }
-    std::printf("zip import: mean ABRDF relative RMS %.3g\n", std::sqrt(error / power));
+    return std::sqrt(error / power);
+}
+
+// The UBO2003 zip btf-export writes (JPEG, quality 95) imports back: the same set and size,
+// the mean ABRDF within what JPEG and 8 bits lose.
+TEST(Import, Ubo2003ZipFromBtfExportImports) {
+    const Package got = exportAndImport("zip", "ubo2003", "vg.zip");
+    EXPECT_EQ(got.info.directionSet(), DirectionSet::ubo2003());
+    EXPECT_EQ(got.info.resolution, 16);
+    const double error = meanRelativeRms(got, originalPackage("zip"));
+    std::printf("zip import: mean ABRDF relative RMS %.3g\n", error);
     // JPEG at quality 95 of smooth 16 x 16 images, averaged into the mean: well under 1%.
-    EXPECT_LT(std::sqrt(error / power), 0.01);
+    EXPECT_LT(error, 0.01);
+}
+
+// The UTIA PNG folder btf-export writes (one folder per view, tv%03d_pv%03d/) imports back:
+// the package is stage 2's on the 8-bit codes of the original, bit for bit, and the mean
+// ABRDF is the original's within what 8 bits lose.
+TEST(Import, UtiaViewFoldersFromBtfExportImport) {
+    const Package got = exportAndImport("utia_folder", "utia", "vg-utia");
+    EXPECT_EQ(got.info.directionSet(), DirectionSet::ubo2003());
+    EXPECT_EQ(got.info.resolution, 16);
+
+    const Original& o = original();
+    RawBtf quantized = o.raw;  // btf-export's PNG codes: sRGB, rounded to nearest
+    for (float& v : quantized.rgb)
+        v = srgb8Value((unsigned char)std::lround(srgbEncode(v) * 255.0f));
+    const fs::path same = test::tempDir("import_utia_folder") / "quantized.btf.exr";
+    Stage2Options options;
+    options.measure_errors = false;
+    runStage2(quantized, o.scene, same, options);
+    const Package expected = readPackage(same);
+    EXPECT_EQ(got.eigen.data, expected.eigen.data);
+    EXPECT_EQ(got.weight.data, expected.weight.data);
+    EXPECT_EQ(got.mean.data, expected.mean.data);
+
+    const double error = meanRelativeRms(got, originalPackage("utia_folder"));
+    std::printf("UTIA folder import: mean ABRDF relative RMS %.3g\n", error);
+    // Half an 8-bit sRGB code at most per value, relatively largest at the darkest values; the
+    // same bound as the zip's, which has JPEG's loss on top.
+    EXPECT_LT(error, 0.01);
+}
+
+// View folders: an image beside them, a folder inside one, or an image in another view's
+// folder is one line naming the file.
+TEST(Import, ViewFolderLayoutRefusalsNameTheFile) {
+    const Original& o = original();
+    const fs::path dir = test::tempDir("import_layout");
+    writeRawBtf(dir / "vg.raw.exr", o.raw, {o.scene.json.dump(), 0});
+    const fs::path set = dir / "set";
+    ASSERT_EQ(test::runCommand(test::binPath("btf-export").string() + " " +
+                               (dir / "vg.raw.exr").string() + " --format utia -o " + set.string() +
+                               " 2>/dev/null"),
+              0);
+    ASSERT_EQ(importError(set), "");
+    const std::string image = "tl015_pl000_tv030_pv060.png";
+    const fs::path inside = set / "tv030_pv060" / image;
+    ASSERT_TRUE(fs::exists(inside));
+
+    fs::copy_file(inside, set / image);  // beside the view folders
+    std::string error = importError(set);
+    EXPECT_NE(error.find(": " + image + ": an image beside view folders"), std::string::npos)
+        << error;
+    fs::remove(set / image);
+
+    fs::create_directories(set / "tv030_pv060" / "deeper");
+    error = importError(set);
+    EXPECT_NE(error.find("tv030_pv060/deeper: a folder inside a view folder"), std::string::npos)
+        << error;
+    fs::remove(set / "tv030_pv060" / "deeper");
+
+    fs::rename(inside, set / "tv030_pv000" / image);  // in another view's folder
+    error = importError(set);
+    EXPECT_NE(error.find("tv030_pv000/" + image + ": its view is not the view of its folder"),
+              std::string::npos)
+        << error;
 }
 
 TEST(Import, AnglesFormKnownOrDefinedSets) {
