@@ -3,28 +3,36 @@
 # Extra arguments go to ctest (e.g. -L unit, -R Lighting).
 #   --sanitize       AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/
 #                    (no benchmarks), labels unit and e2e
-#   --sanitize=unit  the same without the GL runtime: label unit only (what .ci/run runs)
+#   --sanitize=unit  the same without the GL runtime: label unit only
+#   --sanitize=readers  only the readers' tests (fuzz crashers, corruption, hostile scenes,
+#                    scene, image, package, raw BTF, atomic writes, limits): what .ci/run runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 if [[ "${1:-}" == --sanitize* ]]; then
   mode=${1#--sanitize}
   shift
-  runtime=ON labels="unit|e2e"
+  runtime=ON labels="unit|e2e" targets=() filter=()
   [ "$mode" = "=unit" ] && runtime=OFF labels="unit"
+  if [ "$mode" = "=readers" ]; then
+    runtime=OFF labels="unit"
+    for t in synth_corrupt_inputs synth_corrupt_scenes synth_package synth_raw_io core_scene \
+             core_image core_atomic_file core_limits; do targets+=(--target "test_${t}_test"); done
+    filter=(-R '^(Crashers|Corruption|HostileScenes|Package|RawIo|Scene|Image|AtomicFile|Limits)')
+  fi
   launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBTF_SANITIZE=ON \
     -DBTF_BUILD_BENCH=OFF -DBTF_BUILD_RUNTIME="$runtime" "${launcher[@]}" >/dev/null
   jobs=$(nproc 2>/dev/null || echo 2)
-  cmake --build build-asan -j "$jobs" 2>&1 | grep -vE '^\[ *[0-9]+%\] (Building|Linking|Built)' || true
+  cmake --build build-asan -j "$jobs" "${targets[@]}" 2>&1 | grep -vE '^\[ *[0-9]+%\] (Building|Linking|Built)' || true
   test "${PIPESTATUS[0]}" -eq 0
   # Any report fails its test: UBSan halts on the first finding; leaks inside Mesa's driver
   # are suppressed (tests/sanitize/lsan.supp says why), every other leak is reported.
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=0
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS=suppressions=$PWD/tests/sanitize/lsan.supp:print_suppressions=0
-  exec ctest --test-dir build-asan --output-on-failure -j "$jobs" -L "$labels" "$@"
+  exec ctest --test-dir build-asan --output-on-failure -j "$jobs" -L "$labels" "${filter[@]}" "$@"
 fi
 ./scripts/build.sh
 jobs=$(nproc 2>/dev/null || echo 2)
