@@ -171,6 +171,9 @@ struct PackageInfo {
     uint64_t seed = 0;
     float depth = 0.0f;
     bool tiled = false;
+    // btf:surface: false ("none") when the relief side is a stand-in plane (an image set
+    // imported without --height); relief rendering is then unavailable. Absent: true.
+    bool surface = true;
     bool shadows = true;
     float light_intensity = 1.0f;
     DiffuseModel diffuse_model = DiffuseModel::Lambert;

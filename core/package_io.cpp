@@ -170,6 +170,7 @@ void writeHeader(OIIO::ImageSpec& head, const PackageInfo& info) {
     head.attribute("btf:seed", std::to_string(info.seed));
     head.attribute("btf:depth", info.depth);
     head.attribute("btf:tiled", int(info.tiled));
+    if (!info.surface) head.attribute("btf:surface", "none");
     head.attribute("btf:shadows", int(info.shadows));
     head.attribute("btf:light_intensity", info.light_intensity);
     head.attribute("btf:diffuse_model", toString(info.diffuse_model));
@@ -318,6 +319,14 @@ void readSettings(const OIIO::ImageSpec& head, PackageInfo& info, const std::str
     info.seed = seedAttribute(head, where);
     info.depth = floatAttribute(head, "btf:depth", where);
     info.tiled = boolAttribute(head, "btf:tiled", where);
+    if (head.find_attribute("btf:surface")) {
+        const std::string surface = stringAttribute(head, "btf:surface", where);
+        if (surface != "none")
+            throw Error(where + ": btf:surface is \"" + surface +
+                        "\", expected \"none\" or no "
+                        "attribute");
+        info.surface = false;
+    }
     info.shadows = boolAttribute(head, "btf:shadows", where);
     info.light_intensity = floatAttribute(head, "btf:light_intensity", where);
     info.diffuse_model = enumAttribute<DiffuseModel>(head, "btf:diffuse_model", where);

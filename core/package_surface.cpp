@@ -2,6 +2,7 @@
 
 #include "core/directions.h"
 #include "core/error.h"
+#include "core/log.h"
 #include "core/projection.h"
 #include "core/relief_map.h"
 
@@ -68,6 +69,7 @@ Package surfacePackage(const Scene& scene, const Image* relief) {
     info.seed = scene.btf.seed;
     info.depth = scene.depth;
     info.tiled = scene.tiled;
+    info.surface = scene.surface;
     info.shadows = scene.shadows;
     info.light_intensity = scene.light_intensity;
     info.diffuse_model = scene.diffuse_model;
@@ -80,6 +82,20 @@ Package surfacePackage(const Scene& scene, const Image* relief) {
     p.specular = packageTexture(scene.specular.image, 4, "specular");
     if (compactStorage(scene)) compactSurfaceParts(p);
     return p;
+}
+
+std::string reliefUnavailable(const PackageInfo& info) {
+    if (info.surface) return "";
+    return "relief is unavailable: the package has no surface (imported from images without "
+           "--height)";
+}
+
+RenderMode surfaceRenderMode(const PackageInfo& info, RenderMode requested) {
+    const std::string why = reliefUnavailable(info);
+    if (why.empty() || requested == RenderMode::Btf) return requested;
+    if (requested == RenderMode::Relief) throw Error("--mode relief: " + why);
+    logWarning("btf-view: " + why + "; rendering BTF mode");
+    return RenderMode::Btf;
 }
 
 }  // namespace btf

@@ -3,6 +3,7 @@
 // adds the BTF parts on top; btf-check and the tests render relief-only packages with it.
 #pragma once
 
+#include "core/modes.h"
 #include "core/package.h"
 #include "core/scene.h"
 
@@ -30,6 +31,14 @@ void addDirectionParts(Package& package, float depth, bool tiled);
 // direction set (a compact package's index maps are computed from that set on reading); other
 // sets are stored as float.
 bool compactStorage(const Scene& scene);
+
+// Why `info`'s package cannot be rendered as relief, "" when it can: it has no surface
+// (btf:surface "none", an image set imported without --height).
+std::string reliefUnavailable(const PackageInfo& info);
+
+// The mode a package renders `requested` in: without a surface, mixed falls back to BTF mode
+// (one warning saying why) and relief is refused (Error saying why); otherwise `requested`.
+RenderMode surfaceRenderMode(const PackageInfo& info, RenderMode requested);
 
 // A package with the scene's header fields, relief map (or `relief` when given, e.g. built
 // in parallel) and Ta / Td / Ts, and no BTF parts.

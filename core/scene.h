@@ -71,6 +71,10 @@ struct Scene {
     int bounces = 0;          // interreflection bounces (0 = direct light only)
     int bounce_samples = 16;  // interreflection samples per hit
     bool tiled = false;       // the surface repeats with period 1 (no side walls)
+    // Whether the height field is the material's surface: false for an image set imported
+    // without --height (its plane is a stand-in), written as btf:surface = "none". Not a
+    // scene file key.
+    bool surface = true;
     BaseShape base = BaseShape::Plane;
     nlohmann::json base_params = nlohmann::json::object();
 

@@ -7,6 +7,7 @@
 #include "core/log.h"
 #include "core/math.h"
 #include "core/package.h"
+#include "core/package_surface.h"
 #include "runtime/environment.h"
 #include "runtime/gl_context.h"
 #include "runtime/headless.h"
@@ -252,15 +253,17 @@ json statsJson(const Arguments& a, const RenderSettings& settings, const Camera&
     return stats;
 }
 
-int runHeadless(const Arguments& a, const RenderSettings& settings) {
+int runHeadless(const Arguments& a, const RenderSettings& requested) {
     Timer total;
     HeadlessSeconds seconds;
     // Relief rendering needs the surface parts only: the BTF parts are not even read. Stored
     // form: the parts stay in the codes the GPU takes (nothing here reconstructs on the CPU).
     const Package package = readPackage(
-        a.package, settings.mode == RenderMode::Relief ? PackageParts::Surface : PackageParts::All,
+        a.package, requested.mode == RenderMode::Relief ? PackageParts::Surface : PackageParts::All,
         PackageForm::Stored);
     seconds.read_package = total.seconds();
+    RenderSettings settings = requested;
+    settings.mode = surfaceRenderMode(package.info, requested.mode);
     // The camera checks the view (size, theta, --distance) before any GL work is done.
     const Camera camera = makeCamera(package.info, headlessView(a, package.info), a.repeat);
 

@@ -357,6 +357,7 @@ Scene importedScene(const Arguments& a, const RawBtf& raw) {
         throw Error("--from-images: the images are " + std::to_string(raw.resolution) +
                     " pixels wide; btf.resolution cannot change that");
     scene.btf.directions = raw.directions;
+    scene.surface = !a.height.empty();
     return scene;
 }
 

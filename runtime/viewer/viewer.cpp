@@ -11,6 +11,7 @@
 #include "core/log.h"
 #include "core/math.h"
 #include "core/package.h"
+#include "core/package_surface.h"
 #include "runtime/base_maps.h"
 #include "runtime/environment.h"
 #include "runtime/gl_context.h"
@@ -155,6 +156,7 @@ ViewerState initialState(const ViewerOptions& options, const PackageTextures& te
                 toString(s.settings.mode));
         s.settings.mode = RenderMode::Relief;
     }
+    s.settings.mode = surfaceRenderMode(textures.info(), s.settings.mode);
     if (!textures.info().tiled) s.settings.repeat = 1;
     // btf-view --headless's orbit for the view, so a screenshot matches its image
     s.orbit = defaultOrbit(textures.info(), options.view, s.settings.repeat);

@@ -47,7 +47,10 @@ void modeCombo(ViewerState& s, const PackageTextures& textures) {
     const RenderMode modes[] = {RenderMode::Relief, RenderMode::Btf, RenderMode::Mixed};
     if (ImGui::BeginCombo("mode", toString(s.settings.mode))) {
         for (RenderMode m : modes) {
-            ImGui::BeginDisabled(m != RenderMode::Relief && !textures.hasBtf());
+            // BTF and mixed need the BTF parts, relief and mixed a surface (reliefUnavailable).
+            const bool usable = (m == RenderMode::Relief || textures.hasBtf()) &&
+                                (m == RenderMode::Btf || textures.info().surface);
+            ImGui::BeginDisabled(!usable);
             if (ImGui::Selectable(toString(m), s.settings.mode == m)) s.settings.mode = m;
             ImGui::EndDisabled();
         }
@@ -269,13 +272,13 @@ void applyMouse(ViewerState& s, const ImGuiIO& io) {
 void applyKey(ViewerState& s, const PackageTextures& textures, int key) {
     switch (key) {
         case GLFW_KEY_1:
-            s.settings.mode = RenderMode::Relief;
+            if (textures.info().surface) s.settings.mode = RenderMode::Relief;
             break;
         case GLFW_KEY_2:
             if (textures.hasBtf()) s.settings.mode = RenderMode::Btf;
             break;
         case GLFW_KEY_3:
-            if (textures.hasBtf()) s.settings.mode = RenderMode::Mixed;
+            if (textures.hasBtf() && textures.info().surface) s.settings.mode = RenderMode::Mixed;
             break;
         case GLFW_KEY_L:
             s.settings.show_lod = !s.settings.show_lod;

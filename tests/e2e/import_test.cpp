@@ -280,6 +280,48 @@ TEST(Import, ViewFolderLayoutRefusalsNameTheFile) {
         << error;
 }
 
+// Without --height the package has no surface (btf:surface "none"): btf-view renders BTF mode
+// and refuses relief in one line; --height FILE gives it that surface.
+TEST(Import, HeightGivesTheSurface) {
+    const fs::path folder = writeSet("height", nullptr);
+    const fs::path dir = test::tempDir("import_height_out");
+    const fs::path flat = dir / "flat.btf.exr", relief = dir / "relief.btf.exr";
+    ASSERT_EQ(runSynth({"--from-images", folder.string(), "-o", flat.string(), "-q"}), 0);
+    const PackageInfo none = readPackage(flat, PackageParts::Surface).info;
+    EXPECT_FALSE(none.surface);
+    EXPECT_EQ(none.depth, 0.0f);
+
+    Image height(32, 32, 1);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) height.at(x, y, 0) = float(x + y) / 62.0f;
+    writeImage(dir / "height.exr", height);
+    ASSERT_EQ(runSynth({"--from-images", folder.string(), "--height", (dir / "height.exr").string(),
+                        "-o", relief.string(), "-q"}),
+              0);
+    const PackageInfo some = readPackage(relief, PackageParts::Surface).info;
+    EXPECT_TRUE(some.surface);
+    EXPECT_GT(some.depth, 0.0f);
+
+    const std::string view = test::binPath("btf-view").string() + " --headless --size 16x16 ";
+    std::string output;
+    EXPECT_NE(
+        test::runCommand(
+            view + flat.string() + " --mode relief -o " + (dir / "relief.png").string(), &output),
+        0);
+    EXPECT_NE(output.find("--mode relief: relief is unavailable: the package has no surface"),
+              std::string::npos)
+        << output;
+    EXPECT_EQ(
+        test::runCommand(view + flat.string() + " -o " + (dir / "mixed.png").string(), &output), 0)
+        << output;
+    EXPECT_NE(output.find("; rendering BTF mode"), std::string::npos) << output;
+    EXPECT_EQ(
+        test::runCommand(
+            view + relief.string() + " --mode relief -o " + (dir / "relief.png").string(), &output),
+        0)
+        << output;
+}
+
 TEST(Import, AnglesFormKnownOrDefinedSets) {
     std::vector<std::pair<int, int>> angles;
     for (const Direction& d : DirectionSet::thesis().directions())

@@ -112,6 +112,36 @@ TEST(ViewCli, EnvironmentFlags) {
                        "turbidity");
 }
 
+// A package without a surface (btf:surface "none": imported from images without --height)
+// renders BTF mode: mixed, the default, falls back with one line saying why, and gives the
+// image --mode btf gives; --mode relief is one error line.
+TEST(ViewCli, PackageWithoutSurfaceRendersBtfMode) {
+    Package flat = test::makeTestPackage();
+    flat.info.surface = false;
+    const fs::path package = files().dir / "no_surface.btf.exr";
+    writePackage(package, flat);
+    ASSERT_FALSE(readPackage(package).info.surface);
+    ASSERT_TRUE(readPackage(files().package).info.surface);  // absent: a surface
+
+    const std::string why =
+        "relief is unavailable: the package has no surface (imported from images without "
+        "--height)";
+    const std::string flags =
+        package.string() + " --headless --rectified --view 34,60 --light 17,0";
+    const fs::path mixed = files().dir / "no_surface_mixed.exr",
+                   btf = files().dir / "no_surface_btf.exr";
+    int status = 0;
+    std::string output = view(flags + " -o " + mixed.string(), &status);
+    ASSERT_EQ(status, 0) << output;
+    EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+    EXPECT_NE(output.find(why + "; rendering BTF mode"), std::string::npos) << output;
+    output = view(flags + " --mode btf -o " + btf.string(), &status);
+    ASSERT_EQ(status, 0) << output;
+    EXPECT_EQ(output.find(why), std::string::npos) << output;
+    EXPECT_EQ(readImage(mixed).data, readImage(btf).data);
+    expectOneLineError(package.string() + " --headless --mode relief", "--mode relief: " + why);
+}
+
 TEST(ViewCli, MissingPackage) {
     expectOneLineError((files().dir / "nothing.btf.exr").string() + " --headless",
                        "nothing.btf.exr");
