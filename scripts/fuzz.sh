@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the readers with libFuzzer (README, "Hardening"); not part of CI.
 #   scripts/fuzz.sh                 every target, 600 s each, one after the other
-#   scripts/fuzz.sh TARGET [SECONDS] one target (scene, package, raw, raw_part)
+#   scripts/fuzz.sh TARGET [SECONDS] one target (scene, package, raw, raw_part, image_name, bonn)
 # Builds tests/fuzz/ into build-fuzz/ with clang-14 (installed here on demand: the project's
 # own build and CI need no clang). Each target starts from its seed corpus in
 # tests/fuzz/corpus/TARGET/ and grows a working corpus in build-fuzz/corpus/TARGET/; a crash
@@ -9,7 +9,7 @@
 # replays it in every test run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-targets=(scene package raw raw_part)
+targets=(scene package raw raw_part image_name bonn)
 if [ $# -ge 1 ]; then
   [[ " ${targets[*]} " == *" $1 "* ]] || { echo "fuzz.sh: unknown target '$1' (${targets[*]})" >&2; exit 2; }
   targets=("$1")

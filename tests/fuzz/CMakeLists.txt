@@ -27,8 +27,15 @@ add_subdirectory(${btf_root}/core core)
 # The raw BTF reader without the rest of btf_synth (no Embree needed).
 add_library(fuzz_raw_io STATIC ${btf_root}/synth/raw_io.cpp)
 target_link_libraries(fuzz_raw_io PUBLIC btf::core)
+# The image-set name parser and the Bonn reader and writer, likewise without their libraries.
+target_sources(fuzz_raw_io PRIVATE ${btf_root}/synth/import_names.cpp
+                                   ${btf_root}/export/bonn_read.cpp ${btf_root}/export/bonn_write.cpp)
 
-foreach(target scene package raw raw_part)
+# Writes the Bonn seeds with the project's own writer: make_bonn_seed FOLDER.
+add_executable(make_bonn_seed make_bonn_seed.cpp)
+target_link_libraries(make_bonn_seed PRIVATE fuzz_raw_io)
+
+foreach(target scene package raw raw_part image_name bonn)
   add_executable(fuzz-${target} fuzz_${target}.cpp)
   target_include_directories(fuzz-${target} PRIVATE ${btf_root}/tests)
   target_link_libraries(fuzz-${target} PRIVATE fuzz_raw_io)

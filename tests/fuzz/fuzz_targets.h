@@ -9,16 +9,22 @@
 #include "core/image.h"
 #include "core/package.h"
 #include "core/scene.h"
+#include "export/bonn_read.h"
+#include "synth/import_names.h"
 #include "synth/raw_io.h"
 
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace btf::fuzz {
@@ -140,6 +146,47 @@ inline void rawPart(const uint8_t* data, size_t size) {
         readRawPart(file, raw, &info);
     } catch (const Error&) {
     }
+}
+
+// The image-set name parser (btf-synth --from-images): a name it accepts must be exactly the
+// documented pattern, three digits per angle within range, and parse back to itself.
+inline void imageName(const uint8_t* data, size_t size) {
+    const std::string_view input(reinterpret_cast<const char*>(data), size);
+    const auto name = parseImageSetName(input);
+    if (!name) return;
+    const char sep = name->naming == ImageSetNaming::Ubo2003 ? ' ' : '_';
+    char front[32];
+    std::snprintf(front, sizeof(front), "tl%03d%cpl%03d%ctv%03d%cpv%03d.", name->light_theta, sep,
+                  name->light_phi, sep, name->view_theta, sep, name->view_phi);
+    std::string extension(input.substr(std::min(input.size(), std::string_view(front).size())));
+    for (char& c : extension) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (input.substr(0, std::string_view(front).size()) != front || extension != name->extension)
+        throw std::logic_error("an accepted image-set name is not the pattern it parsed to");
+    if (name->light_theta > 90 || name->view_theta > 90 || name->light_phi > 359 ||
+        name->view_phi > 359)
+        throw std::logic_error("an accepted image-set name has an angle out of range");
+}
+
+// The Bonn .btf reader (btf-export's own DFMF reader): what it accepts must have matrices of
+// the sizes its header declares, and write and read back to the same bytes.
+inline void bonn(const uint8_t* data, size_t size) {
+    BonnBtf btf;
+    try {
+        btf = parseBonnBtf(data, size, "in.btf");
+    } catch (const Error&) {
+        return;
+    }
+    for (const BonnChannel& c : btf.channels) {
+        const size_t k = size_t(c.components);
+        if (k < 1 || c.singular.size() != k || c.u.size() != btf.rows() * k ||
+            c.sxv.size() != btf.columns() * k)
+            throw std::logic_error("an accepted Bonn BTF has matrices of the wrong size");
+    }
+    const std::string bytes = serializeBonnBtf(btf);
+    const BonnBtf again =
+        parseBonnBtf(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), "again.btf");
+    if (serializeBonnBtf(again) != bytes)
+        throw std::logic_error("an accepted Bonn BTF does not write and read back to itself");
 }
 
 }  // namespace btf::fuzz

@@ -1,6 +1,7 @@
 // Hostile files against the readers (README, "Hardening"): every input a fuzzer ever crashed
 // on (tests/fuzz/crashers/) and every seed (tests/fuzz/corpus/) replayed through the fuzz
-// targets' bodies; then 500 packages (compact version 2, float version 1) and 500 raw BTFs
+// targets' bodies (the Bonn target's in tests/export/corrupt_bonn_test.cpp, which links the
+// export library); then 500 packages (compact version 2, float version 1) and 500 raw BTFs
 // (whole and partial) with seeded random byte flips and truncations, each refused with one
 // line or read back valid, none allocating more at once than its file's size can justify
 // (core/limits.h fileCanHold) beyond OpenImageIO's fixed conversion buffer.
@@ -74,7 +75,8 @@ using Target = void (*)(const uint8_t*, size_t);
 const std::vector<std::pair<std::string, Target>> kTargets{{"scene", fuzz::scene},
                                                            {"package", fuzz::package},
                                                            {"raw", fuzz::raw},
-                                                           {"raw_part", fuzz::rawPart}};
+                                                           {"raw_part", fuzz::rawPart},
+                                                           {"image_name", fuzz::imageName}};
 
 TEST(Crashers, EveryKeptInputAndSeedIsRefusedOrRead) {
     int replayed = 0;
