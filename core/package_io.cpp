@@ -54,6 +54,15 @@ bool storedInFile(const PackageInfo& info, const std::string& name) {
     return info.storage == PackageStorage::Float || (name != "index" && name != "index_weight");
 }
 
+// The header's direction set; a malformed btf:directions names the file, as validation does.
+DirectionSet headerDirections(const PackageInfo& info, const std::string& where) {
+    try {
+        return info.directionSet();
+    } catch (const Error& e) {
+        throw Error(where + ": " + e.what());
+    }
+}
+
 // A part as the file stores it: its encoding, channels and the values in the writer's type
 // (float, or the integer codes of srgb8 / unorm16, core/package_storage.h).
 struct StoredPart {
@@ -676,10 +685,12 @@ Package readPackage(const std::filesystem::path& path, PackageParts parts, Packa
         return package;
     }
     if (package.info.storage == PackageStorage::Compact && stored) {
-        package.stored["index"] = compactIndexCodes();
-        package.stored["index_weight"] = compactIndexWeightCodes();
+        const DirectionSet set = headerDirections(package.info, where);
+        package.stored["index"] = compactIndexCodes(set);
+        package.stored["index_weight"] = compactIndexWeightCodes(set);
     } else if (package.info.storage == PackageStorage::Compact) {
-        compactIndexMaps(package.index, package.index_weight);
+        compactIndexMaps(headerDirections(package.info, where), package.index,
+                         package.index_weight);
     }
     stored ? validateStoredPackage(package, parts, where) : validatePackage(package, where);
     return package;

@@ -13,6 +13,8 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <string>
 #include <utility>
 
@@ -195,8 +197,8 @@ void balanceComponent(Package& p, const PackageLayout& layout, int level, int ch
     for (int y = 0; y < s; ++y)
         for (int x = 0; x < s; ++x)
             max_w = std::max(max_w, std::abs(p.weight.at(o.x + x, o.y + y, lane)));
-    for (int view = 0; view < kDirectionCount; ++view)
-        for (int light = 0; light < kDirectionCount; ++light) {
+    for (int view = 0; view < layout.directions; ++view)
+        for (int light = 0; light < layout.directions; ++light) {
             const glm::ivec2 t = layout.eigenTexel(level, g, view, light);
             max_e = std::max(max_e, std::abs(p.eigen.at(t.x, t.y, lane)));
         }
@@ -213,8 +215,8 @@ void balanceComponent(Package& p, const PackageLayout& layout, int level, int ch
             float& w = p.weight.at(o.x + x, o.y + y, lane);
             w = roundToHalf(std::ldexp(w, -e));
         }
-    for (int view = 0; view < kDirectionCount; ++view)
-        for (int light = 0; light < kDirectionCount; ++light) {
+    for (int view = 0; view < layout.directions; ++view)
+        for (int light = 0; light < layout.directions; ++light) {
             const glm::ivec2 t = layout.eigenTexel(level, g, view, light);
             float& v = p.eigen.at(t.x, t.y, lane);
             v = roundToHalf(std::ldexp(v, e));
@@ -225,54 +227,62 @@ void balanceComponent(Package& p, const PackageLayout& layout, int level, int ch
 
 void compactBtfParts(Package& p) {
     p.info.storage = PackageStorage::Compact;
-    const PackageLayout layout = packageLayout(p.info.level_sizes, p.info.components);
+    const PackageLayout layout = packageLayout(p.info);
     if (layout.groups > 0 && !p.eigen.empty() && !p.weight.empty())
         for (int k = 0; k < layout.levels(); ++k)
             for (int c = 0; c < 3; ++c)
                 for (int j = 0; j < layout.components[size_t(c)]; ++j)
                     balanceComponent(p, layout, k, c, j);
-    compactIndexMaps(p.index, p.index_weight);
+    compactIndexMaps(p.info.directionSet(), p.index, p.index_weight);
 }
 
 namespace {
 
 // The 8-bit index maps, codes as the GPU's unorm8 textures hold them: the direction indices,
-// and weights x 255 rounded so that they sum to 255 exactly (largest remainders). The same
-// for every package: built once per process.
-const std::pair<StoredTexels, StoredTexels>& indexCodes() {
-    static const std::pair<StoredTexels, StoredTexels> codes = [] {
-        const Image full = buildIndexMap(kIndexMapWidth, kIndexMapHeight);
-        const size_t count = full.texelCount() * 3;
-        std::shared_ptr<uint8_t[]> index(new uint8_t[count]), weight(new uint8_t[count]);
-        for (size_t t = 0; t < full.texelCount(); ++t) {
-            std::array<int, 3> code{};
-            std::array<float, 3> rest{};
-            for (int c = 0; c < 3; ++c) {
-                index[t * 3 + c] = uint8_t(full.data[t * 6 + c]);
-                const float scaled = full.data[t * 6 + 3 + c] * 255.0f;
-                code[size_t(c)] = int(std::floor(scaled));
-                rest[size_t(c)] = scaled - float(code[size_t(c)]);
-            }
-            std::array<int, 3> order{0, 1, 2};
-            std::sort(order.begin(), order.end(),
-                      [&](int a, int b) { return rest[size_t(a)] > rest[size_t(b)]; });
-            int missing = 255 - (code[0] + code[1] + code[2]);
-            for (int n = 0; n < 3 && missing > 0; ++n, --missing) ++code[size_t(order[size_t(n)])];
-            for (int c = 0; c < 3; ++c) weight[t * 3 + c] = uint8_t(code[size_t(c)]);
+// and weights x 255 rounded so that they sum to 255 exactly (largest remainders).
+std::pair<StoredTexels, StoredTexels> buildIndexCodes(const DirectionSet& set) {
+    const Image full = set.buildIndexMap(kIndexMapWidth, kIndexMapHeight);
+    const size_t count = full.texelCount() * 3;
+    std::shared_ptr<uint8_t[]> index(new uint8_t[count]), weight(new uint8_t[count]);
+    for (size_t t = 0; t < full.texelCount(); ++t) {
+        std::array<int, 3> code{};
+        std::array<float, 3> rest{};
+        for (int c = 0; c < 3; ++c) {
+            index[t * 3 + c] = uint8_t(full.data[t * 6 + c]);
+            const float scaled = full.data[t * 6 + 3 + c] * 255.0f;
+            code[size_t(c)] = int(std::floor(scaled));
+            rest[size_t(c)] = scaled - float(code[size_t(c)]);
         }
-        const auto texels = [&](std::shared_ptr<uint8_t[]> data) {
-            return StoredTexels{PartEncoding::Unorm8, full.width, full.height, 3, std::move(data)};
-        };
-        return std::make_pair(texels(index), texels(weight));
-    }();
-    return codes;
+        std::array<int, 3> order{0, 1, 2};
+        std::sort(order.begin(), order.end(),
+                  [&](int a, int b) { return rest[size_t(a)] > rest[size_t(b)]; });
+        int missing = 255 - (code[0] + code[1] + code[2]);
+        for (int n = 0; n < 3 && missing > 0; ++n, --missing) ++code[size_t(order[size_t(n)])];
+        for (int c = 0; c < 3; ++c) weight[t * 3 + c] = uint8_t(code[size_t(c)]);
+    }
+    const auto texels = [&](std::shared_ptr<uint8_t[]> data) {
+        return StoredTexels{PartEncoding::Unorm8, full.width, full.height, 3, std::move(data)};
+    };
+    return std::make_pair(texels(index), texels(weight));
+}
+
+// One set's codes, built on first use. Keyed by the attribute (name and rings), since a set
+// outside the named ones is defined by its rings; map nodes never move, so references hold.
+const std::pair<StoredTexels, StoredTexels>& indexCodes(const DirectionSet& set) {
+    static std::mutex mutex;
+    static std::map<std::string, std::pair<StoredTexels, StoredTexels>> cache;
+    const std::string key = set.attribute();
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, buildIndexCodes(set)).first;
+    return it->second;
 }
 
 }  // namespace
 
-void compactIndexMaps(Image& index, Image& weight) {
-    const StoredTexels& i = compactIndexCodes();
-    const StoredTexels& w = compactIndexWeightCodes();
+void compactIndexMaps(const DirectionSet& set, Image& index, Image& weight) {
+    const StoredTexels& i = compactIndexCodes(set);
+    const StoredTexels& w = compactIndexWeightCodes(set);
     index = Image(i.width, i.height, 3);
     weight = Image(w.width, w.height, 3);
     for (size_t n = 0; n < index.data.size(); ++n) {
@@ -281,12 +291,12 @@ void compactIndexMaps(Image& index, Image& weight) {
     }
 }
 
-const StoredTexels& compactIndexCodes() {
-    return indexCodes().first;
+const StoredTexels& compactIndexCodes(const DirectionSet& set) {
+    return indexCodes(set).first;
 }
 
-const StoredTexels& compactIndexWeightCodes() {
-    return indexCodes().second;
+const StoredTexels& compactIndexWeightCodes(const DirectionSet& set) {
+    return indexCodes(set).second;
 }
 
 size_t storedChannelBytes(PartEncoding encoding) {

@@ -27,6 +27,7 @@
 
 namespace btf {
 
+class DirectionSet;
 struct Package;
 struct Scene;
 
@@ -84,10 +85,10 @@ void compactSurfaceParts(Package& package);
 // Error when a component's products exceed about 1e9 (then neither factor fits half range).
 void compactBtfParts(Package& package);
 
-// The index maps of a compact package, computed from the direction set (buildIndexMap), not
+// The index maps of a compact package, computed from its direction set (buildIndexMap), not
 // stored in the file: indices as they are, weights rounded to multiples of 1/255 that sum to
 // exactly 1 (largest remainders), as the GPU's 8-bit texture holds them.
-void compactIndexMaps(Image& index, Image& weight);
+void compactIndexMaps(const DirectionSet& set, Image& index, Image& weight);
 
 // A part in the codes its compact encoding stores and the GPU takes (runtime/textures.h), row
 // 0 first, `channels` per texel: half bits or unorm16 codes (2 bytes each, native order), or
@@ -111,9 +112,10 @@ size_t storedChannelBytes(PartEncoding encoding);
 float storedValue(const StoredTexels& texels, size_t i);
 
 // compactIndexMaps as the GPU's unorm8 textures hold them: index codes = the direction
-// indices, weight codes = weight x 255.
-const StoredTexels& compactIndexCodes();
-const StoredTexels& compactIndexWeightCodes();
+// indices (a set has at most kMaxDirections <= 256), weight codes = weight x 255. Built once
+// per set and process; the references stay valid.
+const StoredTexels& compactIndexCodes(const DirectionSet& set);
+const StoredTexels& compactIndexWeightCodes(const DirectionSet& set);
 
 // The srgb8 / unorm8 code 0..255 a half with these bits holds, or -1 when it holds no code.
 int halfBitsToCode(uint16_t bits);

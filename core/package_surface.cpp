@@ -37,8 +37,7 @@ Image packageTexture(const Image& in, int channels, const std::string& name) {
 }
 
 bool compactStorage(const Scene& scene) {
-    // The compact reader computes the default set's index maps (core/package_storage.h).
-    return scene.btf.storage == PackageStorage::Compact && scene.btf.directions.isThesis();
+    return scene.btf.storage == PackageStorage::Compact;
 }
 
 void addDirectionParts(Package& p, float depth, bool tiled) {

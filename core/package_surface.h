@@ -27,9 +27,8 @@ Image packageTexture(const Image& in, int channels, const std::string& name);
 // of the surface when tiled, the projected volume's bounding box otherwise).
 void addDirectionParts(Package& package, float depth, bool tiled);
 
-// Whether the scene's package is stored compact: btf.storage = compact and the default
-// direction set (a compact package's index maps are computed from that set on reading); other
-// sets are stored as float.
+// Whether the scene's package is stored compact: btf.storage = compact (any direction set; the
+// reader computes the index maps from the package's own set).
 bool compactStorage(const Scene& scene);
 
 // Why `info`'s package cannot be rendered as relief, "" when it can: it has no surface

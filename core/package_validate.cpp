@@ -45,16 +45,11 @@ void checkIdentity(const PackageInfo& info, const std::string& where) {
     checkFormatVersion(info.format_version, where);
     if (info.format_version < 2 && info.storage != PackageStorage::Float)
         throw Error(where + ": btf:format_version 1 stores every part as float");
-    DirectionSet set;
     try {
-        set = info.directionSet();
+        info.directionSet();
     } catch (const Error& e) {
         throw Error(where + ": " + e.what());
     }
-    // A compact package's index maps are the default set's (computed on reading).
-    if (info.storage == PackageStorage::Compact && !set.isThesis())
-        throw Error(where + ": btf:storage compact holds the default direction set only, not " +
-                    set.name());
     if (info.color_space != kPackageColorSpace)
         throw Error(where + ": btf:color is \"" + info.color_space + "\", expected \"" +
                     kPackageColorSpace + "\"");

@@ -187,8 +187,7 @@ bool hasPart(const Package& package, const std::string& name, const Image& image
 }  // namespace
 
 PackageTextures::PackageTextures(const Package& package)
-    : info_(package.info),
-      layout_(packageLayout(package.info.level_sizes, package.info.components)) {
+    : info_(package.info), layout_(packageLayout(package.info)) {
     if (const StoredTexels* relief = storedPart(package, "relief"))
         storedRelief(*relief);
     else

@@ -2,7 +2,6 @@
 
 #include "core/directions.h"
 #include "core/error.h"
-#include "core/log.h"
 #include "core/package_surface.h"
 #include "core/projection.h"
 #include "core/relief_map.h"
@@ -70,12 +69,7 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
     p.mean_fit = btf.mean_fit;
 
     addDirectionParts(p, scene.depth, scene.tiled);
-    if (compactStorage(scene)) {
-        compactBtfParts(p);
-    } else if (scene.btf.storage == PackageStorage::Compact) {
-        logWarning("btf-synth: compact storage holds the default direction set only; the " +
-                   scene.btf.directions.name() + " package is stored as float");
-    }
+    if (compactStorage(scene)) compactBtfParts(p);
     return p;
 }
 

@@ -1,9 +1,11 @@
 // Direction sets through the pipeline (README, "Directions"): a scene with btf.directions =
-// ubo2003-81 traces, packs and renders on the GL BTF path exactly as its package
-// reconstructs; ubo2014-151 traces into a raw BTF of 151 x 151 images whose 13 x 13 mosaic
-// file reads back bit for bit.
+// ubo2003-81 traces, packs (compact storage) and renders on the GL BTF path exactly as its
+// package reconstructs, in both read forms; its compact index maps are the set's own, and the
+// package rewrites bit for bit; likewise ubo2014-151's; ubo2014-151 traces into a raw BTF of
+// 151 x 151 images whose 13 x 13 mosaic file reads back bit for bit.
 #include "core/directions.h"
 #include "core/package.h"
+#include "core/package_storage.h"
 #include "core/scene.h"
 #include "runtime/headless.h"
 #include "runtime/textures.h"
@@ -16,6 +18,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 namespace btf {
@@ -27,11 +30,12 @@ Scene smallStones(const std::string& set) {
                      {"btf.spp=1", "height.size=32", "btf.resolution=16", "btf.directions=" + set});
 }
 
-// The GL BTF path (nearest, lod 0, rectified) against the package's own reconstruction.
+// The GL BTF path (nearest, lod 0, rectified) of `uploaded` (the package, or its stored form)
+// against the package's own reconstruction.
 void expectGlReconstructs(const Package& package, const std::vector<int>& views,
-                          const std::vector<int>& lights) {
+                          const std::vector<int>& lights, const Package* uploaded = nullptr) {
     const DirectionSet set = package.info.directionSet();
-    HeadlessRenderer gl(package);
+    HeadlessRenderer gl(uploaded ? *uploaded : package);
     const int r = package.info.resolution;
     for (int view : views)
         for (int light : lights) {
@@ -64,6 +68,56 @@ void expectGlReconstructs(const Package& package, const std::vector<int>& views,
         }
 }
 
+bool sameBits(const Image& a, const Image& b) {
+    return a.width == b.width && a.height == b.height && a.channels == b.channels &&
+           std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0;
+}
+
+// A compact package's index maps are its own set's: the indices buildIndexMap gives, the
+// weights its weights rounded to 8 bits (largest remainders move one by at most one code)
+// with codes summing to 255; the stored form holds the same codes. Then the package written
+// again reads back bit for bit.
+void expectCompactOfItsSet(const Package& package, const std::filesystem::path& file) {
+    const DirectionSet set = package.info.directionSet();
+    ASSERT_EQ(package.info.storage, PackageStorage::Compact);
+    const Image full = set.buildIndexMap(kIndexMapWidth, kIndexMapHeight);
+    ASSERT_EQ(package.index.texelCount(), full.texelCount());
+    for (size_t t = 0; t < full.texelCount(); ++t) {
+        int sum = 0;
+        for (int c = 0; c < 3; ++c) {
+            const size_t i = t * 3 + size_t(c);
+            ASSERT_EQ(package.index.data[i], full.data[t * 6 + size_t(c)]) << "texel " << t;
+            ASSERT_LT(std::abs(package.index_weight.data[i] - full.data[t * 6 + 3 + size_t(c)]),
+                      1.0f / 255.0f + 1e-6f)
+                << "texel " << t;
+            sum += unorm8Code(package.index_weight.data[i]);
+        }
+        ASSERT_EQ(sum, 255) << "texel " << t;
+    }
+    const Package stored = readPackage(file, PackageParts::All, PackageForm::Stored);
+    const StoredTexels& codes = stored.stored.at("index");
+    const StoredTexels& weights = stored.stored.at("index_weight");
+    for (size_t i = 0; i < package.index.data.size(); ++i) {
+        ASSERT_EQ(float(codes.data[i]), package.index.data[i]) << "index value " << i;
+        ASSERT_EQ(unorm8Value(weights.data[i]), package.index_weight.data[i]) << "weight " << i;
+    }
+    const auto again = file.parent_path() / (set.name() + ".again.btf.exr");
+    writePackage(again, package);
+    const Package back = readPackage(again);
+    EXPECT_EQ(back.info.directionSet(), set);
+    EXPECT_EQ(back.info.storage, PackageStorage::Compact);
+    for (const auto& [a, b] : {std::pair{&package.eigen, &back.eigen},
+                               {&package.weight, &back.weight},
+                               {&package.mean, &back.mean},
+                               {&package.index, &back.index},
+                               {&package.index_weight, &back.index_weight},
+                               {&package.projection, &back.projection},
+                               {&package.relief, &back.relief},
+                               {&package.diffuse, &back.diffuse},
+                               {&package.specular, &back.specular}})
+        EXPECT_TRUE(sameBits(*a, *b));
+}
+
 TEST(DirectionSetsPipeline, Ubo2003PackageRendersItsReconstruction) {
     const Scene scene = smallStones("ubo2003-81");
     ASSERT_EQ(scene.btf.directions, DirectionSet::ubo2003());
@@ -79,23 +133,16 @@ TEST(DirectionSetsPipeline, Ubo2003PackageRendersItsReconstruction) {
     const DirectionSet set = package.info.directionSet();
     ASSERT_EQ(set, DirectionSet::ubo2003());
     EXPECT_EQ(set.name(), "ubo2003-81");
-    // Stored as float (compact storage computes the default set's index maps on reading), so
-    // the interpolation maps are the set's own.
-    EXPECT_EQ(package.info.storage, PackageStorage::Float);
-    const Image index = set.buildIndexMap(kIndexMapWidth, kIndexMapHeight);
-    for (size_t t = 0; t < index.texelCount(); ++t)
-        for (int c = 0; c < 3; ++c) {
-            ASSERT_EQ(package.index.data[t * 3 + size_t(c)], index.data[t * 6 + size_t(c)]);
-            ASSERT_EQ(package.index_weight.data[t * 3 + size_t(c)],
-                      index.data[t * 6 + 3 + size_t(c)]);
-        }
-
+    expectCompactOfItsSet(package, file);
     expectGlReconstructs(package, {0, 4, 15, 30, 66}, {0, 8, 45, 70});
+    const Package stored = readPackage(file, PackageParts::All, PackageForm::Stored);
+    expectGlReconstructs(package, {4, 66}, {8, 70}, &stored);
 }
 
 // Relative RMS error of a package's reconstruction against the traced images of `set`'s
-// stones at R = 8, over covered pixels of a few (view, light) pairs.
-double packedError(const std::string& set, Package* out) {
+// stones at R = 8, over covered pixels of a few (view, light) pairs; `stored_out`, the
+// package read in stored form.
+double packedError(const std::string& set, Package* out, Package* stored_out = nullptr) {
     Scene scene = smallStones(set);
     scene.btf.resolution = 8;
     TraceOptions options;
@@ -106,6 +153,7 @@ double packedError(const std::string& set, Package* out) {
     stage2.measure_errors = false;
     runStage2(raw, scene, file, stage2);
     const Package package = readPackage(file);
+    if (set != "ecke2012-81") expectCompactOfItsSet(package, file);
     double error = 0.0, power = 0.0;
     for (int view : {0, 20, 50, 80})
         for (int light : {0, 33, 60, 80}) {
@@ -121,16 +169,18 @@ double packedError(const std::string& set, Package* out) {
             }
         }
     if (out) *out = package;
+    if (stored_out) *stored_out = readPackage(file, PackageParts::All, PackageForm::Stored);
     return std::sqrt(error / power);
 }
 
 TEST(DirectionSetsPipeline, Ubo2014PacksAndReconstructs) {
-    Package package;
-    const double error = packedError("ubo2014-151", &package);
+    Package package, stored;
+    const double error = packedError("ubo2014-151", &package, &stored);
     ASSERT_EQ(package.info.directionSet(), DirectionSet::ubo2014());
     EXPECT_EQ(package.mean.width, 151);
     EXPECT_EQ(package.projection.height, 151);
     expectGlReconstructs(package, {0, 20, 77, 150}, {0, 33, 100, 150});
+    expectGlReconstructs(package, {20, 150}, {33, 150}, &stored);
     const double thesis = packedError("ecke2012-81", nullptr);
     std::printf("relative RMS error at R = 8: ubo2014-151 %.3g, ecke2012-81 %.3g\n", error, thesis);
     // Measured 0.297 against the default set's 0.371 (UBO2014's rings stop at 75 degrees, so

@@ -1,7 +1,8 @@
 // Compact package storage (core/package_storage.h, README "Package file"): the encodings'
 // round trips, a bit-exact file round trip, the reconstruction error against the float
 // package's, highlights beyond half range, a constant-zero channel, a 1-component package,
-// version 1 files and the surface-only read.
+// version 1 files, the surface-only read and each direction set's own index codes.
+#include "core/directions.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/package.h"
@@ -15,10 +16,12 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
 #include <random>
+#include <vector>
 
 using namespace btf;
 namespace fs = std::filesystem;
@@ -233,6 +236,39 @@ TEST(PackageStorage, WriterRefusesValuesTheStorageCannotKeep) {
         EXPECT_NE(std::string(e.what()).find("part 'eigen'"), std::string::npos) << e.what();
     }
     EXPECT_FALSE(fs::exists(file));
+}
+
+TEST(PackageStorage, IndexCodesAreEachSetsOwn) {
+    std::vector<const StoredTexels*> first;
+    for (const DirectionSet* set :
+         {&DirectionSet::thesis(), &DirectionSet::ubo2003(), &DirectionSet::ubo2014()}) {
+        SCOPED_TRACE(set->name());
+        const StoredTexels& codes = compactIndexCodes(*set);
+        const StoredTexels& weights = compactIndexWeightCodes(*set);
+        EXPECT_EQ(&codes, &compactIndexCodes(DirectionSet::named(set->name())));  // cached
+        const Image full = set->buildIndexMap(kIndexMapWidth, kIndexMapHeight);
+        ASSERT_EQ(codes.width, full.width);
+        ASSERT_EQ(codes.height, full.height);
+        int top = 0;
+        for (size_t t = 0; t < full.texelCount(); ++t) {
+            int sum = 0;
+            for (int c = 0; c < 3; ++c) {
+                const int code = codes.data[t * 3 + size_t(c)];
+                ASSERT_EQ(float(code), full.data[t * 6 + size_t(c)]) << "texel " << t;
+                top = std::max(top, code);
+                sum += weights.data[t * 3 + size_t(c)];
+            }
+            ASSERT_EQ(sum, 255) << "texel " << t;
+        }
+        EXPECT_EQ(top, set->count() - 1);  // every direction, 150 for ubo2014-151
+        first.push_back(&codes);
+    }
+    // three sets, three tables (ubo2003-81 has the default's count but other thetas)
+    const auto differ = [](const StoredTexels& a, const StoredTexels& b) {
+        return std::memcmp(a.data.get(), b.data.get(), a.bytes()) != 0;
+    };
+    EXPECT_TRUE(differ(*first[0], *first[1]));
+    EXPECT_TRUE(differ(*first[0], *first[2]));
 }
 
 TEST(PackageStorage, SurfaceReadSkipsTheBtfParts) {
