@@ -354,8 +354,8 @@ TEST_P(Directions, IndexMapMatchesNearestThreeAtTexelCentres) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sets, Directions, ::testing::ValuesIn(DirectionSet::knownNames()),
-                         [](const auto& info) {
-                             std::string n = info.param;
+                         [](const auto& test_param) {
+                             std::string n = test_param.param;
                              for (char& c : n)
                                  if (c == '-') c = '_';
                              return n;

@@ -119,7 +119,15 @@ TEST(RawIo, RefusesFilesThatDisagree) {
 TEST(RawIo, SliceRoundTripHoldsOnlyItsViews) {
     const auto dir = test::tempDir("raw_io_slice");
     const RawBtf raw = randomRaw(8, 6);
-    RawPartInfo info{{"{}", 9}, "0123456789abcdef", 1, 4, {1, 5, 9, 77}, 8};
+    // Field by field: GCC 12 at -O3 warns (falsely) that the nested aggregate's string may be
+    // used uninitialized when the whole struct is brace-initialized.
+    RawPartInfo info;
+    info.scene = RawBtfInfo{"{}", 9};
+    info.scene_hash = "0123456789abcdef";
+    info.slice = 1;
+    info.slices = 4;
+    info.views = {1, 5, 9, 77};
+    info.resolution = 8;
     writeRawPart(dir / "part.exr", raw, info);
     const RawPartInfo header = readRawPartHeader(dir / "part.exr");
     EXPECT_EQ(header.scene_hash, "0123456789abcdef");
