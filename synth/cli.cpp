@@ -74,6 +74,7 @@ void writeStats(const std::string& path, const json& stats) {
     {
         std::ofstream out(file.tempPath());
         out << stats.dump(2) << "\n";
+        out.close();  // a full disk may show only when the last buffer is flushed
         if (!out) throw Error("cannot write --stats " + path);
     }
     file.commit();
