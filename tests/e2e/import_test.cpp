@@ -90,6 +90,20 @@ std::string importError(const fs::path& folder) {
     return stats["error"].is_null() ? "" : stats["error"].get<std::string>();
 }
 
+// Stage 2 run here on `quantized` (the values the import decoded) must give the imported
+// package's BTF parts bit for bit.
+void expectStage2Of(const RawBtf& quantized, const Scene& scene, const std::string& dir,
+                    const Package& got) {
+    const fs::path same = test::tempDir(dir) / "quantized.btf.exr";
+    Stage2Options options;
+    options.measure_errors = false;
+    runStage2(quantized, scene, same, options);
+    const Package expected = readPackage(same);
+    EXPECT_EQ(got.eigen.data, expected.eigen.data);
+    EXPECT_EQ(got.weight.data, expected.weight.data);
+    EXPECT_EQ(got.mean.data, expected.mean.data);
+}
+
 TEST(Import, ImageSetRoundTripsThroughStageTwo) {
     const Original& o = original();
     RawBtf quantized = o.raw;  // the 8-bit sRGB codes of the written images, decoded
@@ -101,19 +115,14 @@ TEST(Import, ImageSetRoundTripsThroughStageTwo) {
     EXPECT_EQ(got.info.resolution, 16);
 
     // Stage 2 on the same 8-bit values: the BTF parts are the same bits.
-    const fs::path same = test::tempDir("import_out") / "quantized.btf.exr";
-    Stage2Options options;
-    options.measure_errors = false;
-    runStage2(quantized, o.scene, same, options);
-    const Package expected = readPackage(same);
-    EXPECT_EQ(got.eigen.data, expected.eigen.data);
-    EXPECT_EQ(got.weight.data, expected.weight.data);
-    EXPECT_EQ(got.mean.data, expected.mean.data);
+    expectStage2Of(quantized, o.scene, "import_out", got);
 
     // The original's stage 2 output: apart by what 8 bits lose. The reconstructions differ by
     // the quantization noise as the truncated PCA passes it on: its RMS is at most the noise's
     // (a projection does not lengthen it), doubled for the basis that moves with the noise.
     const fs::path first = test::tempDir("import_out") / "original.btf.exr";
+    Stage2Options options;
+    options.measure_errors = false;
     runStage2(o.raw, o.scene, first, options);
     const Package reference = readPackage(first);
     double noise = 0.0, apart = 0.0, count = 0.0;
@@ -229,14 +238,7 @@ TEST(Import, UtiaViewFoldersFromBtfExportImport) {
     RawBtf quantized = o.raw;  // btf-export's PNG codes: sRGB, rounded to nearest
     for (float& v : quantized.rgb)
         v = srgb8Value((unsigned char)std::lround(srgbEncode(v) * 255.0f));
-    const fs::path same = test::tempDir("import_utia_folder") / "quantized.btf.exr";
-    Stage2Options options;
-    options.measure_errors = false;
-    runStage2(quantized, o.scene, same, options);
-    const Package expected = readPackage(same);
-    EXPECT_EQ(got.eigen.data, expected.eigen.data);
-    EXPECT_EQ(got.weight.data, expected.weight.data);
-    EXPECT_EQ(got.mean.data, expected.mean.data);
+    expectStage2Of(quantized, o.scene, "import_utia_folder", got);
 
     const double error = meanRelativeRms(got, originalPackage("utia_folder"));
     std::printf("UTIA folder import: mean ABRDF relative RMS %.3g\n", error);
