@@ -7,6 +7,8 @@
 #include <sys/wait.h>
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 
 namespace btf::test {
 
@@ -37,6 +39,11 @@ std::string errorOf(const std::function<void()>& f) {
         return e.what();
     }
     return "";
+}
+
+std::string readFile(const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 int runCommand(const std::string& command, std::string* output) {

@@ -21,6 +21,9 @@ std::filesystem::path binPath(const std::string& name);
 // exception propagates, so the test fails on it).
 std::string errorOf(const std::function<void()>& f);
 
+// The whole file's bytes ("" when it cannot be read).
+std::string readFile(const std::filesystem::path& file);
+
 // Runs a shell command, returns its exit status; stdout+stderr captured into `output`.
 int runCommand(const std::string& command, std::string* output = nullptr);
 

@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -16,11 +15,6 @@ namespace btf {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string readText(const fs::path& path) {
-    std::ifstream in(path);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 std::vector<std::string> filesIn(const fs::path& dir) {
     std::vector<std::string> names;
@@ -34,11 +28,11 @@ TEST(AtomicFile, WritesTheTextAndLeavesNoTemporary) {
     const std::string first =
         "{\n  \"a\": 1,\n  \"long\": \"" + std::string(10000, 'x') + "\"\n}\n";
     writeTextAtomic(dir / "out.json", first);
-    EXPECT_EQ(readText(dir / "out.json"), first);
+    EXPECT_EQ(test::readFile(dir / "out.json"), first);
 
     // A shorter text replaces the file whole: no tail of the first one survives.
     writeTextAtomic(dir / "out.json", "{}\n");
-    EXPECT_EQ(readText(dir / "out.json"), "{}\n");
+    EXPECT_EQ(test::readFile(dir / "out.json"), "{}\n");
     EXPECT_EQ(filesIn(dir), std::vector<std::string>{"out.json"}) << "temporary left behind";
 }
 
@@ -61,10 +55,10 @@ TEST(AtomicFile, FailedWriteLeavesTheOldFileIntact) {
         std::ofstream old(target);
         old << "old\n";
     }
-    ASSERT_EQ(readText(target), "old\n");
+    ASSERT_EQ(test::readFile(target), "old\n");
     const std::string message = test::errorOf([&] { writeTextAtomic(target, "new\n"); });
     EXPECT_NE(message.find("cannot write"), std::string::npos) << message;
-    EXPECT_EQ(readText(target), "old\n");
+    EXPECT_EQ(test::readFile(target), "old\n");
     EXPECT_EQ(filesIn(dir).size(), 1u) << "temporary left behind";
 }
 

@@ -10,17 +10,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <iterator>
 
 namespace btf {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string bytesOf(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 TEST(PackageSurface, AttributeIsWrittenOnlyWithoutASurface) {
     const fs::path dir = test::tempDir("package_surface");
@@ -30,13 +24,13 @@ TEST(PackageSurface, AttributeIsWrittenOnlyWithoutASurface) {
     p.info.surface = false;
     writePackage(without, p);
     // Packages with a surface carry no attribute, so their bytes are those of before.
-    EXPECT_EQ(bytesOf(with).find("btf:surface"), std::string::npos);
+    EXPECT_EQ(test::readFile(with).find("btf:surface"), std::string::npos);
     EXPECT_TRUE(readPackage(with).info.surface);
     EXPECT_FALSE(readPackage(without).info.surface);
     EXPECT_FALSE(readPackage(without, PackageParts::Surface).info.surface);
 
     // Another value in place of "none" (same length: the header stays well-formed).
-    std::string bytes = bytesOf(without);
+    std::string bytes = test::readFile(without);
     const size_t name = bytes.find("btf:surface");
     ASSERT_NE(name, std::string::npos);
     const size_t value = bytes.find("none", name);

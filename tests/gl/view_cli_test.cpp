@@ -149,11 +149,8 @@ TEST(ViewCli, MissingPackage) {
 
 TEST(ViewCli, CorruptPackage) {
     const fs::path corrupt = files().dir / "corrupt.btf.exr";
-    {
-        std::ifstream in(files().package, std::ios::binary);
-        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        std::ofstream(corrupt, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
-    }
+    const std::string bytes = test::readFile(files().package);
+    std::ofstream(corrupt, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
     expectOneLineError(corrupt.string() + " --headless", "corrupt.btf.exr");
 }
 
