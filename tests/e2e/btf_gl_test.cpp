@@ -2,6 +2,7 @@
 // readPackage): at lod 0 with nearest interpolation in the rectified framing it reproduces
 // the package's own reconstruction (core/package.h reconstructImage) pixel for pixel, its
 // silhouettes (relief stepping) cover what the raw BTF's mask covers.
+#include "btf_gl_pair.h"
 #include "core/directions.h"
 #include "core/package.h"
 #include "core/scene.h"
@@ -62,31 +63,10 @@ TEST(BtfGl, SynthesizedPackageReproducesItsReconstructionAndTheRawBtf) {
     for (int view : {0, 4, 15, 30, 50, 66})
         for (int light : {0, 8, 27, 45, 70}) {
             const Direction v = direction(view), l = direction(light);
-            ViewSpec spec;
-            spec.theta = v.theta;
-            spec.phi = v.phi;
-            spec.rectified = true;
-            spec.width = spec.height = r;
-            RenderSettings settings;
-            settings.mode = RenderMode::Btf;
-            settings.interpolation = Interpolation::Nearest;
-            settings.lod = 0.0f;
-            settings.light = l.vector();
-            const Camera camera = makeCamera(gl.textures().info(), spec);
-            const Image image = gl.render(camera, settings);
-            const Image reference = reconstructImage(s.package, view, light, 0);
-            // The reconstruction where the GL image is covered (elsewhere it holds only the
-            // border filling, which the renderer discards with the silhouette).
-            double scale = 0.0;
-            for (float x : reference.data) scale = std::max(scale, double(std::abs(x)));
-            for (int y = 0; y < r; ++y)
-                for (int x = 0; x < r; ++x) {
-                    if (image.at(x, y, 3) < 0.5f) continue;
-                    for (int c = 0; c < 3; ++c)
-                        // float sums of ~70 terms in another order: ~1e-6 of the values' scale
-                        ASSERT_NEAR(image.at(x, y, c), reference.at(x, y, c), 2e-5 * (1.0 + scale))
-                            << "view " << view << " light " << light << " pixel " << x << "," << y;
-                }
+            const Image image = test::renderBtfPair(gl, v, l, r);
+            test::expectCoveredPixelsMatch(
+                image, reconstructImage(s.package, view, light, 0),
+                "view " + std::to_string(view) + " light " + std::to_string(light));
             const test::ImageComparison c =
                 test::compareImages(image, rawImage(s.raw, view, light));
             // Information only: the compression's own error at this tiny size (the GL image

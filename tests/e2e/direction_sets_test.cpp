@@ -3,6 +3,7 @@
 // package reconstructs, in both read forms; its compact index maps are the set's own, and the
 // package rewrites bit for bit; likewise ubo2014-151's; ubo2014-151 traces into a raw BTF of
 // 151 x 151 images whose 13 x 13 mosaic file reads back bit for bit.
+#include "btf_gl_pair.h"
 #include "core/directions.h"
 #include "core/package.h"
 #include "core/package_storage.h"
@@ -39,31 +40,11 @@ void expectGlReconstructs(const Package& package, const std::vector<int>& views,
     const int r = package.info.resolution;
     for (int view : views)
         for (int light : lights) {
-            const Direction v = set.direction(view), l = set.direction(light);
-            ViewSpec spec;
-            spec.theta = v.theta;
-            spec.phi = v.phi;
-            spec.rectified = true;
-            spec.width = spec.height = r;
-            RenderSettings settings;
-            settings.mode = RenderMode::Btf;
-            settings.interpolation = Interpolation::Nearest;
-            settings.lod = 0.0f;
-            settings.light = l.vector();
-            const Image image = gl.render(makeCamera(gl.textures().info(), spec), settings);
-            const Image reference = reconstructImage(package, view, light, 0);
-            double scale = 0.0;
-            for (float x : reference.data) scale = std::max(scale, double(std::abs(x)));
-            int covered = 0;
-            for (int y = 0; y < r; ++y)
-                for (int x = 0; x < r; ++x) {
-                    if (image.at(x, y, 3) < 0.5f) continue;
-                    ++covered;
-                    for (int c = 0; c < 3; ++c)
-                        // float sums of ~70 terms in another order: ~1e-6 of the values' scale
-                        ASSERT_NEAR(image.at(x, y, c), reference.at(x, y, c), 2e-5 * (1.0 + scale))
-                            << "view " << view << " light " << light << " pixel " << x << "," << y;
-                }
+            const Image image =
+                test::renderBtfPair(gl, set.direction(view), set.direction(light), r);
+            const int covered = test::expectCoveredPixelsMatch(
+                image, reconstructImage(package, view, light, 0),
+                "view " + std::to_string(view) + " light " + std::to_string(light));
             EXPECT_GT(covered, 0);
         }
 }
