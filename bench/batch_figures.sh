@@ -11,17 +11,11 @@
 # table and writes DIR/figures.json (default out/bench-batch).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin=$root/build/bin out=$root/out/bench-batch settings=(--set btf.resolution=64 --set btf.spp=4)
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --quick) settings=(--set btf.resolution=16 --set btf.spp=1); shift ;;
-    --bin) bin=$(realpath "$2"); shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    *) sed -n '2,12p' "$0" >&2; exit 2 ;;
-  esac
-done
+source "$root/bench/figures_args.sh"
+figures_args "$0" 2,12 "$root/out/bench-batch" "$@"
+settings=(--set btf.resolution=64 --set btf.spp=4)
+[ "$quick" = 1 ] && settings=(--set btf.resolution=16 --set btf.spp=1)
 synth=$bin/btf-synth
-rm -rf "$out"; mkdir -p "$out"; out=$(realpath "$out")
 scenes=()
 for name in anisotropic islands objects plane sphere stones text torus; do scenes+=("$root/scenes/$name.json"); done
 

@@ -9,16 +9,10 @@
 # --quick runs it at R 16, 1 spp (a check of the script, not figures).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin=$root/build/bin out=$root/out/bench-export settings=()
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --quick) settings=(--set btf.resolution=16 --set btf.spp=1); shift ;;
-    --bin) bin=$(realpath "$2"); shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    *) sed -n '2,9p' "$0" >&2; exit 2 ;;
-  esac
-done
-rm -rf "$out"; mkdir -p "$out"; out=$(realpath "$out")
+source "$root/bench/figures_args.sh"
+figures_args "$0" 2,9 "$root/out/bench-export" "$@"
+settings=()
+[ "$quick" = 1 ] && settings=(--set btf.resolution=16 --set btf.spp=1)
 package=$out/stones.btf.exr raw=$out/stones.raw.exr
 
 echo "bench: btf-synth scenes/stones.json ${settings[*]}" >&2
