@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -41,45 +42,27 @@ struct Arguments {
     bool verbose = false;
 };
 
-int run(const Arguments& a) {
+// The pairs to check: --pairs or the base's defaults; under --environment each view once,
+// since the sky replaces the pairs' lights.
+std::vector<btf::ViewLightPair> checkPairs(const Arguments& a, const btf::Scene& scene,
+                                           std::vector<btf::ViewLightPair> pairs) {
     using namespace btf;
-    if (a.quiet && a.verbose) throw Error("-q and -v exclude each other");
-    setLogLevel(a.quiet ? LogLevel::Quiet : a.verbose ? LogLevel::Verbose : LogLevel::Normal);
-    // Malformed pairs fail before the scene is built.
-    std::vector<ViewLightPair> pairs =
-        a.pairs.empty() ? std::vector<ViewLightPair>{} : parsePairs(a.pairs);
-    // Shadows on unless the user's --set turns them off (theirs come later and win).
-    std::vector<std::string> overrides{"shadows=true"};
-    overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
-    const Scene scene = loadScene(a.scene, overrides);
     if (pairs.empty())
         pairs = scene.base == BaseShape::Plane ? defaultPairs() : defaultCurvedPairs();
-    if (a.environment) {
-        // the sky replaces the pairs' lights: each view once
-        std::vector<ViewLightPair> views;
-        for (const ViewLightPair& p : pairs) {
-            const auto same = [&](const ViewLightPair& q) {
-                return q.view_theta == p.view_theta && q.view_phi == p.view_phi;
-            };
-            if (std::none_of(views.begin(), views.end(), same)) views.push_back(p);
-        }
-        pairs = views;
+    if (!a.environment) return pairs;
+    std::vector<ViewLightPair> views;
+    for (const ViewLightPair& p : pairs) {
+        const auto same = [&](const ViewLightPair& q) {
+            return q.view_theta == p.view_theta && q.view_phi == p.view_phi;
+        };
+        if (std::none_of(views.begin(), views.end(), same)) views.push_back(p);
     }
-    if (a.object_shadows && scene.base == BaseShape::Plane)
-        throw Error("--object-shadows: only for curved bases (torus, sphere)");
+    return views;
+}
 
-    CheckOptions options;
-    options.size = a.size;
-    options.spp = a.spp;
-    options.gl = a.gl;
-    options.output_dir = a.output;
-    options.progress = logLevel() != LogLevel::Quiet;
-    options.overrides = a.sets;
-    options.scene_file = a.scene;
-    options.shadow_reach = a.object_shadows ? ShadowReach::Object : ShadowReach::Volume;
-    options.environment = a.environment;
-    const CheckResult r = runCheck(scene, pairs, options);
-
+// One line per pair (and its discretization line under --environment), then the summaries.
+void report(const Arguments& a, const btf::CheckResult& r) {
+    using namespace btf;
     for (const PairResult& p : r.pairs) {
         char line[200];
         const std::string pair = a.environment
@@ -110,6 +93,35 @@ int run(const Arguments& a) {
                         "grazing) ") +
             (r.away_from_grazing.meets_target ? "met" : "MISSED") + "; wrote " + a.output +
             "/check.json");
+}
+
+int run(const Arguments& a) {
+    using namespace btf;
+    if (a.quiet && a.verbose) throw Error("-q and -v exclude each other");
+    setLogLevel(a.quiet ? LogLevel::Quiet : a.verbose ? LogLevel::Verbose : LogLevel::Normal);
+    // Malformed pairs fail before the scene is built.
+    std::vector<ViewLightPair> pairs =
+        a.pairs.empty() ? std::vector<ViewLightPair>{} : parsePairs(a.pairs);
+    // Shadows on unless the user's --set turns them off (theirs come later and win).
+    std::vector<std::string> overrides{"shadows=true"};
+    overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
+    const Scene scene = loadScene(a.scene, overrides);
+    pairs = checkPairs(a, scene, std::move(pairs));
+    if (a.object_shadows && scene.base == BaseShape::Plane)
+        throw Error("--object-shadows: only for curved bases (torus, sphere)");
+
+    CheckOptions options;
+    options.size = a.size;
+    options.spp = a.spp;
+    options.gl = a.gl;
+    options.output_dir = a.output;
+    options.progress = logLevel() != LogLevel::Quiet;
+    options.overrides = a.sets;
+    options.scene_file = a.scene;
+    options.shadow_reach = a.object_shadows ? ShadowReach::Object : ShadowReach::Volume;
+    options.environment = a.environment;
+    const CheckResult r = runCheck(scene, pairs, options);
+    report(a, r);
     return a.strict && !r.away_from_grazing.meets_target ? 3 : 0;
 }
 
