@@ -73,17 +73,34 @@ long pidOnThisHost(const std::string& tag) {
     return std::stol(pid);
 }
 
+// The TAG of a temporary's name after ".STEM.tmp-": "TAG.EXT", or "TAG.EXT.SUFFIX" for the
+// temporary a library writes beside the file it was given (libzip's zip_close does); "" when
+// neither.
+std::string tagOf(const std::string& rest, const std::string& ext) {
+    auto endsWithExt = [&](const std::string& s) {
+        return s.size() > ext.size() && s.compare(s.size() - ext.size(), ext.size(), ext) == 0;
+    };
+    if (endsWithExt(rest)) return rest.substr(0, rest.size() - ext.size());
+    const size_t dot = rest.rfind('.');
+    if (dot == std::string::npos || !endsWithExt(rest.substr(0, dot))) return "";
+    return rest.substr(0, dot - ext.size());
+}
+
 }  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
     removeStaleTemporaries(target_);
+    temp_ = temporaryPathFor(target_);
+    registerPending(temp_);
+}
+
+std::filesystem::path temporaryPathFor(const std::filesystem::path& target) {
     std::random_device rd;
     const auto tag =
         hostName() + "-" + std::to_string(getpid()) + "-" + std::to_string(rd() % 1000000u);
     // ".NAME.tmp-TAG.ext": hidden, same folder (rename stays atomic), same extension.
-    const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
-    temp_ = dir / ("." + target_.stem().string() + ".tmp-" + tag + target_.extension().string());
-    registerPending(temp_);
+    const auto dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+    return dir / ("." + target.stem().string() + ".tmp-" + tag + target.extension().string());
 }
 
 int removeStaleTemporaries(const std::filesystem::path& target) {
@@ -97,19 +114,15 @@ int removeStaleTemporaries(const std::filesystem::path& target) {
         const std::string name = entry.path().filename().string();
         const size_t start = name.find_first_not_of('.');
         if (start == 0 || start == std::string::npos ||
-            name.compare(start, prefix.size(), prefix) != 0 ||
-            name.size() < start + prefix.size() + ext.size() ||
-            name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
+            name.compare(start, prefix.size(), prefix) != 0)
             continue;
-        const std::string tag =
-            name.substr(start + prefix.size(), name.size() - start - prefix.size() - ext.size());
-        const long pid = pidOnThisHost(tag);
+        const long pid = pidOnThisHost(tagOf(name.substr(start + prefix.size()), ext));
         // Only a writer that is gone: kill(pid, 0) fails with ESRCH. A live one (or a reused
         // PID) keeps its file, and so does a writer on another host sharing the folder.
         if (pid <= 0 || pid == long(getpid()) || kill(pid_t(pid), 0) == 0 || errno != ESRCH)
             continue;
         std::error_code remove_ec;
-        if (fs::remove(entry.path(), remove_ec)) ++removed;
+        if (fs::remove_all(entry.path(), remove_ec) > 0) ++removed;
     }
     return removed;
 }

@@ -28,9 +28,14 @@ private:
 };
 
 // Removes the temporaries that writers of `target` killed on this host left behind
-// (".STEM.tmp-HOST-PID-N.EXT" whose PID no longer runs); returns how many. Every AtomicFile
-// calls it for its target first, so the next write of a file cleans up after a kill -9.
+// (".STEM.tmp-HOST-PID-N.EXT" whose PID no longer runs, files or folders); returns how many.
+// Every AtomicFile calls it for its target first, so the next write of a file cleans up after
+// a kill -9.
 int removeStaleTemporaries(const std::filesystem::path& target);
+
+// A fresh temporary name beside `target` for this process, ".STEM.tmp-HOST-PID-N.EXT": the
+// name AtomicFile writes to, for writers that fill a temporary folder and rename it.
+std::filesystem::path temporaryPathFor(const std::filesystem::path& target);
 
 // Writes `text` to `path` through an AtomicFile. Throws Error "cannot write PATH" when the
 // temporary cannot be written (a missing folder, a full disk) or renamed; the target is then

@@ -1,5 +1,6 @@
 #include "export/image_set.h"
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/log.h"
@@ -8,12 +9,10 @@
 
 #include <OpenImageIO/imageio.h>
 #include <tbb/parallel_for.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <random>
 
 namespace btf {
 namespace {
@@ -21,14 +20,13 @@ namespace {
 constexpr double kDegreesPerRadian = 57.29577951308232;
 
 // A folder beside the output that is removed with everything in it unless it was renamed
-// onto the output.
+// onto the output. Named as core/atomic_file.h names temporaries, so the next export to the
+// same output removes those a killed one left.
 class TempFolder {
 public:
     explicit TempFolder(const std::filesystem::path& target) {
-        std::random_device rd;
-        const auto dir = target.has_parent_path() ? target.parent_path() : ".";
-        path_ = dir / ("." + target.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
-                       std::to_string(rd() % 1000000u));
+        removeStaleTemporaries(target);
+        path_ = temporaryPathFor(target);
         std::error_code ec;
         if (!std::filesystem::create_directory(path_, ec))
             throw Error("cannot write " + target.string() + ": cannot create " + path_.string());

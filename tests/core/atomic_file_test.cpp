@@ -6,7 +6,10 @@
 #include "test_util.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -70,6 +73,47 @@ TEST(AtomicFile, OutputFolderMustExist) {
     EXPECT_EQ(test::errorOf([&] { requireOutputFolder(missing, "--stats"); }),
               "--stats " + missing.string() + ": folder " + (dir / "missing").string() +
                   " does not exist");
+}
+
+// temporaryPathFor(target) as the writer `pid` on this host would have named it.
+fs::path temporaryOf(const fs::path& target, pid_t pid) {
+    const std::string name = temporaryPathFor(target).filename().string();
+    const std::string own = "-" + std::to_string(getpid()) + "-";
+    const size_t at = name.rfind(own);
+    EXPECT_NE(at, std::string::npos) << name;
+    return target.parent_path() /
+           (name.substr(0, at) + "-" + std::to_string(pid) + "-" + name.substr(at + own.size()));
+}
+
+// What a writer killed with SIGKILL leaves: a temporary file, a temporary folder with files
+// in it (btf-export's image sets), or a library's temporary beside our temporary (libzip
+// writes "NAME.zip.XXXXXX"). The next write of the same target removes them; a live writer's
+// temporary and another target's stay.
+TEST(AtomicFile, TemporariesOfAGoneWriterAreRemovedFilesAndFolders) {
+    const fs::path dir = test::tempDir("stale");
+    const pid_t gone = fork();
+    if (gone == 0) _exit(0);
+    ASSERT_GT(gone, 0);
+    waitpid(gone, nullptr, 0);
+    const fs::path target = dir / "out.json", set = dir / "set.zip";
+    const fs::path stale_file = temporaryOf(target, gone), stale_folder = temporaryOf(set, gone);
+    const fs::path live = temporaryPathFor(target), other = temporaryOf(dir / "other.json", gone);
+    for (const fs::path& file : {stale_file, live, other}) std::ofstream(file) << "partial";
+    fs::create_directories(stale_folder / "tv000_pv000");
+    std::ofstream(stale_folder / "tv000_pv000" / "a.png") << "partial";
+    const fs::path stale_library = temporaryOf(set, gone).string() + ".Xa4b9c";
+    std::ofstream(stale_library) << "partial";
+
+    writeTextAtomic(target, "{}\n");
+    EXPECT_FALSE(fs::exists(stale_file));
+    EXPECT_EQ(removeStaleTemporaries(set), 2);
+    EXPECT_FALSE(fs::exists(stale_folder));
+    EXPECT_FALSE(fs::exists(stale_library));
+    std::vector<std::string> left = filesIn(dir),
+                             kept{"out.json", live.filename().string(), other.filename().string()};
+    std::sort(left.begin(), left.end());
+    std::sort(kept.begin(), kept.end());
+    EXPECT_EQ(left, kept);
 }
 
 }  // namespace

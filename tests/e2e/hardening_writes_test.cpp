@@ -1,8 +1,10 @@
-// Crash-safe writes (README, "Hardening"): every command killed with SIGKILL at pseudo-random
-// points leaves each output whole or absent under its final name, never truncated; the next
-// run removes the temporaries the killed ones left (core/atomic_file.h). A file-size limit
-// (RLIMIT_FSIZE) and a full disk (a small tmpfs, where the test may mount one) fail a write
-// with one line and exit 1, leave no file under the final name and keep the earlier one.
+// Crash-safe writes (README, "Hardening"): every command (btf-synth -o, --raw-out, merge,
+// batch, btf-check, btf-export's UTIA folder, zip and Bonn file) killed with SIGKILL at
+// pseudo-random points leaves each output whole or absent under its final name, never
+// truncated; the next run removes the temporaries the killed ones left (core/atomic_file.h).
+// A file-size limit (RLIMIT_FSIZE) and a full disk (a small tmpfs, where the test may mount
+// one) fail a write with one line and exit 1, leave no file under the final name and keep
+// the earlier one.
 #include "core/image.h"
 #include "core/package.h"
 #include "synth/raw_io.h"
@@ -22,6 +24,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -37,10 +40,14 @@ const std::string kGroove = BTF_SOURCE_DIR "/scenes/vgroove.json";
 const std::vector<std::string> kTiny{"--set", "btf.resolution=8", "--set", "height.size=8",
                                      "--set", "btf.spp=1"};
 
-enum class Kind { Package, Raw, Json, Png };
+// Same: a file or folder byte for byte as the uninterrupted first run wrote it (the writer is
+// deterministic). Zip: a complete archive of that run's size and entry count (entries carry
+// their files' times, so the bytes differ from run to run).
+enum class Kind { Package, Raw, Json, Png, Same, Zip };
 struct Output {
     fs::path path;
     Kind kind;
+    fs::path reference = {};  // the first run's output, for Same and Zip
 };
 
 std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
@@ -89,11 +96,49 @@ std::vector<std::string> temporaries(const fs::path& dir) {
     return found;
 }
 
+// Every file under `root` (itself when a file) by its path relative to `root`, with its bytes.
+std::map<std::string, std::string> filesUnder(const fs::path& root) {
+    std::map<std::string, std::string> files;
+    if (fs::is_regular_file(root)) files[""] = slurp(root);
+    if (fs::is_directory(root))
+        for (const auto& entry : fs::recursive_directory_iterator(root))
+            if (entry.is_regular_file())
+                files[fs::relative(entry.path(), root).string()] = slurp(entry.path());
+    return files;
+}
+
+// "" when `zip` ends in an end-of-central-directory record (no comment) whose directory
+// ends where the record starts, with as many entries as `reference` and of its size.
+std::string zipWhole(const fs::path& zip, const fs::path& reference) {
+    const std::string bytes = slurp(zip), ref = slurp(reference);
+    if (bytes.size() != ref.size() || bytes.size() < 22)
+        return std::to_string(bytes.size()) + " bytes, " + std::to_string(ref.size()) + " whole";
+    auto at = [](const std::string& b, size_t offset, int width) {  // little-endian
+        uint64_t value = 0;
+        for (int i = width - 1; i >= 0; --i) value = value << 8 | uint8_t(b[offset + size_t(i)]);
+        return value;
+    };
+    const size_t end = bytes.size() - 22;
+    if (at(bytes, end, 4) != 0x06054b50) return "no end of central directory";
+    if (at(bytes, end + 12, 4) + at(bytes, end + 16, 4) != end) return "directory out of place";
+    if (at(bytes, end + 10, 2) != at(ref, end + 10, 2)) return "entries missing";
+    return "";
+}
+
 // "" when `output` is absent or reads back whole, else what is wrong with it.
 std::string wholeOrAbsent(const Output& output) {
     if (!fs::exists(output.path)) return "";
     try {
         switch (output.kind) {
+            case Kind::Same:
+                if (filesUnder(output.path) != filesUnder(output.reference))
+                    return output.path.string() + ": not the uninterrupted run's output";
+                break;
+            case Kind::Zip:
+                if (const std::string wrong = zipWhole(output.path, output.reference);
+                    !wrong.empty())
+                    return output.path.string() + ": " + wrong;
+                break;
             case Kind::Package:
                 readPackage(output.path);
                 break;
@@ -115,23 +160,35 @@ std::string wholeOrAbsent(const Output& output) {
     return "";
 }
 
+// Whether every run must start without its outputs: btf-export refuses to write into a
+// folder that holds files, while the other writers replace their files.
+enum class Fresh { EveryOther, Always };
+
 // Kills `args` at `kills` pseudo-random times, every outputs whole or absent after each; then
 // one uninterrupted run, which must leave every output whole and no temporary behind.
 // Returns how many kills left a temporary (landed while a file was being written).
-int killRepeatedly(const std::vector<std::string>& args, const std::vector<Output>& outputs,
-                   const fs::path& dir, int kills, uint32_t seed) {
+int killRepeatedly(const std::vector<std::string>& args, std::vector<Output> outputs,
+                   const fs::path& dir, int kills, uint32_t seed, Fresh fresh = Fresh::EveryOther) {
     const fs::path log = dir / "log.txt";
     const auto t0 = Clock::now();
     EXPECT_EQ(finish(start(args, log)), 0) << slurp(log);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    const fs::path references = dir / "reference";
+    for (Output& o : outputs) {
+        if (o.kind != Kind::Same && o.kind != Kind::Zip) continue;
+        fs::create_directories(references);
+        o.reference = references / o.path.filename();
+        fs::copy(o.path, o.reference, fs::copy_options::recursive);
+    }
     std::mt19937 rng(seed);
     // Most of a run is before its writes, which come last: kills spread over the whole run
     // but weighted toward its end.
     std::uniform_real_distribution<double> when(0.2 * seconds, 1.1 * seconds);
     int mid_write = 0;
     for (int k = 0; k < kills; ++k) {
-        if (k % 2)  // every other kill hits a first write rather than an overwrite
-            for (const Output& o : outputs) fs::remove(o.path);
+        // every other kill hits a first write rather than an overwrite
+        if (k % 2 || fresh == Fresh::Always)
+            for (const Output& o : outputs) fs::remove_all(o.path);
         const pid_t pid = start(args, log);
         std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
         kill(pid, SIGKILL);
@@ -139,6 +196,8 @@ int killRepeatedly(const std::vector<std::string>& args, const std::vector<Outpu
         for (const Output& o : outputs) EXPECT_EQ(wholeOrAbsent(o), "") << "kill " << k;
         if (!temporaries(dir).empty()) ++mid_write;
     }
+    if (fresh == Fresh::Always)
+        for (const Output& o : outputs) fs::remove_all(o.path);
     EXPECT_EQ(finish(start(args, log)), 0) << slurp(log);
     for (const Output& o : outputs) {
         EXPECT_TRUE(fs::exists(o.path)) << o.path;
@@ -223,6 +282,56 @@ TEST_F(KillNine, CheckOutputsAreWholeOrAbsent) {
     RecordProperty("kills_mid_write", killRepeatedly(args, outputs, dir, 20, 5));
 }
 
+// btf-export on a tiny package or raw BTF (81 x 81 images of 8^2 texels): image sets are
+// written into a hidden folder beside the output and renamed, zips and Bonn files through
+// core/atomic_file.h.
+class KillExport : public KillNine {
+protected:
+    void SetUp() override {
+        KillNine::SetUp();
+        if (IsSkipped()) return;
+        if (!fs::exists(test::binPath("btf-export"))) GTEST_SKIP() << "btf-export not built";
+        export_ = test::binPath("btf-export").string();
+    }
+    // A package (or with `raw` a raw BTF) in `dir`, its path.
+    std::string input(const fs::path& dir, bool raw) {
+        const fs::path file = dir / (raw ? "in.exr" : "in.btf.exr");
+        const auto args =
+            with({synth_, kPlane, raw ? "--raw-out" : "-o", file.string(), "-q"}, kTiny);
+        EXPECT_EQ(finish(start(args, dir / "input.txt")), 0) << slurp(dir / "input.txt");
+        return file.string();
+    }
+    std::string export_;
+};
+
+TEST_F(KillExport, UtiaFolderIsWholeOrAbsent) {
+    const fs::path dir = test::tempDir("export_utia"), out = dir / "out";
+    fs::create_directories(out);
+    const std::vector<Output> outputs{{out / "utia", Kind::Same}};
+    const std::vector<std::string> args{export_, input(dir, false),        "--format", "utia",
+                                        "-o",    outputs[0].path.string(), "-q"};
+    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, out, 20, 6, Fresh::Always));
+}
+
+TEST_F(KillExport, UtiaZipIsWholeOrAbsent) {
+    const fs::path dir = test::tempDir("export_zip"), out = dir / "out";
+    fs::create_directories(out);
+    const std::vector<Output> outputs{{out / "utia.zip", Kind::Zip}};
+    const std::vector<std::string> args{export_, input(dir, true),         "--format", "utia",
+                                        "-o",    outputs[0].path.string(), "-q"};
+    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, out, 20, 7));
+}
+
+TEST_F(KillExport, BonnFileAndStatsAreWholeOrAbsent) {
+    const fs::path dir = test::tempDir("export_bonn"), out = dir / "out";
+    fs::create_directories(out);
+    const std::vector<Output> outputs{{out / "b.btf", Kind::Same}, {out / "b.json", Kind::Json}};
+    const std::vector<std::string> args{
+        export_,   input(dir, false),        "--format", "bonn", "-o", outputs[0].path.string(),
+        "--stats", outputs[1].path.string(), "-q"};
+    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, out, 20, 8));
+}
+
 // Bytes and modification time of a file, to see that a failed run left it alone.
 std::string fingerprint(const fs::path& file) {
     return slurp(file) + "@" + std::to_string(fs::last_write_time(file).time_since_epoch().count());
@@ -286,6 +395,50 @@ TEST_F(KillNine, AFullDiskFailsInOneLineAndKeepsTheEarlierFile) {
     expectRefusedWrite(with({synth_, kPlane, "--raw-out", raw.string(), "-q"}, kTiny), raw, dir, 0);
     EXPECT_EQ(fingerprint(package), before);
     EXPECT_EQ(wholeOrAbsent({package, Kind::Package}), "");
+}
+
+// Writes to `file` until the disk is full.
+void fillUp(const fs::path& file) {
+    const int fd = open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ASSERT_GE(fd, 0) << file;
+    const std::vector<char> block(4096, 'x');
+    while (write(fd, block.data(), block.size()) > 0) {
+    }
+    close(fd);
+}
+
+// --stats on a full disk: a stats file smaller than the stream's buffer fails only when the
+// buffer is flushed at close. One line naming the file, exit 1, no file under a new name, the
+// earlier one as it was, no temporary, and the package (written before) whole.
+TEST_F(KillNine, StatsOnAFullDiskFailInOneLineAndKeepTheEarlierFile) {
+    const fs::path dir = test::tempDir("full_stats"), disk_dir = dir / "disk";
+    fs::create_directories(disk_dir);
+    Mount disk{disk_dir};
+    // 64 KiB: room for a stats file of a few kilobytes, then filled up.
+    disk.mounted = mount("tmpfs", disk_dir.c_str(), "tmpfs", 0, "size=64k") == 0;
+    if (!disk.mounted)
+        GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+                     << "; needs root and CAP_SYS_ADMIN)";
+    const fs::path package = dir / "p.btf.exr", stats = disk_dir / "s.json";
+    auto run = [&](const fs::path& target) {
+        return with({synth_, kPlane, "-o", package.string(), "--stats", target.string(), "-q"},
+                    kTiny);
+    };
+    ASSERT_EQ(finish(start(run(stats), dir / "log.txt")), 0) << slurp(dir / "log.txt");
+    const std::string before = fingerprint(stats);
+    fillUp(disk_dir / "filler");
+    for (const fs::path& target : {stats, disk_dir / "new.json"}) {
+        SCOPED_TRACE(target.string());
+        const fs::path log = dir / "refused.txt";
+        EXPECT_EQ(finish(start(run(target), log)), 1) << slurp(log);
+        const std::string err = slurp(log);
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+        EXPECT_NE(err.find(target.string()), std::string::npos) << err;
+        EXPECT_EQ(temporaries(disk_dir), std::vector<std::string>{});
+        EXPECT_EQ(wholeOrAbsent({package, Kind::Package}), "");
+    }
+    EXPECT_EQ(fingerprint(stats), before);
+    EXPECT_FALSE(fs::exists(disk_dir / "new.json"));
 }
 
 }  // namespace
