@@ -248,11 +248,12 @@ RawBtf traceRun(const Arguments& a, const Plan& plan, const Scene& scene, json& 
     return raw;
 }
 
-// Stage 2 with the content hash in the package header, written once, atomically.
-json stampedStage2(const RawBtf& raw, const Scene& scene, const std::string& target,
+// Stage 2 with the content hash in the package header, written once, atomically. The raw BTF
+// is its last use: without --stats's error pass, stage 2 takes its memory over.
+json stampedStage2(RawBtf& raw, const Scene& scene, const std::string& target,
                    const std::string& hash, Stage2Options options) {
     options.content_hash = hash;
-    json stats = runStage2(raw, scene, target, options);
+    json stats = runStage2Consuming(raw, scene, target, options);
     logInfo("btf-synth: wrote " + target);
     return stats;
 }
@@ -297,8 +298,9 @@ bool checkBeforeWork(const Arguments& a, const Plan& plan, const Scene& scene, j
 }
 
 // --raw-out and the package (stage 2: filter, compress, pack), each written atomically.
-// Reconstruction errors are measured only when --stats asks for them (a pass over the raw BTF).
-void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, const RawBtf& raw,
+// Reconstruction errors are measured only when --stats asks for them (a pass over the raw BTF);
+// without them the package consumes the raw BTF (written first with --raw-out).
+void writeRunOutputs(const Arguments& a, const Plan& plan, const Scene& scene, RawBtf& raw,
                      json& stats) {
     Timer stage;
     const std::string hash = stats["content_hash"];
@@ -365,7 +367,7 @@ Scene importedScene(const Arguments& a, const RawBtf& raw) {
 void runImport(const Arguments& a, const Plan& plan, json& stats) {
     Timer total, stage;
     stats["mode"] = "from-images";
-    const RawBtf raw = importImageSet(a.from_images);
+    RawBtf raw = importImageSet(a.from_images);
     stats["seconds"]["read_images"] = stage.seconds();
     const Scene scene = importedScene(a, raw);
     logInfo("btf-synth: read " + std::to_string(raw.count() * raw.count()) + " images of " +
@@ -385,9 +387,9 @@ void run(const Arguments& a, json& stats) {
     const Scene scene = loadRunScene(a, stats);
     stats["content_hash"] = contentHash(scene);
     if (checkBeforeWork(a, plan, scene, stats)) return;
-    const RawBtf raw = plan.merge      ? mergeRun(a, scene, stats)
-                       : plan.from_raw ? readRunRaw(a, scene, stats)
-                                       : traceRun(a, plan, scene, stats);
+    RawBtf raw = plan.merge      ? mergeRun(a, scene, stats)
+                 : plan.from_raw ? readRunRaw(a, scene, stats)
+                                 : traceRun(a, plan, scene, stats);
     // The tracer is gone: hand its freed heap back to the system before stage 2, whose peak it
     // would otherwise raise (glibc keeps freed small blocks in its arenas; bench-stage2 does
     // the same).

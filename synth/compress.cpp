@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace btf {
@@ -393,16 +394,29 @@ struct ChannelLoop {
     double& seconds_filter;
     double& seconds_pca;
     int c;
+    ConsumedRaw* consumed;  // the raw BTF's RGB taken over, or null: raw stays whole
 
     std::vector<std::array<Eigen::MatrixXf, 3>> build(int first, int last) {  // [k - first][c]
         Timer timer;
         std::array<bool, 3> channels{false, false, false};
         channels[size_t(c)] = true;
         std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
-        buildLevelMatrices(raw, ctx.shape, ctx.coverage, settings.border, first, last, channels,
-                           matrices);
+        if (consumed)
+            consumed->buildLevels(ctx.shape, ctx.coverage, settings.border, first, last, matrices);
+        else
+            buildLevelMatrices(raw, ctx.shape, ctx.coverage, settings.border, first, last, channels,
+                               matrices);
         seconds_filter += timer.seconds();
         return matrices;
+    }
+
+    // Level 0's matrix, in the consumed raw BTF's memory where there is one.
+    Eigen::MatrixXf level0() {
+        if (!consumed) return std::move(build(0, 0)[0][size_t(c)]);
+        Timer timer;
+        Eigen::MatrixXf x = consumed->takeLevel0(ctx.shape, ctx.coverage, settings.border);
+        seconds_filter += timer.seconds();
+        return x;
     }
 
     void compress(Eigen::MatrixXf& x, int k) {
@@ -441,8 +455,7 @@ struct ChannelLoop {
         // The coarse levels' PCA workspaces went back to the allocator's per-thread arenas,
         // which keep them: hand them back before the largest matrix.
         malloc_trim(0);
-        std::vector<std::array<Eigen::MatrixXf, 3>> fine = build(0, 0);
-        Eigen::MatrixXf& x0 = fine[0][c];
+        Eigen::MatrixXf x0 = level0();
         if (levels > 1) carry(level1, 1, x0);
         compress(x0, 0);
     }
@@ -463,9 +476,10 @@ CompressedBtf emptyCompressed(const RawBtf& raw, const BtfSettings& settings) {
     return out;
 }
 
-}  // namespace
-
-CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
+// compressBtf, or with `consume` (the same object as raw) compressConsumingRaw: its RGB is
+// taken over after the checks, and the error pass, which needs it, is left out.
+CompressedBtf compressFlow(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats,
+                           RawBtf* consume) {
     Timer total;
     validate(raw, settings);
     CompressedBtf out = emptyCompressed(raw, settings);
@@ -478,10 +492,14 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
     const Context ctx{shape, coverage, settings.border, raw.count()};
     std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
     Progress progress("compress", size_t(levels) * 3);
+    std::optional<ConsumedRaw> consumed;
+    if (consume) consumed.emplace(*consume);
+    ConsumedRaw* taken = consumed ? &*consumed : nullptr;
     // One channel at a time (closed loop; see compress.h, "Memory" and "Closed loop"), the
     // coarser matrix freed as soon as its residual is handed over.
     for (int c = 0; c < 3; ++c)
-        ChannelLoop{raw, ctx, settings, out, level_stats, progress, seconds_filter, seconds_pca, c}
+        ChannelLoop{raw,         ctx, settings, out, level_stats, progress, seconds_filter,
+                    seconds_pca, c,   taken}
             .run();
     progress.finish();
 
@@ -502,10 +520,20 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, Compre
         stats->seconds_fit = fit.seconds;
     }
     Timer error_timer;
-    measureErrors(raw, out, *stats);
+    if (!consumed) measureErrors(raw, out, *stats);
     stats->seconds_error = error_timer.seconds();
     stats->seconds_total = total.seconds();
     return out;
+}
+
+}  // namespace
+
+CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
+    return compressFlow(raw, settings, stats, nullptr);
+}
+
+CompressedBtf compressConsumingRaw(RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
+    return compressFlow(raw, settings, stats, &raw);
 }
 
 void reconstructYCbCr(const CompressedBtf& btf, int view, int light, float* out, int finest_level,

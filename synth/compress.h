@@ -43,16 +43,17 @@
 // every lod (bench-gl_filtering measures both against box-filtered Embree). The package
 // layout and the renderers are unchanged: reconstruction is the same sum.
 //
-// Memory: the raw BTF stays as it is (the error pass reads it last); the level matrices are
-// built and compressed one channel at a time (R^2 x 6561 floats for level 0, a third of that
-// for all the others together), coarse to fine, each freed once its residual has gone into
-// the next finer level. Levels 1..L-1 are built first and level 0 only when they are done,
-// so that the level-0 matrix never shares the memory with the coarser levels' matrices and
-// PCA workspaces, at the price of filtering every image twice (bench-stage2 prints the peak
-// against the raw BTF). What is left at the peak is the raw BTF, level 0's and level 1's matrices (level 1's residual
-// goes into level 0) and the libraries: 1.74x the raw BTF at least while the raw BTF is
-// kept whole. The channels are not run concurrently because three level-0 matrices
-// together would exceed the 1.5x-raw memory target; each PCA is parallel inside.
+// Memory: the level matrices are built and compressed one channel at a time (R^2 x n^2
+// floats for level 0, a third of that for all the others together), coarse to fine, each
+// freed once its residual has gone into the next finer level. Levels 1..L-1 are built first
+// and level 0 only when they are done, so that the level-0 matrix never shares the memory
+// with the coarser levels' matrices and PCA workspaces, at the price of filtering every
+// image twice. compressBtf keeps the raw BTF whole (the error pass reads it last), so its
+// peak holds the raw BTF beside level 0's and level 1's matrices (level 1's residual goes
+// into level 0). compressConsumingRaw builds each channel's level-0 matrix in the raw BTF's
+// own memory, which gives back as much as the matrix takes, so its peak is the raw BTF
+// beside one channel's coarser levels (README, "Peak memory"). The channels are not run
+// concurrently: three level-0 matrices at once would be a second raw BTF.
 #pragma once
 
 #include "core/package.h"
@@ -143,6 +144,14 @@ struct CompressStats {
 // outside [0, 1]). The settings must lie within core/limits.h (the scene reader checks them).
 CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings,
                           CompressStats* stats = nullptr);
+
+// compressBtf where the raw BTF is not needed afterwards: its RGB is taken over (raw.rgb is
+// left empty; mask, resolution and directions stay) so that each channel's level-0 matrix is
+// built in its memory (synth/level_matrix.h, ConsumedRaw), and the result is compressBtf's
+// bit for bit. Stats get everything but the reconstruction errors, which need the raw BTF
+// (image_mse, rgb_mse and covered_fraction stay 0).
+CompressedBtf compressConsumingRaw(RawBtf& raw, const BtfSettings& settings,
+                                   CompressStats* stats = nullptr);
 
 // The compressed BTF's reconstruction of image (view, light) at level 0 in YCbCr, levels
 // finest_level .. L-1: out[(y * R + x) * 3 + c]. With fitted_mean the fit replaces mu.

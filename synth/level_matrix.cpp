@@ -3,14 +3,70 @@
 #include "core/error.h"
 #include "synth/color.h"
 
+#include <sys/mman.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <string>
 
 namespace btf {
+namespace {
+
+struct Scratch {
+    std::vector<float> plane, levels, gaussian;
+};
+
+// Whether all `count` values are finite.
+bool finite(const float* rgb, size_t count) {
+    for (size_t i = 0; i < count; ++i)
+        if (!std::isfinite(rgb[i])) return false;
+    return true;
+}
+
+[[noreturn]] void throwNonFinite(int image, int n) {
+    throw Error("raw BTF: image view " + std::to_string(image / n) + " light " +
+                std::to_string(image % n) + " holds a non-finite value");
+}
+
+// The levels first..last of channel c's filter pyramid of `plane` (image j of view j / n)
+// into column j of the matrices.
+void fillColumns(const PyramidShape& shape, const std::vector<float>& coverage, BorderMode border,
+                 int first_level, int last_level, int c, int n, int image, const float* plane,
+                 Scratch& s, std::vector<std::array<Eigen::MatrixXf, 3>>& matrices) {
+    s.levels.resize(shape.total);
+    s.gaussian.resize(shape.total);
+    const float* cover = &coverage[size_t(image / n) * shape.total];
+    buildFilterPyramid(shape, plane, cover, border, s.levels.data(), s.gaussian.data(), last_level);
+    for (int k = first_level; k <= last_level; ++k) {
+        float* column = matrices[size_t(k - first_level)][size_t(c)].col(image).data();
+        std::copy_n(&s.levels[shape.offset(k)], shape.pixels(k), column);
+    }
+}
+
+void sizeMatrices(const PyramidShape& shape, int first_level, int last_level, int images,
+                  const std::array<bool, 3>& channels,
+                  std::vector<std::array<Eigen::MatrixXf, 3>>& matrices) {
+    matrices.resize(size_t(last_level - first_level + 1));
+    for (int k = first_level; k <= last_level; ++k)
+        for (int c = 0; c < 3; ++c)
+            if (channels[size_t(c)])
+                matrices[size_t(k - first_level)][size_t(c)].resize(Eigen::Index(shape.pixels(k)),
+                                                                    images);
+}
+
+// Gives the whole pages inside [begin, end) back to the system; they read as zeros after.
+void releasePages(float* begin, float* end) {
+    const uintptr_t page = uintptr_t(sysconf(_SC_PAGESIZE));
+    const uintptr_t b = (reinterpret_cast<uintptr_t>(begin) + page - 1) & ~(page - 1);
+    const uintptr_t e = reinterpret_cast<uintptr_t>(end) & ~(page - 1);
+    if (e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_DONTNEED);
+}
+
+}  // namespace
 
 std::vector<float> viewCoveragePyramids(const RawBtf& raw, const PyramidShape& shape) {
     std::vector<float> coverage(size_t(raw.count()) * shape.total);
@@ -26,46 +82,108 @@ void buildLevelMatrices(const RawBtf& raw, const PyramidShape& shape,
                         std::vector<std::array<Eigen::MatrixXf, 3>>& matrices) {
     const size_t pixels = raw.pixelCount();
     const int n = raw.count(), images = n * n;
-    matrices.resize(size_t(last_level - first_level + 1));
-    for (int k = first_level; k <= last_level; ++k)
-        for (int c = 0; c < 3; ++c)
-            if (channels[c])
-                matrices[k - first_level][c].resize(Eigen::Index(shape.pixels(k)), images);
-
-    struct Scratch {
-        std::vector<float> plane, levels, gaussian;
-    };
+    sizeMatrices(shape, first_level, last_level, images, channels, matrices);
     tbb::enumerable_thread_specific<Scratch> scratch;
     std::atomic<int> bad_image{-1};
     tbb::parallel_for(0, images, [&](int image) {
         Scratch& s = scratch.local();
         s.plane.resize(pixels);
-        s.levels.resize(shape.total);
-        s.gaussian.resize(shape.total);
-        const int view = image / n, light = image % n;
-        const float* rgb = raw.image(view, light);
-        for (size_t i = 0; i < pixels * 3; ++i)
-            if (!std::isfinite(rgb[i])) {
+        const float* rgb = raw.image(image / n, image % n);
+        if (!finite(rgb, pixels * 3)) {
+            bad_image.store(image);
+            return;
+        }
+        for (int c = 0; c < 3; ++c) {
+            if (!channels[size_t(c)]) continue;
+            rgbToYCbCrPlane(rgb, pixels, c, s.plane.data());
+            fillColumns(shape, coverage, border, first_level, last_level, c, n, image,
+                        s.plane.data(), s, matrices);
+        }
+    });
+    if (bad_image.load() >= 0) throwNonFinite(bad_image.load(), n);
+}
+
+ConsumedRaw::ConsumedRaw(RawBtf& raw)
+    : buffer_(std::move(raw.rgb)), n_(raw.count()), pixels_(raw.pixelCount()) {
+    raw.rgb.clear();
+}
+
+size_t ConsumedRaw::liveBytes() const {
+    return channel_ >= 3 ? 0 : size_t(n_) * size_t(n_) * size_t(3 - channel_) * pixels_ * 4;
+}
+
+void ConsumedRaw::buildLevels(const PyramidShape& shape, const std::vector<float>& coverage,
+                              BorderMode border, int first_level, int last_level,
+                              std::vector<std::array<Eigen::MatrixXf, 3>>& matrices) const {
+    if (channel_ >= 3) throw Error("ConsumedRaw: every channel is taken");
+    const int c = channel_, images = n_ * n_;
+    const size_t record = size_t(3 - c) * pixels_;
+    std::array<bool, 3> channels{false, false, false};
+    channels[size_t(c)] = true;
+    sizeMatrices(shape, first_level, last_level, images, channels, matrices);
+    tbb::enumerable_thread_specific<Scratch> scratch;
+    std::atomic<int> bad_image{-1};
+    tbb::parallel_for(0, images, [&](int image) {
+        Scratch& s = scratch.local();
+        const float* rec = &buffer_[size_t(image) * record];
+        const float* plane = rec;  // channel c's plane leads each record after Y
+        if (c == 0) {
+            if (!finite(rec, record)) {
                 bad_image.store(image);
                 return;
             }
-        const float* cover = &coverage[size_t(view) * shape.total];
-        for (int c = 0; c < 3; ++c) {
-            if (!channels[c]) continue;
-            rgbToYCbCrPlane(rgb, pixels, c, s.plane.data());
-            buildFilterPyramid(shape, s.plane.data(), cover, border, s.levels.data(),
-                               s.gaussian.data(), last_level);
-            for (int k = first_level; k <= last_level; ++k) {
-                float* column = matrices[k - first_level][c].col(image).data();
-                std::copy_n(&s.levels[shape.offset(k)], shape.pixels(k), column);
-            }
+            s.plane.resize(pixels_);
+            rgbToYCbCrPlane(rec, pixels_, 0, s.plane.data());
+            plane = s.plane.data();
         }
+        fillColumns(shape, coverage, border, first_level, last_level, c, n_, image, plane, s,
+                    matrices);
     });
-    if (bad_image.load() >= 0) {
-        const int image = bad_image.load();
-        throw Error("raw BTF: image view " + std::to_string(image / n) + " light " +
-                    std::to_string(image % n) + " holds a non-finite value");
+    if (bad_image.load() >= 0) throwNonFinite(bad_image.load(), n_);
+}
+
+Eigen::MatrixXf ConsumedRaw::takeLevel0(const PyramidShape& shape,
+                                        const std::vector<float>& coverage, BorderMode border) {
+    if (channel_ >= 3) throw Error("ConsumedRaw: every channel is taken");
+    const int c = channel_, n = n_;
+    const size_t record = size_t(3 - c) * pixels_, kept = size_t(2 - c) * pixels_;
+    const size_t view_floats = size_t(n) * record;
+    std::vector<std::array<Eigen::MatrixXf, 3>> matrices;
+    std::array<bool, 3> channels{false, false, false};
+    channels[size_t(c)] = true;
+    sizeMatrices(shape, 0, 0, n * n, channels, matrices);
+    // A view's records are copied out first: the kept planes of its first images may land
+    // on its later images' records (for the first views only, but the copy is cheap).
+    std::vector<float> view_copy(view_floats);
+    tbb::enumerable_thread_specific<Scratch> scratch;
+    std::atomic<int> bad_image{-1};
+    for (int view = 0; view < n && bad_image.load() < 0; ++view) {
+        std::copy_n(&buffer_[size_t(view) * view_floats], view_floats, view_copy.data());
+        tbb::parallel_for(0, n, [&](int light) {
+            Scratch& s = scratch.local();
+            const int image = view * n + light;
+            const float* rec = &view_copy[size_t(light) * record];
+            const float* planes = rec;  // channels c..2, one plane each
+            if (c == 0) {
+                if (!finite(rec, record)) {
+                    bad_image.store(image);
+                    return;
+                }
+                s.plane.resize(3 * pixels_);
+                for (int k = 0; k < 3; ++k)
+                    rgbToYCbCrPlane(rec, pixels_, k, &s.plane[size_t(k) * pixels_]);
+                planes = s.plane.data();
+            }
+            fillColumns(shape, coverage, border, 0, 0, c, n, image, planes, s, matrices);
+            std::copy_n(planes + pixels_, kept, &buffer_[size_t(image) * kept]);
+        });
+        // Between the kept planes written so far and the first record still to read.
+        releasePages(buffer_.data() + size_t(view + 1) * size_t(n) * kept,
+                     buffer_.data() + size_t(view + 1) * view_floats);
     }
+    if (bad_image.load() >= 0) throwNonFinite(bad_image.load(), n);
+    if (++channel_ == 3) std::vector<float>().swap(buffer_);
+    return std::move(matrices[0][size_t(c)]);
 }
 
 }  // namespace btf

@@ -3,7 +3,8 @@
 // default set) whose column j = view * n + light is level k
 // of image j's filter pyramid in channel c (synth/pyramid.h), so row p is pixel p's ABRDF.
 // Built straight from the raw RGB, image by image in parallel, without a converted copy of
-// the whole BTF.
+// the whole BTF; or, where the raw BTF is not needed afterwards, in the raw BTF's own memory
+// (ConsumedRaw).
 #pragma once
 
 #include "core/scene.h"
@@ -30,5 +31,39 @@ void buildLevelMatrices(const RawBtf& raw, const PyramidShape& shape,
                         const std::vector<float>& coverage, BorderMode border, int first_level,
                         int last_level, const std::array<bool, 3>& channels,
                         std::vector<std::array<Eigen::MatrixXf, 3>>& matrices);
+
+// A raw BTF's RGB taken over by stage 2, channel by channel Y, Cb, Cr: each channel's level-0
+// matrix is built while the buffer gives back the same number of bytes, so the level-0
+// matrix never lives beside the whole raw BTF. The values are those buildLevelMatrices
+// computes, bit for bit. The buffer holds, per image j, the channels not yet taken: before
+// Y, its interleaved RGB (3 P floats at 3 j P); before channel c > 0, the planes of channels
+// c..2 as rgbToYCbCrPlane wrote them ((3 - c) P floats at (3 - c) j P).
+class ConsumedRaw {
+public:
+    // Takes raw.rgb (left empty); the mask, resolution and direction set stay in raw.
+    explicit ConsumedRaw(RawBtf& raw);
+
+    int nextChannel() const { return channel_; }  // 3 once every channel is taken
+
+    // As buildLevelMatrices for the next channel only (its coarser levels, typically).
+    void buildLevels(const PyramidShape& shape, const std::vector<float>& coverage,
+                     BorderMode border, int first_level, int last_level,
+                     std::vector<std::array<Eigen::MatrixXf, 3>>& matrices) const;
+
+    // The next channel's level-0 matrix (P x n^2). View by view, the later channels' planes
+    // move to the buffer's front and the pages between them and the views still to read are
+    // given back to the system; after Cr the buffer is freed.
+    Eigen::MatrixXf takeLevel0(const PyramidShape& shape, const std::vector<float>& coverage,
+                               BorderMode border);
+
+    // Bytes of the buffer resident or still to be written (its live records), for tests.
+    size_t liveBytes() const;
+
+private:
+    std::vector<float> buffer_;
+    int n_ = 0;
+    size_t pixels_ = 0;
+    int channel_ = 0;
+};
 
 }  // namespace btf

@@ -37,7 +37,7 @@ double currentRssBytes() {
 // What the package holds: its parts' sizes as uploaded, the file's and the raw BTF's sizes,
 // the components kept and the settings.
 nlohmann::json packageStats(const Package& pkg, const std::filesystem::path& package,
-                            const RawBtf& raw) {
+                            size_t raw_bytes) {
     nlohmann::json stats;
     nlohmann::json sizes = nlohmann::json::object();
     size_t total_bytes = 0;
@@ -49,7 +49,7 @@ nlohmann::json packageStats(const Package& pkg, const std::filesystem::path& pac
     stats["texture_bytes"] = sizes;
     std::error_code ec;
     stats["package_file_bytes"] = double(std::filesystem::file_size(package, ec));
-    stats["raw_bytes"] = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
+    stats["raw_bytes"] = raw_bytes;
     stats["components"] = {{"requested", pkg.info.requested_components},
                            {"slots", pkg.info.components},
                            {"per_level", pkg.info.level_components}};
@@ -60,9 +60,12 @@ nlohmann::json packageStats(const Package& pkg, const std::filesystem::path& pac
 
 }  // namespace
 
-nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
-                         const std::filesystem::path& package, const Stage2Options& options) {
+namespace {
+
+nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesystem::path& package,
+                      const Stage2Options& options, RawBtf* consume) {
     Timer total;
+    const size_t raw_bytes = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
     const double rss_at_start = currentRssBytes();
     CompressStats compress_stats;
     // The relief map (cone ratios: seconds at 512^2) does not depend on the BTF: build it
@@ -78,7 +81,9 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     Timer compress_timer;
     CompressedBtf btf;
     try {
-        btf = compressBtf(raw, scene.btf, options.measure_errors ? &compress_stats : nullptr);
+        btf = consume && !options.measure_errors
+                  ? compressConsumingRaw(*consume, scene.btf)
+                  : compressBtf(raw, scene.btf, options.measure_errors ? &compress_stats : nullptr);
     } catch (...) {
         side.wait();  // never leave the task running on a dead frame
         throw;
@@ -93,7 +98,7 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     writePackage(package, pkg);
     const double seconds_write = write_timer.seconds();
 
-    nlohmann::json stats = packageStats(pkg, package, raw);
+    nlohmann::json stats = packageStats(pkg, package, raw_bytes);
     if (options.measure_errors) stats["compress"] = compress_stats.toJson();
     stats["seconds"] = {{"compress", seconds_compress},
                         {"relief_map", seconds_relief},
@@ -110,18 +115,31 @@ nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
     return stats;
 }
 
+}  // namespace
+
+nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
+                         const std::filesystem::path& package, const Stage2Options& options) {
+    return stage2(raw, scene, package, options, nullptr);
+}
+
+nlohmann::json runStage2Consuming(RawBtf& raw, const Scene& scene,
+                                  const std::filesystem::path& package,
+                                  const Stage2Options& options) {
+    return stage2(raw, scene, package, options, &raw);
+}
+
 nlohmann::json runStage2FromRaw(const std::filesystem::path& raw_file, const Scene& scene,
                                 const std::filesystem::path& package,
                                 const Stage2Options& options) {
     Timer read_timer;
-    const RawBtf raw = readRawBtf(raw_file);
+    RawBtf raw = readRawBtf(raw_file);
     const double seconds_read = read_timer.seconds();
     if (raw.resolution != scene.btf.resolution)
         throw Error("raw BTF " + raw_file.string() + " has resolution " +
                     std::to_string(raw.resolution) + " but the scene's btf.resolution is " +
                     std::to_string(scene.btf.resolution) +
                     " (pass the same --set btf.resolution as for --raw-out)");
-    nlohmann::json stats = runStage2(raw, scene, package, options);
+    nlohmann::json stats = runStage2Consuming(raw, scene, package, options);
     stats["seconds"]["read_raw"] = seconds_read;
     return stats;
 }

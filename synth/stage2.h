@@ -31,6 +31,14 @@ struct Stage2Options {
 nlohmann::json runStage2(const RawBtf& raw, const Scene& scene,
                          const std::filesystem::path& package, const Stage2Options& options = {});
 
+// The same where the caller needs `raw` no more: without the error pass (measure_errors
+// false) the stage takes its RGB over (compressConsumingRaw; raw.rgb is left empty), which
+// lowers the peak by one channel's level-0 matrix and more, with the same package bit for bit.
+// With measure_errors, raw is read as above and left whole.
+nlohmann::json runStage2Consuming(RawBtf& raw, const Scene& scene,
+                                  const std::filesystem::path& package,
+                                  const Stage2Options& options = {});
+
 // --from-raw: reads RAW (readRawBtf), checks that its resolution is the scene's
 // btf.resolution (Error naming both otherwise), then runStage2. The stats gain
 // seconds.read_raw.
