@@ -8,10 +8,10 @@
 //   - the tracer as btf-synth runs it (the horizon table deciding shadow tests without a
 //     ray) against the bare loop over the naive rays, and the tracer's Embree calls per
 //     covered sample (a primary sample that hit the surface);
-//   - stage 2 (synth/stage2.h, no error pass, as btf-synth without --stats) at each spp and
-//     its ratio to 1 spp;
+//   - stage 2 (synth/stage2.h, no error pass, in the raw BTF's memory, as btf-synth without
+//     --stats runs it) at each spp and its ratio to 1 spp;
 //   - peak RSS over the raw BTF and the memory model's prediction (synth/memory_model.h) at
-//     R = 32, 64 and 128.
+//     R = 32, 64 and 128, with the anonymous and file-backed parts of the peak beside it.
 //
 //   bench-synth_target [SCENE.json] [--spps 1,4,16] [--resolutions 32,64,128]
 //                      [--record-views N] [--quick]
@@ -37,8 +37,10 @@
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -63,12 +65,31 @@ double cpuSeconds() {
            1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-// btf-synth as a child process: wall seconds from fork to exit and its peak RSS (bytes).
+// btf-synth as a child process: wall seconds from fork to exit and its peak RSS (bytes),
+// with the peaks of its anonymous and file-backed parts sampled from /proc every 10 ms (the
+// file-backed part is mostly the shared libraries' clean pages, shared with other processes
+// and reclaimable; the anonymous part is the data, the allocator and the libraries'
+// relocated pages).
 struct ChildRun {
     double seconds = 0;
     double cpu = 0;  // its user + system seconds
     double peak_bytes = 0;
+    double peak_anon_bytes = 0;
+    double peak_file_bytes = 0;
 };
+
+// RssAnon and RssFile of a process now, bytes; false once it is gone.
+bool sampleRss(pid_t pid, double& anon, double& file) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    std::string key;
+    bool found = false;
+    while (status >> key) {
+        double kib = 0;
+        if (key == "RssAnon:" && status >> kib) anon = kib * 1024.0, found = true;
+        if (key == "RssFile:" && status >> kib) file = kib * 1024.0;
+    }
+    return found;
+}
 
 ChildRun runSynth(const std::vector<std::string>& args) {
     const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path() / "btf-synth";
@@ -85,12 +106,23 @@ ChildRun runSynth(const std::vector<std::string>& args) {
     }
     int status = 0;
     rusage usage{};
-    if (pid < 0 || wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) ||
-        WEXITSTATUS(status) != 0)
+    ChildRun run;
+    pid_t done = 0;
+    while (pid > 0 && (done = wait4(pid, &status, WNOHANG, &usage)) == 0) {
+        double anon = 0, file = 0;
+        if (sampleRss(pid, anon, file)) {
+            run.peak_anon_bytes = std::max(run.peak_anon_bytes, anon);
+            run.peak_file_bytes = std::max(run.peak_file_bytes, file);
+        }
+        usleep(10000);
+    }
+    if (done != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
         throw Error("btf-synth failed: " + storage[0]);
-    const double cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-                       1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-    return {timer.seconds(), cpu, double(usage.ru_maxrss) * 1024.0};
+    run.seconds = timer.seconds();
+    run.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+              1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    run.peak_bytes = double(usage.ru_maxrss) * 1024.0;
+    return run;
 }
 
 struct SppRow {
@@ -145,7 +177,7 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
     {
         Timer timer;
         const double cpu = cpuSeconds();
-        runStage2(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false, {}});
+        runStage2Consuming(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false, {}});
         row.stage2 = timer.seconds();
         row.stage2_cpu = cpuSeconds() - cpu;
     }
@@ -197,8 +229,14 @@ void printSpp(const std::vector<SppRow>& rows, int scene_spp) {
 void printMemory(const Options& o, const std::vector<SppRow>& rows, int scene_spp,
                  const fs::path& tmp) {
     std::printf("\n== Peak RSS of btf-synth at the scene's spp against the raw BTF ==\n");
-    std::printf("%5s %12s %12s %8s %12s %10s\n", "R", "raw MiB", "peak MiB", "peak/raw",
-                "model MiB", "model/peak");
+    const double mib = 1024.0 * 1024.0;
+    const ChildRun floor = runSynth({"--help"});
+    std::printf(
+        "libraries alone (btf-synth --help): peak %.1f MiB, of it anonymous %.1f, "
+        "file-backed %.1f\n",
+        floor.peak_bytes / mib, floor.peak_anon_bytes / mib, floor.peak_file_bytes / mib);
+    std::printf("%5s %10s %10s %8s %10s %9s %10s %10s %10s\n", "R", "raw MiB", "peak MiB",
+                "peak/raw", "anon MiB", "anon/raw", "file MiB", "model MiB", "model/peak");
     for (int r : o.resolutions) {
         const Scene scene = loadScene(o.scene, {"btf.resolution=" + std::to_string(r)});
         const MemoryEstimate model = estimatePeakMemory(scene);
@@ -213,12 +251,15 @@ void printMemory(const Options& o, const std::vector<SppRow>& rows, int scene_sp
         if (!reused)
             run = runSynth({o.scene, "-o", (tmp / "memory.btf.exr").string(), "-q", "--set",
                             "btf.resolution=" + std::to_string(r)});
-        const double mib = 1024.0 * 1024.0;
-        std::printf("%5d %12.1f %12.1f %8.3f %12.1f %10.3f\n", r, double(model.raw_btf) / mib,
-                    run.peak_bytes / mib, run.peak_bytes / double(model.raw_btf),
-                    double(model.peak) / mib, double(model.peak) / run.peak_bytes);
+        const double raw = double(model.raw_btf);
+        std::printf("%5d %10.1f %10.1f %8.3f %10.1f %9.3f %10.1f %10.1f %10.3f\n", r, raw / mib,
+                    run.peak_bytes / mib, run.peak_bytes / raw, run.peak_anon_bytes / mib,
+                    run.peak_anon_bytes / raw, run.peak_file_bytes / mib, double(model.peak) / mib,
+                    double(model.peak) / run.peak_bytes);
     }
-    std::printf("target: peak/raw <= 1.5 at the scene's R\n");
+    std::printf(
+        "target: peak/raw <= 1.5 at the scene's R (anon, file: peaks sampled every 10 "
+        "ms)\n");
 }
 
 Options parse(int argc, char** argv) {

@@ -291,7 +291,7 @@ bool checkBeforeWork(const Arguments& a, const Plan& plan, const Scene& scene, j
         requireMemory(estimate.peak_memory_bytes, limit, where);
         return true;
     }
-    const uint64_t needed = estimatePeakMemory(scene);
+    const uint64_t needed = estimatePeakMemory(scene, !a.stats.empty());
     stats["estimated_peak_memory_bytes"] = needed;
     requireMemory(needed, limit, where);
     return false;

@@ -11,8 +11,8 @@ namespace {
 constexpr uint64_t kMiB = uint64_t(1) << 20;
 
 // Resident whatever the scene (code and data of the shared libraries, the C++, TBB and
-// Embree runtimes, allocator arenas): fitted to getrusage on stones at R = 8, 32 and 64
-// (README, "Measurements"), where the other terms are computed.
+// Embree runtimes, allocator arenas): fitted to getrusage on stones at R = 64 (README, "Peak
+// memory"), where stage 2 is the peak and the other terms are computed.
 constexpr uint64_t kLibraries = 150 * kMiB;
 // Per height sample while tracing: vertex copies (ours and Embree's), the triangles'
 // indices, Embree's BVH and the relief surface's normals: fitted as kLibraries (R = 8, where
@@ -24,8 +24,10 @@ constexpr uint64_t kTraceBytesPerSample = 160;
 uint64_t horizonTableBytesPerSample(uint64_t lights) {
     return (lights + 3) / 4;
 }
-// Per height sample in stage 2: the package's relief map (4 floats), built beside the PCA.
+// Per height sample in stage 2: the package's relief map (4 floats), built after the PCA;
+// with the error pass it is built beside the PCA, with its build's scratch (measured).
 constexpr uint64_t kReliefBytesPerSample = 16;
+constexpr uint64_t kReliefBuildBytesPerSample = 64;
 
 uint64_t textureBytes(const Texture& t) {
     return t.isConstant() ? 0 : uint64_t(t.image.data.size()) * sizeof(float);
@@ -33,7 +35,7 @@ uint64_t textureBytes(const Texture& t) {
 
 }  // namespace
 
-MemoryEstimate estimatePeakMemory(const Scene& scene) {
+MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass) {
     MemoryEstimate m;
     const uint64_t r = uint64_t(scene.btf.resolution), pixels = r * r;
     const uint64_t samples = uint64_t(scene.height.width) * uint64_t(scene.height.height);
@@ -45,11 +47,15 @@ MemoryEstimate estimatePeakMemory(const Scene& scene) {
     m.raw_btf = (images * pixels * 3 + directions * pixels) * sizeof(float);
     m.trace = samples * kTraceBytesPerSample;
     if (scene.shadows && !scene.tiled) m.trace += samples * horizonTableBytesPerSample(directions);
-    // Stage 2 at its peak (synth/compress.h, "Memory"): level 0's and level 1's matrices of
-    // one channel (R^2 + R^2 / 4 rows of n^2 floats) and the package's relief map.
+    // Stage 2 at its peak (synth/compress.h, "Memory") beside the package's relief map: one
+    // channel's coarser levels, or with the error pass its level-0 and level-1 matrices.
     const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);
-    const uint64_t level1 = sizes.size() > 1 ? uint64_t(sizes[1]) * uint64_t(sizes[1]) : 0;
-    m.stage2 = (pixels + level1) * images * sizeof(float) + samples * kReliefBytesPerSample;
+    uint64_t rows = 0;
+    for (size_t k = 1; k < sizes.size(); ++k) rows += uint64_t(sizes[k]) * uint64_t(sizes[k]);
+    if (error_pass)
+        rows = pixels + (sizes.size() > 1 ? uint64_t(sizes[1]) * uint64_t(sizes[1]) : 0);
+    m.stage2 = rows * images * sizeof(float) +
+               samples * (error_pass ? kReliefBuildBytesPerSample : kReliefBytesPerSample);
     m.peak = m.libraries + m.scene + m.raw_btf + std::max(m.trace, m.stage2);
     return m;
 }

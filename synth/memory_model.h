@@ -1,11 +1,12 @@
 // Peak resident memory of `btf-synth SCENE -o NAME.btf.exr` as a function of the scene's
 // btf.resolution R, btf.spp and the height map's W x H samples, before any work: for
-// --dry-run, --max-memory and a batch job's memory request. README, "Measurements", gives
+// --dry-run, --max-memory and a batch job's memory request. README, "Peak memory", gives
 // the formula and checks it against getrusage at R = 32, 64 and 128.
 //
 // Terms (bytes):
-//   libraries   what the process holds before it reads the scene (code, TBB and Embree
-//               arenas): a constant measured on stones;
+//   libraries   what the process holds whatever the scene: the shared libraries' pages
+//               (OpenImageIO's 261 among them: about 120 MiB before main), the runtimes'
+//               arenas and the stages' small buffers, a constant fitted on stones;
 //   scene       the height map and the non-constant Ta / Td / Ts textures as floats;
 //   raw_btf     n^2 R^2 RGB floats + n R^2 coverage floats, n the scene's direction count
 //               (btf.directions: 81 by default, 151 for ubo2014-151);
@@ -13,10 +14,14 @@
 //               sample (fitted), plus the horizon table's ceil(n / 4) bytes (2 bits per
 //               light: 21 for 81 lights) with shadows on a
 //               non-tiled field;
-//   stage2      what stage 2 holds beside the raw BTF at its peak: one channel's level-0 and
-//               level-1 matrices, (R^2 + R^2 / 4) x n^2 floats, and the package's relief
-//               map, 16 bytes per height sample;
-//   peak        libraries + scene + max(raw_btf + trace, raw_btf + stage2).
+//   stage2      what stage 2 holds beside the raw BTF at its peak, and the package's relief
+//               map, 16 bytes per height sample (64 while it is built, beside the PCA only
+//               with the error pass) (synth/compress.h, "Memory"): the level-0
+//               matrices are built in the raw BTF's memory, so one channel's coarser levels,
+//               (s_1^2 + .. + s_{L-1}^2) x n^2 floats; with the error pass (--stats), which
+//               keeps the raw BTF whole, one channel's level-0 and level-1 matrices,
+//               (R^2 + s_1^2) x n^2 floats;
+//   peak        libraries + scene + raw_btf + max(trace, stage2).
 #pragma once
 
 #include "core/scene.h"
@@ -39,7 +44,8 @@ struct MemoryEstimate {
     nlohmann::json toJson() const;
 };
 
-// The estimate for the package run (-o) without --raw-out, --from-raw or --image.
-MemoryEstimate estimatePeakMemory(const Scene& scene);
+// The estimate for the package run (-o) without --from-raw or --image; error_pass: with
+// --stats's reconstruction errors.
+MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass = false);
 
 }  // namespace btf

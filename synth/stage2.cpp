@@ -68,20 +68,24 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     const size_t raw_bytes = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
     const double rss_at_start = currentRssBytes();
     CompressStats compress_stats;
+    const bool in_place = consume && !options.measure_errors;
     // The relief map (cone ratios: seconds at 512^2) does not depend on the BTF: build it
-    // while the PCA, which is mostly waiting on memory, runs.
+    // while the PCA, which is mostly waiting on memory, runs; after it where stage 2 runs in
+    // the raw BTF's memory, since the build's scratch (64 B per height sample) would sit on
+    // that stage's peak.
     Image relief;
     double seconds_relief = 0.0;
-    tbb::task_group side;
-    side.run([&] {
+    const auto buildRelief = [&] {
         Timer relief_timer;
         relief = packageReliefMap(scene);
         seconds_relief = relief_timer.seconds();
-    });
+    };
+    tbb::task_group side;
+    if (!in_place) side.run(buildRelief);
     Timer compress_timer;
     CompressedBtf btf;
     try {
-        btf = consume && !options.measure_errors
+        btf = in_place
                   ? compressConsumingRaw(*consume, scene.btf)
                   : compressBtf(raw, scene.btf, options.measure_errors ? &compress_stats : nullptr);
     } catch (...) {
@@ -89,6 +93,7 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
         throw;
     }
     const double seconds_compress = compress_timer.seconds();
+    if (in_place) buildRelief();
     side.wait();  // rethrows the relief map's error, if any
     Timer pack_timer;
     Package pkg = packBtf(btf, scene, &relief);

@@ -1,10 +1,14 @@
 // The memory model (synth/memory_model.h) counts with the scene's direction set: the raw BTF,
 // stage 2's matrices and the horizon table grow with the set's count, the rest does not.
 #include "synth/memory_model.h"
+#include "core/package.h"
 #include "core/scene.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
 
 namespace btf {
 namespace {
@@ -30,6 +34,23 @@ TEST(MemoryModel, CountsTheScenesDirectionSet) {
     EXPECT_EQ(ubo.libraries, thesis.libraries);
     EXPECT_EQ(ubo.scene, thesis.scene);
     EXPECT_GT(ubo.peak, thesis.peak);
+}
+
+// Stage 2 builds level 0 in the raw BTF's memory, so beside the raw BTF it holds one
+// channel's coarser levels (R 16: levels 16, 8, 4, so 8^2 + 4^2 rows); the error pass keeps the raw BTF
+// whole and holds level 0 and level 1 instead (16^2 + 8^2 rows). n^2 floats a row.
+TEST(MemoryModel, Stage2HoldsTheCoarserLevelsOrWithTheErrorPassLevelsZeroAndOne) {
+    const Scene scene =
+        loadScene(test::sourcePath("scenes/stones.json"), {"btf.resolution=16", "height.size=64"});
+    const MemoryEstimate lean = estimatePeakMemory(scene), kept = estimatePeakMemory(scene, true);
+    const uint64_t row = 81 * 81 * sizeof(float), relief = 64 * 64 * 16;
+    ASSERT_EQ(pyramidLevelSizes(16), (std::vector<int>{16, 8, 4}));
+    EXPECT_EQ(lean.stage2, (64 + 16) * row + relief);
+    // With the error pass the relief map is built beside the PCA, its scratch included.
+    EXPECT_EQ(kept.stage2, (256 + 64) * row + 4 * relief);
+    EXPECT_EQ(kept.raw_btf, lean.raw_btf);
+    EXPECT_EQ(kept.peak,
+              kept.libraries + kept.scene + kept.raw_btf + std::max(kept.trace, kept.stage2));
 }
 
 }  // namespace
