@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <vector>
@@ -81,6 +82,53 @@ int64_t pixelBytes(const char* value, size_t size) {
     return bytes;
 }
 
+// The bytes OpenEXR reads for an attribute value of `type`, -1 where they run past `size`.
+// OpenEXR reads the types it knows by their own encoding, whatever the size field says, so a
+// size that disagrees moves every later attribute onto other bytes (a garbage size there
+// then asks for gigabytes); the other types it reads by the size field.
+int64_t valueBytes(const std::string& type, const char* value, size_t size) {
+    static const std::pair<const char*, int64_t> fixed[] = {
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+    for (const auto& [name, bytes] : fixed)
+        if (type == name) return bytes;
+    if (type == "chlist") {  // per channel a name of at most 255 characters and 16 bytes
+        for (size_t at = 0; at < size;) {
+            const size_t n = size_t(std::find(value + at, value + size, 0) - (value + at));
+            if (at + n >= size || n > 255) return -1;
+            if (n == 0) return int64_t(at + 1);
+            at += n + 1 + 16;
+        }
+        return -1;
+    }
+    if (type == "stringvector") {  // strings, each after its int32 length
+        size_t at = 0;
+        while (at < size) {
+            int32_t n;
+            if (size - at < 4) return -1;
+            std::memcpy(&n, value + at, 4);
+            at += 4;
+            if (n < 0 || size_t(n) > size - at) return -1;
+            at += size_t(n);
+        }
+        return int64_t(at);
+    }
+    if (type == "preview") {  // width, height, then RGBA8 pixels
+        uint32_t wh[2];
+        if (size < 8) return -1;
+        std::memcpy(wh, value, 8);
+        return int64_t(std::min<uint64_t>(8 + uint64_t(wh[0]) * wh[1] * 4, uint64_t(1) << 62));
+    }
+    if (type == "floatvector") return int64_t(size - size % 4);
+    return int64_t(size);
+}
+
 // What OpenEXR allocates for a part from its header alone: the offset table (8 bytes per
 // chunk), a chunk's line or tile buffer and, when read whole, its pixels.
 struct PartNeeds {
@@ -103,6 +151,9 @@ PartNeeds readHeader(Cursor& c, bool tiled) {
                    " bytes, more than the file has left");
         if (size_t(size) > c.bytes.size() - c.at) c.fail("headers longer than 16 MiB");
         const char* value = &c.bytes[c.at];
+        if (valueBytes(type, value, size_t(size)) != int64_t(size))
+            c.fail("attribute '" + name + "' of type " + type + " says it holds " +
+                   std::to_string(size) + " bytes, which its value does not");
         if (name == "dataWindow" && type == "box2i" && size == 16) {
             int32_t box[4];
             std::memcpy(box, value, 16);
@@ -129,8 +180,12 @@ PartNeeds readHeader(Cursor& c, bool tiled) {
     PartNeeds needs;
     const bool tiles = tiled && tile_w > 0 && tile_h > 0;
     const int64_t lines = linesPerChunk(compression);
+    // Tile counts up to 2^32 a side: their product in double, capped far above any file's
+    // table (refused by the caller) so that the sum over parts cannot overflow.
+    const double tile_count = double((width + tile_w - 1) / std::max<int64_t>(tile_w, 1)) *
+                              double((height + tile_h - 1) / std::max<int64_t>(tile_h, 1));
     needs.chunks = chunks >= 0 ? chunks
-                   : tiles     ? ((width + tile_w - 1) / tile_w) * ((height + tile_h - 1) / tile_h)
+                   : tiles     ? int64_t(std::min(tile_count, 1e15))
                                : (height + lines - 1) / lines;
     needs.buffer_bytes =
         double(pixel) * (tiles ? double(tile_w) * double(tile_h) : double(width) * double(lines));
@@ -195,10 +250,12 @@ static void walkExr(const std::filesystem::path& path, const std::string& where,
             c.fail("its parts need an offset table of " + std::to_string(chunks) +
                    " entries, more than the file holds");
         if (!fileCanHold(needs.buffer_bytes, double(file_size)) ||
-            !fileCanHold(needs.pixel_bytes, double(file_size)))
-            c.fail("part " + std::to_string(part) + " declares " +
-                   std::to_string(int64_t(needs.pixel_bytes)) +
+            !fileCanHold(needs.pixel_bytes, double(file_size))) {
+            char bytes_text[32];  // %.0f: a claim can pass int64's range
+            std::snprintf(bytes_text, sizeof bytes_text, "%.0f", needs.pixel_bytes);
+            c.fail("part " + std::to_string(part) + " declares " + bytes_text +
                    " bytes of pixels, more than the file's size can hold");
+        }
         if (!multi_part) break;
         if (c.at < bytes.size() && bytes[c.at] == 0) break;  // the empty header ends the list
     }

@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/exr_header_check.h"
 #include "core/limits.h"
+#include "core/pixel_read.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -59,7 +60,7 @@ Image readImage(const std::filesystem::path& path) {
     checkDeclaredSize(spec, path);
     Image image(spec.width, spec.height, spec.nchannels);
     // OIIO converts any stored format to float; integer formats map to [0, 1].
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.data.data())) {
+    if (!readPixels(*in, 0, OIIO::TypeDesc::FLOAT, image.data.data())) {
         throw Error("cannot read image " + path.string() + ": " + oneLine(in->geterror()));
     }
     in->close();

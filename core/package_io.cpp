@@ -6,6 +6,7 @@
 #include "core/exr_header_check.h"
 #include "core/limits.h"
 #include "core/names.h"
+#include "core/pixel_read.h"
 #include "core/relief_map.h"
 
 #include <Imath/half.h>
@@ -455,8 +456,7 @@ Image readPart(OIIO::ImageInput& in, int s, const std::string& name, PartEncodin
     const int w = spec.width, h = spec.height;
     if (encoding == PartEncoding::Unorm16) {
         std::vector<uint32_t> codes(size_t(w) * size_t(h) * size_t(channels));
-        if (!in.read_image(s, 0, 0, channels, OIIO::TypeDesc::UINT, codes.data()))
-            unreadable(in, name, where);
+        if (!readPixels(in, s, OIIO::TypeDesc::UINT, codes.data())) unreadable(in, name, where);
         for (uint32_t code : codes)
             if (code > 65535)
                 throw Error(where + ": part '" + name + "' holds code " + std::to_string(code) +
@@ -472,8 +472,7 @@ Image readPart(OIIO::ImageInput& in, int s, const std::string& name, PartEncodin
         return relief;
     }
     Image raw(w, h, channels);
-    if (!in.read_image(s, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data.data()))
-        unreadable(in, name, where);
+    if (!readPixels(in, s, OIIO::TypeDesc::FLOAT, raw.data.data())) unreadable(in, name, where);
     if (encoding != PartEncoding::Srgb8 && encoding != PartEncoding::Unorm8) return raw;
     for (size_t i = 0; i < raw.data.size(); ++i) {
         const float code = raw.data[i];
@@ -500,8 +499,7 @@ StoredTexels readStoredPart(OIIO::ImageInput& in, int s, const std::string& name
         if (spec.width < 2 || spec.height < 2)
             throw Error(where + ": part 'relief' is smaller than 2x2");
         const std::unique_ptr<uint32_t[]> wide(new uint32_t[count]);
-        if (!in.read_image(s, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT, wide.get()))
-            unreadable(in, name, where);
+        if (!readPixels(in, s, OIIO::TypeDesc::UINT, wide.get())) unreadable(in, name, where);
         std::shared_ptr<uint16_t[]> codes(new uint16_t[count]);
         for (size_t i = 0; i < count; ++i) {
             if (wide[i] > 65535) refuse(i, "code " + std::to_string(wide[i]) + ", outside unorm16");
@@ -511,8 +509,7 @@ StoredTexels readStoredPart(OIIO::ImageInput& in, int s, const std::string& name
                 std::shared_ptr<const uint8_t[]>(codes, reinterpret_cast<uint8_t*>(codes.get()))};
     }
     std::shared_ptr<uint16_t[]> halves(new uint16_t[count]);
-    if (!in.read_image(s, 0, 0, spec.nchannels, OIIO::TypeDesc::HALF, halves.get()))
-        unreadable(in, name, where);
+    if (!readPixels(in, s, OIIO::TypeDesc::HALF, halves.get())) unreadable(in, name, where);
     if (encoding == PartEncoding::Half) {
         for (size_t i = 0; i < count; ++i)
             if ((halves[i] & 0x7c00) == 0x7c00) refuse(i, "a non-finite value");

@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # Fuzzes the readers with libFuzzer (README, "Hardening"); not part of CI.
 #   scripts/fuzz.sh                 every target, 600 s each, one after the other
-#   scripts/fuzz.sh TARGET [SECONDS] one target (scene, package, raw, raw_part, image_name, bonn)
+#   scripts/fuzz.sh TARGET [SECONDS] one target (scene, package, raw, raw_part, image_name, bonn,
+#                                   environment)
 # Builds tests/fuzz/ into build-fuzz/ with clang-14 (installed here on demand: the project's
 # own build and CI need no clang). Each target starts from its seed corpus in
 # tests/fuzz/corpus/TARGET/ and grows a working corpus in build-fuzz/corpus/TARGET/; a crash
-# is written to tests/fuzz/crashers/TARGET/, where tests/synth/corrupt_inputs_test.cpp
-# replays it in every test run.
+# is written to tests/fuzz/crashers/TARGET/, where the unit suite replays it in every test run
+# (tests/synth/corrupt_inputs_test.cpp; bonn: tests/export/corrupt_bonn_test.cpp; environment:
+# tests/core/environment_fuzz_replay_test.cpp).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-targets=(scene package raw raw_part image_name bonn)
+targets=(scene package raw raw_part image_name bonn environment)
 if [ $# -ge 1 ]; then
   [[ " ${targets[*]} " == *" $1 "* ]] || { echo "fuzz.sh: unknown target '$1' (${targets[*]})" >&2; exit 2; }
   targets=("$1")

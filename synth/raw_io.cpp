@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/exr_header_check.h"
 #include "core/limits.h"
+#include "core/pixel_read.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -243,7 +244,7 @@ struct RawReader {
                        std::to_string(spec.height) + " x " + std::to_string(spec.nchannels) +
                        ", expected " + std::to_string(side) + " x " + std::to_string(side) + " x " +
                        std::to_string(channels));
-        if (!in.read_image(p, 0, 0, channels, OIIO::TypeDesc::FLOAT, mosaic.data()))
+        if (!readPixels(in, p, OIIO::TypeDesc::FLOAT, mosaic.data()))
             throw fail("cannot read part " + part + ": " + in.geterror());
         checkValues(part, p == 0, mosaic.data(), size_t(side) * side * channels);
         if (p == 0) {

@@ -34,8 +34,14 @@ target_sources(fuzz_raw_io PRIVATE ${btf_root}/synth/import_names.cpp
 # Writes the Bonn seeds with the project's own writer: make_bonn_seed FOLDER.
 add_executable(make_bonn_seed make_bonn_seed.cpp)
 target_link_libraries(make_bonn_seed PRIVATE fuzz_raw_io)
+# Writes the small raw and partial raw seeds: make_raw_seed RAW_FOLDER RAW_PART_FOLDER.
+add_executable(make_raw_seed make_raw_seed.cpp)
+target_link_libraries(make_raw_seed PRIVATE fuzz_raw_io)
+# Writes the environment-map seeds: make_environment_seed FOLDER.
+add_executable(make_environment_seed make_environment_seed.cpp)
+target_link_libraries(make_environment_seed PRIVATE fuzz_raw_io)
 
-foreach(target scene package raw raw_part image_name bonn)
+foreach(target scene package raw raw_part image_name bonn environment)
   add_executable(fuzz-${target} fuzz_${target}.cpp)
   target_include_directories(fuzz-${target} PRIVATE ${btf_root}/tests)
   target_link_libraries(fuzz-${target} PRIVATE fuzz_raw_io)

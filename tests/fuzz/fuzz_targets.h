@@ -5,6 +5,7 @@
 // replays every kept crasher (tests/synth/corrupt_inputs_test.cpp).
 #pragma once
 
+#include "core/environment.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/package.h"
@@ -18,10 +19,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -187,6 +190,42 @@ inline void bonn(const uint8_t* data, size_t size) {
         parseBonnBtf(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), "again.btf");
     if (serializeBonnBtf(again) != bytes)
         throw std::logic_error("an accepted Bonn BTF does not write and read back to itself");
+}
+
+// Whether every component of v is finite and >= 0.
+inline bool finiteLight(const glm::vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && v.x >= 0.0f &&
+           v.y >= 0.0f && v.z >= 0.0f;
+}
+
+// The environment-map reader (light.environment {"file": ...}, any format OpenImageIO reads):
+// a map it accepts must give finite light >= 0 wherever the renderer and the synthesizer use
+// it: irradiance, the per-direction weights, sampled directions and their densities.
+inline void environment(const uint8_t* data, size_t size) {
+    const fs::path file = writeInput(data, size, "env.exr");
+    std::optional<Environment> env;
+    try {
+        env = makeEnvironment({{"file", file.string()}}, workDir(), 0.25f);
+    } catch (const Error&) {
+        return;
+    }
+    if (!finiteLight(env->horizontalIrradiance()))
+        throw std::logic_error("an accepted environment map has non-finite irradiance");
+    for (const glm::vec3& e : directionIrradiance(*env))
+        if (!finiteLight(e))
+            throw std::logic_error("an accepted environment map has a non-finite direction weight");
+    for (int i = 0; i < 16; ++i) {
+        glm::vec3 w(0.0f);
+        const float pdf =
+            env->sample(glm::vec2((float(i % 4) + 0.5f) / 4.0f, float(i / 4) / 4.0f), &w);
+        if (!(std::isfinite(pdf) && pdf >= 0.0f))
+            throw std::logic_error("an accepted environment map samples a non-finite density");
+        if (pdf == 0.0f) continue;
+        // |w| = 1 up to float trigonometry, far inside 1e-3
+        if (!(std::abs(glm::length(w) - 1.0f) < 1e-3f && w.z >= 0.0f) ||
+            !finiteLight(env->radiance(w)) || !std::isfinite(env->pdf(w)))
+            throw std::logic_error("an accepted environment map samples a bad direction");
+    }
 }
 
 }  // namespace btf::fuzz
