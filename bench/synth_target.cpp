@@ -29,6 +29,7 @@
 #include "synth/trace.h"
 
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -101,6 +102,9 @@ ChildRun runSynth(const std::vector<std::string>& args) {
     Timer timer;
     const pid_t pid = fork();
     if (pid == 0) {
+        // Its stdout (--help's text) is not the benchmark's.
+        const int null = open("/dev/null", O_WRONLY);
+        if (null >= 0) dup2(null, STDOUT_FILENO);
         execv(argv[0], argv.data());
         _exit(127);
     }
