@@ -2,8 +2,8 @@
 // on (tests/fuzz/crashers/) and every seed (tests/fuzz/corpus/) replayed through the fuzz
 // targets' bodies (the Bonn target's in tests/export/corrupt_bonn_test.cpp, which links the
 // export library); then 500 packages (compact version 2, float version 1) and 500 raw BTFs
-// (whole and partial) with seeded random byte flips and truncations, each refused with one
-// line or read back valid, none allocating more at once than its file's size can justify
+// (whole and partial; BTF_CORRUPTION_VARIANTS per seed file instead of 250 where set) with
+// seeded random byte flips and truncations, each refused with one line or read back valid, none allocating more at once than its file's size can justify
 // (core/limits.h fileCanHold) beyond OpenImageIO's fixed conversion buffer.
 #include "core/limits.h"
 #include "fuzz/fuzz_targets.h"
@@ -113,6 +113,17 @@ Bytes corrupt(const Bytes& valid, std::mt19937_64& rng) {
     return bytes;
 }
 
+// Corrupted copies per seed file: 250, or BTF_CORRUPTION_VARIANTS (scripts/test.sh's sanitizer
+// subset sets fewer, and says why). The seeded sequence is the same, so fewer copies are the
+// first ones of the full run.
+int variantsPerSeed() {
+    const char* set = std::getenv("BTF_CORRUPTION_VARIANTS");
+    if (!set || !*set) return 250;
+    const int count = std::atoi(set);
+    EXPECT_GT(count, 0) << "BTF_CORRUPTION_VARIANTS=" << set;
+    return std::max(count, 1);
+}
+
 struct Outcome {
     int refused = 0, read = 0;
 };
@@ -149,31 +160,33 @@ Outcome corruptAndRead(const fs::path& seed, const fs::path& file, int count, ui
 
 TEST(Corruption, PackagesAreRefusedInOneLineOrReadValid) {
     const fs::path dir = test::tempDir("packages");
+    const int count = variantsPerSeed();
     Outcome total;
     uint64_t rng_seed = 1;
     for (const char* seed : {"compact_v2.btf.exr", "float_v1.btf.exr"}) {
         const Outcome o =
             corruptAndRead(test::sourcePath("tests/fuzz/corpus/package/") / seed, dir / "p.btf.exr",
-                           250, rng_seed++, [](const fs::path& f) { readPackage(f); });
+                           count, rng_seed++, [](const fs::path& f) { readPackage(f); });
         total.refused += o.refused;
         total.read += o.read;
     }
-    EXPECT_EQ(total.refused + total.read, 500);
-    EXPECT_GT(total.refused, 250);  // most corruptions must be noticed, not read as data
+    EXPECT_EQ(total.refused + total.read, 2 * count);
+    EXPECT_GT(total.refused, count);  // most corruptions must be noticed, not read as data
 }
 
 TEST(Corruption, RawBtfsAreRefusedInOneLineOrReadValid) {
     const fs::path dir = test::tempDir("raw");
     const fs::path corpus = test::sourcePath("tests/fuzz/corpus/");
-    const Outcome whole = corruptAndRead(corpus / "raw/raw_r8.exr", dir / "raw.exr", 250, 3,
+    const int count = variantsPerSeed();
+    const Outcome whole = corruptAndRead(corpus / "raw/raw_r8.exr", dir / "raw.exr", count, 3,
                                          [](const fs::path& f) { readRawBtf(f); });
-    const Outcome part = corruptAndRead(corpus / "raw_part/part_0_of_81.exr", dir / "part.exr", 250,
-                                        4, [](const fs::path& f) {
+    const Outcome part = corruptAndRead(corpus / "raw_part/part_0_of_81.exr", dir / "part.exr",
+                                        count, 4, [](const fs::path& f) {
                                             RawBtf raw;
                                             readRawPart(f, raw);
                                         });
-    EXPECT_EQ(whole.refused + whole.read + part.refused + part.read, 500);
-    EXPECT_GT(whole.refused + part.refused, 250);
+    EXPECT_EQ(whole.refused + whole.read + part.refused + part.read, 2 * count);
+    EXPECT_GT(whole.refused + part.refused, count);
 }
 
 // The first part's data window in an EXR file's bytes set to (0, 0) - (side - 1, side - 1):
