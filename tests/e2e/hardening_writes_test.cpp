@@ -164,11 +164,38 @@ std::string wholeOrAbsent(const Output& output) {
 // folder that holds files, while the other writers replace their files.
 enum class Fresh { EveryOther, Always };
 
+// Spread: kills at pseudo-random times over the run. Writes: every other kill waits for a new
+// temporary and lands up to 0.1 ms after seeing it, for a run whose writes take about a
+// millisecond at its very end.
+enum class Aim { Spread, Writes };
+
+// Whether `dir` holds a temporary that is not in `before` (one a killed run left stays until
+// the next write of its target).
+bool newTemporary(const fs::path& dir, const std::vector<std::string>& before) {
+    for (const std::string& t : temporaries(dir))
+        if (std::find(before.begin(), before.end(), t) == before.end()) return true;
+    return false;
+}
+
+// Waits until `pid` has made a temporary in `dir` or ended (at most `limit` seconds).
+void awaitTemporary(pid_t pid, const fs::path& dir, const std::vector<std::string>& before,
+                    double limit) {
+    const auto t0 = Clock::now();
+    while (!newTemporary(dir, before) &&
+           std::chrono::duration<double>(Clock::now() - t0).count() < limit) {
+        siginfo_t info{};  // ended: waitid fills it without reaping, so finish() still can
+        if (waitid(P_PID, id_t(pid), &info, WEXITED | WNOHANG | WNOWAIT) != 0 || info.si_pid)
+            return;
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+}
+
 // Kills `args` at `kills` pseudo-random times, every outputs whole or absent after each; then
 // one uninterrupted run, which must leave every output whole and no temporary behind.
-// Returns how many kills left a temporary (landed while a file was being written).
+// Returns how many kills left a new temporary (landed while a file was being written).
 int killRepeatedly(const std::vector<std::string>& args, std::vector<Output> outputs,
-                   const fs::path& dir, int kills, uint32_t seed, Fresh fresh = Fresh::EveryOther) {
+                   const fs::path& dir, int kills, uint32_t seed, Fresh fresh = Fresh::EveryOther,
+                   Aim aim = Aim::Spread) {
     const fs::path log = dir / "log.txt";
     const auto t0 = Clock::now();
     EXPECT_EQ(finish(start(args, log)), 0) << slurp(log);
@@ -184,17 +211,24 @@ int killRepeatedly(const std::vector<std::string>& args, std::vector<Output> out
     // Most of a run is before its writes, which come last: kills spread over the whole run
     // but weighted toward its end.
     std::uniform_real_distribution<double> when(0.2 * seconds, 1.1 * seconds);
+    std::uniform_real_distribution<double> after(0.0, 0.0001);
     int mid_write = 0;
     for (int k = 0; k < kills; ++k) {
         // every other kill hits a first write rather than an overwrite
         if (k % 2 || fresh == Fresh::Always)
             for (const Output& o : outputs) fs::remove_all(o.path);
+        const std::vector<std::string> before = temporaries(dir);
         const pid_t pid = start(args, log);
-        std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+        if (aim == Aim::Writes && k % 2) {
+            awaitTemporary(pid, dir, before, 2 * seconds);
+            std::this_thread::sleep_for(std::chrono::duration<double>(after(rng)));
+        } else {
+            std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+        }
         kill(pid, SIGKILL);
         finish(pid);
         for (const Output& o : outputs) EXPECT_EQ(wholeOrAbsent(o), "") << "kill " << k;
-        if (!temporaries(dir).empty()) ++mid_write;
+        if (newTemporary(dir, before)) ++mid_write;
     }
     if (fresh == Fresh::Always)
         for (const Output& o : outputs) fs::remove_all(o.path);
@@ -329,7 +363,10 @@ TEST_F(KillExport, BonnFileAndStatsAreWholeOrAbsent) {
     const std::vector<std::string> args{
         export_,   input(dir, false),        "--format", "bonn", "-o", outputs[0].path.string(),
         "--stats", outputs[1].path.string(), "-q"};
-    RecordProperty("kills_mid_write", killRepeatedly(args, outputs, out, 20, 8));
+    // The factorization is most of the run and the file is written in its last milliseconds:
+    // half the kills aim at the writes, or few would land while a file is open.
+    RecordProperty("kills_mid_write",
+                   killRepeatedly(args, outputs, out, 20, 8, Fresh::EveryOther, Aim::Writes));
 }
 
 // Bytes and modification time of a file, to see that a failed run left it alone.
