@@ -27,6 +27,7 @@ struct Context {
     const std::vector<float>& coverage;  // true coverage pyramids of all views
     BorderMode border;
     int views;  // n: the direction set's count; level matrices have n x n columns
+    const CoverageFit& fit;
     // Coverage of level k in view v (s_k^2 values).
     const float* cover(int view, int level) const {
         return &coverage[size_t(view) * shape.total + shape.offset(level)];
@@ -122,31 +123,57 @@ WeightedEntries collectWeightedEntries(const Eigen::MatrixXf& x, const Context& 
     return entries;
 }
 
+// The listed entries' part of the fit's objective: sum (x' - W E^T)^2 of the matrix x' the
+// PCA saw, and sum c (x - W E^T)^2 of the data (see weightedObjective).
+struct EntrySums {
+    double seen = 0.0, weighted = 0.0;
+};
+
 // One step of the weighted fit (expectation-maximisation for weighted low-rank
 // approximation, Srebro and Jaakkola 2003): every listed entry becomes w x + (1 - w) W E^T,
 // its data where it is fully trusted and the current fit where it is not at all. Without a
-// fit (nullptr), the listed entries get their original values back.
-void blendWeightedEntries(Eigen::MatrixXf& x, const WeightedEntries& entries,
-                          const PcaResult* pca) {
+// fit (nullptr), the listed entries get their original values back. Returns the entries'
+// sums for the fit it blended in, taken before the entries change.
+EntrySums blendWeightedEntries(Eigen::MatrixXf& x, const WeightedEntries& entries,
+                               const PcaResult* pca) {
     const int views = int(entries.views.size());
+    std::vector<EntrySums> sums(static_cast<size_t>(views));
     tbb::parallel_for(0, views, [&](int view) {
         const WeightedEntries::View& v = entries.views[size_t(view)];
         if (v.rows.empty()) return;
-        const Eigen::Index n = Eigen::Index(v.rows.size());
+        const Eigen::Index n = Eigen::Index(v.rows.size()), first = Eigen::Index(view) * views;
         Eigen::MatrixXf value = v.data;
         if (pca && pca->components() > 0) {
             Eigen::MatrixXf w(n, pca->components());
             for (Eigen::Index r = 0; r < n; ++r) w.row(r) = pca->weights.row(v.rows[size_t(r)]);
-            const Eigen::MatrixXf rec =
-                w * pca->eigen.middleRows(Eigen::Index(view) * views, views).transpose();
+            const Eigen::MatrixXf rec = w * pca->eigen.middleRows(first, views).transpose();
+            EntrySums& e = sums[size_t(view)];
             for (Eigen::Index r = 0; r < n; ++r) {
                 const float a = v.weights[size_t(r)];
+                const auto seen = x.row(v.rows[size_t(r)]).segment(first, views);
+                e.seen += (seen - rec.row(r)).cast<double>().squaredNorm();
+                e.weighted += double(a) * (v.data.row(r) - rec.row(r)).cast<double>().squaredNorm();
                 value.row(r) = a * v.data.row(r) + (1.0f - a) * rec.row(r);
             }
         }
         for (Eigen::Index r = 0; r < n; ++r)
-            x.row(v.rows[size_t(r)]).segment(Eigen::Index(view) * views, views) = value.row(r);
+            x.row(v.rows[size_t(r)]).segment(first, views) = value.row(r);
     });
+    EntrySums total;
+    for (const EntrySums& e : sums) {
+        total.seen += e.seen;
+        total.weighted += e.weighted;
+    }
+    return total;
+}
+
+// The fit's objective, sum over entries of c (x - W E^T)^2 (compress.h, "Coverage
+// weighting"), unnormalised. W = X' E with E orthonormal makes the PCA's own residual
+// ||X' - W E^T||^2 = ||X'||^2 - ||W||^2 (X' the matrix it saw); on the fully trusted entries
+// X' is the data, so only the listed entries need their terms swapped.
+double weightedObjective(const PcaResult& pca, const EntrySums& listed) {
+    const double residual = pca.energy - pca.weights.cast<double>().squaredNorm();
+    return residual - listed.seen + listed.weighted;
 }
 
 // Mean squared residual of x - W E^T over covered entries, plain and coverage-weighted
@@ -203,7 +230,13 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
     stats.passes = entries.empty() ? 1 : impute ? settings.impute_passes : kCoverageWeightPasses;
     PcaOptions options;
     options.components = settings.components[channel];
+    if (!entries.empty() && !impute) {  // impute-N runs its N passes, each refined fully
+        stats.passes = ctx.fit.max_passes;
+        options.warm_tolerance = ctx.fit.warm_tolerance;
+        options.warm_max_steps = ctx.fit.warm_steps;
+    }
     PcaResult pca;
+    double objective = 0.0;
     for (int pass = 0; pass < stats.passes; ++pass) {
         // Passes 2..N redo the PCA of a matrix that changed only on the weighted entries: they
         // refine the previous pass's subspace (pca.h, "Warm start").
@@ -211,7 +244,18 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
         PcaResult next = truncatedPca(x, options);
         pca = std::move(next);
         stats.products += pca.matrix_products;
-        if (pass + 1 < stats.passes && pca.components() > 0) blendWeightedEntries(x, entries, &pca);
+        if (stats.passes == 1 || pca.components() == 0) {
+            stats.passes = pass + 1;
+            break;
+        }
+        const double previous = objective;
+        objective = weightedObjective(pca, blendWeightedEntries(x, entries, &pca));
+        // Black / average stop once a pass gains too little (a cap, not a count, for them).
+        if (!impute && pass > 0 && ctx.fit.tolerance >= 0.0 &&
+            !(previous - objective > ctx.fit.tolerance * objective)) {
+            stats.passes = pass + 1;
+            break;
+        }
     }
     // The residuals (stats, closed loop) are of the data, not of the blended matrix.
     if (stats.passes > 1) blendWeightedEntries(x, entries, nullptr);
@@ -479,7 +523,7 @@ CompressedBtf emptyCompressed(const RawBtf& raw, const BtfSettings& settings) {
 // compressBtf, or with `consume` (the same object as raw) compressConsumingRaw: its RGB is
 // taken over after the checks, and the error pass, which needs it, is left out.
 CompressedBtf compressFlow(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats,
-                           RawBtf* consume) {
+                           const CoverageFit& coverage_fit, RawBtf* consume) {
     Timer total;
     validate(raw, settings);
     CompressedBtf out = emptyCompressed(raw, settings);
@@ -489,7 +533,7 @@ CompressedBtf compressFlow(const RawBtf& raw, const BtfSettings& settings, Compr
     Timer filter_timer;
     const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
     double seconds_filter = filter_timer.seconds(), seconds_pca = 0.0;
-    const Context ctx{shape, coverage, settings.border, raw.count()};
+    const Context ctx{shape, coverage, settings.border, raw.count(), coverage_fit};
     std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
     Progress progress("compress", size_t(levels) * 3);
     std::optional<ConsumedRaw> consumed;
@@ -528,12 +572,14 @@ CompressedBtf compressFlow(const RawBtf& raw, const BtfSettings& settings, Compr
 
 }  // namespace
 
-CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
-    return compressFlow(raw, settings, stats, nullptr);
+CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings, CompressStats* stats,
+                          const CoverageFit& coverage_fit) {
+    return compressFlow(raw, settings, stats, coverage_fit, nullptr);
 }
 
-CompressedBtf compressConsumingRaw(RawBtf& raw, const BtfSettings& settings, CompressStats* stats) {
-    return compressFlow(raw, settings, stats, &raw);
+CompressedBtf compressConsumingRaw(RawBtf& raw, const BtfSettings& settings, CompressStats* stats,
+                                   const CoverageFit& coverage_fit) {
+    return compressFlow(raw, settings, stats, coverage_fit, &raw);
 }
 
 void reconstructYCbCr(const CompressedBtf& btf, int view, int light, float* out, int finest_level,

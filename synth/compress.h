@@ -19,17 +19,21 @@
 // silhouette or at the empty border of a non-tiled surface counts for what it covers, not as
 // much as an interior one. The plain PCA spends its components on those texels, which carry
 // most of a coarse level's error (README "Deviations" and the evaluation report measure
-// both). The weighted fit has no closed form; it runs
-// kCoverageWeightPasses passes of EM for weighted low-rank approximation (Srebro and
-// Jaakkola 2003): each pass sets every partly trusted entry to
+// both). The weighted fit has no closed form; it runs passes of EM for weighted low-rank
+// approximation (Srebro and Jaakkola 2003): each pass sets every partly trusted entry to
 // c x + (1 - c) W E^T from the previous pass and redoes the PCA; the data go back into the
 // matrix before the residual is taken. Empty entries are part of the data with black and
 // average (the thesis's modes: the filling is what the PCA sees) and weight 0 with impute,
-// whose N passes are this same iteration (impute-N runs N passes, the others
-// kCoverageWeightPasses). A level with every texel fully covered in every view (a tiled
-// surface) has nothing to weight: one pass. Passes 2..N start from the previous pass's
-// subspace (synth/pca.h, PcaMethod::WarmStart), which they barely turn, so they cost less
-// than cold solves at the same weighted errors (bench-stage2 runs both). Only
+// whose N passes are this same iteration (impute-N runs N passes). With black and average the
+// passes stop once one lowers the objective by less than kCoverageWeightTolerance of it, or
+// after kCoverageWeightPasses; the objective costs no pass over the matrix (the PCA's residual
+// is its energy less that of the weights, and only the weighted entries' terms differ). A
+// level with every texel fully covered in every view (a tiled surface) has nothing to weight:
+// one pass. Passes 2..N start from the previous pass's subspace (synth/pca.h,
+// PcaMethod::WarmStart) and take kCoverageWeightSteps block Krylov steps of it, not a
+// converged solve: the step cannot lose captured energy, so the pass stays a descent step of
+// the EM, and the next pass goes on from where it stopped (bench-stage2 --compare runs the
+// fully refined passes beside them). Only
 // the originals of the weighted entries are kept aside, not a second matrix (with the
 // average border at 1 spp level 0 has none and runs one pass; with impute the empty
 // entries are kept too).
@@ -58,6 +62,7 @@
 
 #include "core/package.h"
 #include "core/scene.h"
+#include "synth/pca.h"
 #include "synth/raw_btf.h"
 
 #include <Eigen/Core>
@@ -70,11 +75,27 @@
 
 namespace btf {
 
-// PCA passes of the coverage-weighted fit with border black or average (see above). Measured
-// on traced stones (R 64, 16/4/4, Y, fully covered texels of level 2): 1 pass (the plain
-// PCA) 7.62e-4, 2 passes 7.03e-4, 4 passes 6.61e-4, 8 passes 6.26e-4; the first passes
-// gain most, and each costs one PCA.
+// The coverage-weighted fit with border black or average (see above). A cap on its passes:
+// the first passes gain most (traced stones, R 64, Y, fully covered texels of level 2: 1 pass
+// 7.62e-4, 2 passes 7.03e-4, 4 passes 6.61e-4, 8 passes 6.26e-4).
 inline constexpr int kCoverageWeightPasses = 4;
+// The gain, relative to the objective, below which the passes stop: a tenth of the spread of
+// the luminance weighted errors between two Monte Carlo seeds of one scene; ten times more
+// let the chroma image errors rise above the fixed passes' (bench-stage2 --compare).
+inline constexpr double kCoverageWeightTolerance = 1e-3;
+// Block Krylov steps per warm pass: one gives the package errors of fully refined passes
+// (within the seed-to-seed spread) at a fraction of the products.
+inline constexpr int kCoverageWeightSteps = 1;
+
+// How the coverage-weighted passes run (see "Coverage weighting"): the defaults are the
+// stage's; bench-stage2 --compare runs other choices beside them on the same raw BTF.
+struct CoverageFit {
+    int max_passes = kCoverageWeightPasses;       // with border black / average
+    int warm_steps = kCoverageWeightSteps;        // block Krylov steps per warm pass, cap
+    double warm_tolerance = kWarmStartTolerance;  // ends a pass's steps before the cap
+    // Stop when a pass lowers the objective by less than this, relative; negative: never.
+    double tolerance = kCoverageWeightTolerance;
+};
 
 struct ChannelBasis {
     Eigen::MatrixXf eigen;    // 6561 x k: column j = eigen-ABRDF j, row = view * 81 + light
@@ -143,7 +164,7 @@ struct CompressStats {
 // the raw BTF). Throws Error for an inconsistent raw BTF (sizes, a non-finite value, a mask
 // outside [0, 1]). The settings must lie within core/limits.h (the scene reader checks them).
 CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings,
-                          CompressStats* stats = nullptr);
+                          CompressStats* stats = nullptr, const CoverageFit& coverage_fit = {});
 
 // compressBtf where the raw BTF is not needed afterwards: its RGB is taken over (raw.rgb is
 // left empty; mask, resolution and directions stay) so that each channel's level-0 matrix is
@@ -151,7 +172,8 @@ CompressedBtf compressBtf(const RawBtf& raw, const BtfSettings& settings,
 // bit for bit. Stats get everything but the reconstruction errors, which need the raw BTF
 // (image_mse, rgb_mse and covered_fraction stay 0).
 CompressedBtf compressConsumingRaw(RawBtf& raw, const BtfSettings& settings,
-                                   CompressStats* stats = nullptr);
+                                   CompressStats* stats = nullptr,
+                                   const CoverageFit& coverage_fit = {});
 
 // The compressed BTF's reconstruction of image (view, light) at level 0 in YCbCr, levels
 // finest_level .. L-1: out[(y * R + x) * 3 + c]. With fitted_mean the fit replaces mu.

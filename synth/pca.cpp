@@ -238,8 +238,9 @@ Eigen::MatrixXd orthonormalComplement(const Eigen::MatrixXd& q, const Eigen::Mat
 // the leading n eigenvectors of A by block Krylov steps (pca.h, "Warm start"). vectors:
 // m x n; values: their Ritz values, descending; half: H of the vectors (X^T U in pixel
 // space: the unnormalised eigen-ABRDFs).
-void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, Eigen::MatrixXd& vectors,
-                    Eigen::VectorXd& values, Eigen::MatrixXd& half, long& products, int& steps) {
+void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, const PcaOptions& options,
+                    Eigen::MatrixXd& vectors, Eigen::VectorXd& values, Eigen::MatrixXd& half,
+                    long& products, int& steps) {
     BlockOperator op(data);
     const Index n = start.cols();
     Eigen::MatrixXd q = orthonormalize(start), aq, tq;
@@ -272,7 +273,7 @@ void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, Eigen::
         tq = h_basis * rot;
     };
     rayleighRitz(q, aq, tq);  // orders the start
-    for (steps = 0; steps < kWarmStartMaxSteps; ++steps) {
+    for (steps = 0; steps < options.warm_max_steps; ++steps) {
         // The residual of the Ritz pairs, A Q - Q Theta, is A Q outside span(Q).
         const Eigen::MatrixXd y = orthonormalComplement(q, aq);
         if (y.cols() == 0) break;  // span(Q) is invariant: exact
@@ -285,7 +286,7 @@ void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, Eigen::
         a_basis << aq, ay;
         h_basis << tq, ty;
         rayleighRitz(basis, a_basis, h_basis);
-        if (!(turned > kWarmStartTolerance)) {
+        if (!(turned > options.warm_tolerance)) {
             ++steps;
             break;
         }
@@ -403,7 +404,7 @@ bool solveEigen(const MatrixRef& data, PcaMethod method, int wanted, const PcaOp
         const PcaResult* warm = options.warm_start;
         const Eigen::MatrixXd start = pixel_space ? warm->weights.leftCols(wanted).cast<double>()
                                                   : warm->eigen.leftCols(wanted).cast<double>();
-        warmStartEigen(data, start, vectors, values, half, result.matrix_products,
+        warmStartEigen(data, start, options, vectors, values, half, result.matrix_products,
                        result.warm_steps);
         result.data_passes = 1 + result.warm_steps;  // the start's product, then one per step
         return true;

@@ -33,7 +33,8 @@
 // previous Q; Ky Fan), so an EM pass stays a descent step however early it stops. It stops
 // when a step turns the wanted subspace by less than kWarmStartTolerance (the next pass's
 // fill values move with the subspace, to first order: an energy test would stop far too
-// early, energy being second order in the angle), or after kWarmStartMaxSteps. Auto takes
+// early, energy being second order in the angle), or after PcaOptions::warm_max_steps
+// (kWarmStartMaxSteps unless told; compress.cpp's EM passes take fewer). Auto takes
 // it over the matrix-free solver, and over the dense one where the Gram matrix costs more
 // than kWarmStartDenseRatio blocks (min(P, D) >= that many block widths). Without a usable
 // previous result (other shape, fewer components than asked for, no room for span[Q, Y]) the
@@ -87,6 +88,10 @@ struct PcaOptions {
     // A result of the PCA of a nearby matrix of the same shape (see "Warm start"); must stay
     // alive during the call. nullptr: a cold start.
     const PcaResult* warm_start = nullptr;
+    // The warm start's stopping rule (see "Warm start"): the turn that ends it and its cap on
+    // block Krylov steps (>= 1).
+    double warm_tolerance = kWarmStartTolerance;
+    int warm_max_steps = kWarmStartMaxSteps;
 };
 
 struct PcaResult {

@@ -147,7 +147,9 @@ TEST_F(Compress, PartlyCoveredTexelsCountByTheirCoverage) {
     }
     ASSERT_GT(partial, 0.0) << "the test BTF has no partly covered texel";
     const LevelChannelStats& level = stats.levels[size_t(top) * 3];
-    EXPECT_EQ(level.passes, kCoverageWeightPasses);
+    // Passes that ran: at least one EM pass after the plain PCA, at most the cap.
+    EXPECT_GE(level.passes, 2);
+    EXPECT_LE(level.passes, kCoverageWeightPasses);
     // The plain PCA is the first pass and no EM pass raises the weighted error, so the
     // weighted fit can only gain; measured 0.945 of the plain PCA's here. The solvers agree
     // to 1e-9 relative, so 0.98 keeps clear of their noise while a compressor that ignores
@@ -245,4 +247,64 @@ TEST_F(Compress, AllEmptyViewsStayFinite) {
         for (float m : btf.mean) EXPECT_EQ(m, 0.0f);
         EXPECT_EQ(btf.componentSlots(), (std::array<int, 3>{0, 0, 0}));
     }
+}
+
+namespace {
+
+// The level-channels whose matrix has weighted entries (the ones that run EM passes): those
+// that ran more than one pass under a fit that never stops early.
+std::vector<size_t> weightedLevels(const CompressStats& never_stopping) {
+    std::vector<size_t> out;
+    for (size_t i = 0; i < never_stopping.levels.size(); ++i)
+        if (never_stopping.levels[i].passes > 1) out.push_back(i);
+    return out;
+}
+
+}  // namespace
+
+TEST_F(Compress, CoveragePassesStopOnceTheyGainLittle) {
+    // The convergence test of the coverage-weighted passes (compress.h, "Coverage weighting")
+    // on a block with empty corners; `passes` is the number that ran.
+    const RawBtf raw = syntheticSurfaceBtf(16, 0.15f, 5);
+    const BtfSettings s = settings({4, 1, 1});
+    CoverageFit never;  // the fixed count, each pass refined fully
+    never.tolerance = -1.0;
+    never.warm_steps = kWarmStartMaxSteps;
+    CompressStats fixed;
+    compressBtf(raw, s, &fixed, never);
+    const std::vector<size_t> weighted = weightedLevels(fixed);
+    ASSERT_FALSE(weighted.empty()) << "no level has partly covered texels";
+    for (size_t i : weighted) EXPECT_EQ(fixed.levels[i].passes, kCoverageWeightPasses);
+    // EM never raises the objective, so with tolerance 0 only a pass that gains nothing
+    // stops; every weighted level here gains on each pass (a wrong objective stops early).
+    CoverageFit zero = never;
+    zero.tolerance = 0.0;
+    CompressStats all;
+    compressBtf(raw, s, &all, zero);
+    for (size_t i : weighted) EXPECT_EQ(all.levels[i].passes, kCoverageWeightPasses) << i;
+    // No pass gains the whole objective: the first test, after pass 2, stops every level.
+    CoverageFit impossible = never;
+    impossible.tolerance = 1.0;
+    CompressStats two;
+    compressBtf(raw, s, &two, impossible);
+    for (size_t i : weighted) EXPECT_EQ(two.levels[i].passes, 2) << i;
+    // The stage's defaults (stop at kCoverageWeightTolerance, one Krylov step per pass) against
+    // the fully refined fixed passes.
+    CompressStats fast;
+    compressBtf(raw, s, &fast);
+    long fast_products = 0, fixed_products = 0;
+    for (size_t i = 0; i < fast.levels.size(); ++i) {
+        fast_products += fast.levels[i].products;
+        fixed_products += fixed.levels[i].products;
+        EXPECT_LE(fast.levels[i].passes, kCoverageWeightPasses);
+    }
+    EXPECT_LT(fast_products, fixed_products);
+    // Measured 3e-5 relative apart (the defaults lower). 1e-3 is a tenth of the seed-to-seed
+    // spread of traced stones' RGB error, and the plain PCA, without the passes, misses it.
+    EXPECT_NEAR(fast.rgb_mse, fixed.rgb_mse, 1e-3 * fixed.rgb_mse);
+    CoverageFit plain_fit;
+    plain_fit.max_passes = 1;
+    CompressStats plain;
+    compressBtf(raw, s, &plain, plain_fit);
+    EXPECT_GT(plain.rgb_mse, (1.0 + 1e-3) * fixed.rgb_mse);  // measured 1.0037
 }

@@ -292,6 +292,38 @@ TEST(Pca, WarmStartDoesNotDependOnThreadCount) {
     EXPECT_TRUE(one.weights == two.weights);
 }
 
+TEST(Pca, WarmStartStepCapIsHonouredAndLosesNoEnergy) {
+    // A partial refinement (compress.cpp's EM passes take one step) is still a descent step:
+    // its subspace captures at least the start's energy of the new matrix (Ky Fan), and no
+    // more than the fully refined one.
+    const Eigen::MatrixXf x = spectrumMatrix(500, 700, 40, 0.9, 16);
+    Eigen::MatrixXf y = x;
+    y.topRows(40) *= 1.8f;  // a nearby matrix, its leading subspace turned
+    PcaOptions options;
+    options.components = 6;
+    options.method = PcaMethod::MatrixFree;
+    const PcaResult start = truncatedPca(x, options);
+    options.warm_start = &start;
+    const PcaResult full = truncatedPca(y, options);
+    options.warm_max_steps = 1;
+    const PcaResult one = truncatedPca(y, options);
+    ASSERT_EQ(one.method, PcaMethod::WarmStart);
+    ASSERT_GT(full.warm_steps, 1);  // else the cap was not tested
+    EXPECT_EQ(one.warm_steps, 1);
+    EXPECT_EQ(one.data_passes, 2);  // the start's product and one step
+    // Energy of y in the start's pixel-space subspace (orthonormalised weights).
+    const Eigen::MatrixXd u =
+        Eigen::HouseholderQR<Eigen::MatrixXd>(start.weights.cast<double>()).householderQ() *
+        Eigen::MatrixXd::Identity(500, 6);
+    const double before = (y.cast<double>().transpose() * u).squaredNorm();
+    const auto captured = [&](const PcaResult& r) {
+        return r.weights.cast<double>().squaredNorm();
+    };
+    // Float weights carry 1e-7 relative rounding; the step gains far more than that here.
+    EXPECT_GT(captured(one), before * (1.0 + 1e-5));
+    EXPECT_LE(captured(one), captured(full) * (1.0 + 1e-6));
+}
+
 namespace btf {
 namespace {
 
