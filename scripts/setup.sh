@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config ninja-build
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools
   libeigen3-dev libspectra-dev
