@@ -65,16 +65,17 @@ endif()
 
 # The evaluation report's quick mode (scripts/report/report.py --small): every section runs
 # its sweep at tiny sizes and the page is checked (every picture it shows is a PNG, no table
-# holds nan or inf), so the report command cannot rot.
+# holds nan or inf), so the report command cannot rot. Its sweeps run the benchmark programs,
+# so it is registered only where they are built (not in the sanitizer build).
 find_program(BTF_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(BTF_GNUPLOT gnuplot)
-if(TARGET btf_runtime AND BTF_PYTHON3 AND BTF_GNUPLOT)
+if(TARGET btf_runtime AND BTF_BUILD_BENCH AND BTF_PYTHON3 AND BTF_GNUPLOT)
   add_test(NAME Report.SmallModeRuns
            COMMAND ${BTF_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/report/report.py --small --threads 1
                    --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
                    --out ${CMAKE_BINARY_DIR}/test-tmp/report/out
                    --results ${CMAKE_BINARY_DIR}/test-tmp/report/results)
   set_tests_properties(Report.SmallModeRuns PROPERTIES LABELS e2e TIMEOUT 300)
-elseif(TARGET btf_runtime)
+elseif(TARGET btf_runtime AND BTF_BUILD_BENCH)
   message(WARNING "python3 or gnuplot missing: the report test is not registered (scripts/setup.sh installs them)")
 endif()
