@@ -28,11 +28,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace btf;
 
-std::string readAll(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 TEST(EnvironmentFuzzReplay, EveryKeptInputAndSeedIsRefusedOrLightsFinitely) {
     int replayed = 0;
     for (const char* folder :
@@ -41,7 +36,7 @@ TEST(EnvironmentFuzzReplay, EveryKeptInputAndSeedIsRefusedOrLightsFinitely) {
         if (!fs::is_directory(dir)) continue;
         for (const auto& entry : fs::directory_iterator(dir)) {
             SCOPED_TRACE(entry.path().string());
-            const std::string input = readAll(entry.path());
+            const std::string input = test::readFile(entry.path());
             EXPECT_NO_THROW(
                 fuzz::environment(reinterpret_cast<const uint8_t*>(input.data()), input.size()));
             ++replayed;

@@ -20,11 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace btf;
 
-std::string readAll(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 void writeAll(const fs::path& path, const std::string& bytes) {
     std::ofstream(path, std::ios::binary | std::ios::trunc)
         .write(bytes.data(), std::streamsize(bytes.size()));
@@ -48,7 +43,7 @@ TEST(ExrAttributeSize, TheSeedPasses) {
 
 TEST(ExrAttributeSize, ASizeThatDisagreesWithItsTypeIsRefused) {
     const fs::path dir = test::tempDir("exr_attribute_size");
-    const std::string seed = readAll(test::sourcePath(kSeed.string()));
+    const std::string seed = test::readFile(test::sourcePath(kSeed.string()));
     // A channel list, a fixed-size box and int, each claiming more or fewer bytes than it holds.
     const std::pair<std::string, int32_t> cases[] = {{std::string("channels\0chlist\0", 16), 18},
                                                      {std::string("channels\0chlist\0", 16), -1},

@@ -83,11 +83,6 @@ int finish(pid_t pid) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-std::string slurp(const fs::path& file) {
-    std::ifstream in(file);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // Files in `dir` (recursively) whose names start with '.': core/atomic_file.h's temporaries.
 std::vector<std::string> temporaries(const fs::path& dir) {
     std::vector<std::string> found;
@@ -99,18 +94,18 @@ std::vector<std::string> temporaries(const fs::path& dir) {
 // Every file under `root` (itself when a file) by its path relative to `root`, with its bytes.
 std::map<std::string, std::string> filesUnder(const fs::path& root) {
     std::map<std::string, std::string> files;
-    if (fs::is_regular_file(root)) files[""] = slurp(root);
+    if (fs::is_regular_file(root)) files[""] = test::readFile(root);
     if (fs::is_directory(root))
         for (const auto& entry : fs::recursive_directory_iterator(root))
             if (entry.is_regular_file())
-                files[fs::relative(entry.path(), root).string()] = slurp(entry.path());
+                files[fs::relative(entry.path(), root).string()] = test::readFile(entry.path());
     return files;
 }
 
 // "" when `zip` ends in an end-of-central-directory record (no comment) whose directory
 // ends where the record starts, with as many entries as `reference` and of its size.
 std::string zipWhole(const fs::path& zip, const fs::path& reference) {
-    const std::string bytes = slurp(zip), ref = slurp(reference);
+    const std::string bytes = test::readFile(zip), ref = test::readFile(reference);
     if (bytes.size() != ref.size() || bytes.size() < 22)
         return std::to_string(bytes.size()) + " bytes, " + std::to_string(ref.size()) + " whole";
     auto at = [](const std::string& b, size_t offset, int width) {  // little-endian
@@ -198,7 +193,7 @@ int killRepeatedly(const std::vector<std::string>& args, std::vector<Output> out
                    Aim aim = Aim::Spread) {
     const fs::path log = dir / "log.txt";
     const auto t0 = Clock::now();
-    EXPECT_EQ(finish(start(args, log)), 0) << slurp(log);
+    EXPECT_EQ(finish(start(args, log)), 0) << test::readFile(log);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const fs::path references = dir / "reference";
     for (Output& o : outputs) {
@@ -232,7 +227,7 @@ int killRepeatedly(const std::vector<std::string>& args, std::vector<Output> out
     }
     if (fresh == Fresh::Always)
         for (const Output& o : outputs) fs::remove_all(o.path);
-    EXPECT_EQ(finish(start(args, log)), 0) << slurp(log);
+    EXPECT_EQ(finish(start(args, log)), 0) << test::readFile(log);
     for (const Output& o : outputs) {
         EXPECT_TRUE(fs::exists(o.path)) << o.path;
         EXPECT_EQ(wholeOrAbsent(o), "");
@@ -277,7 +272,7 @@ TEST_F(KillNine, MergeIsWholeOrAbsent) {
         const std::string part = (parts / ("part" + std::to_string(i) + ".exr")).string();
         const auto slice = with(
             {synth_, kPlane, "--views", std::to_string(i) + "/2", "--raw-out", part, "-q"}, kTiny);
-        ASSERT_EQ(finish(start(slice, dir / "slice.txt")), 0) << slurp(dir / "slice.txt");
+        ASSERT_EQ(finish(start(slice, dir / "slice.txt")), 0) << test::readFile(dir / "slice.txt");
         merge.push_back(part);
     }
     const fs::path out = dir / "out";
@@ -332,7 +327,7 @@ protected:
         const fs::path file = dir / (raw ? "in.exr" : "in.btf.exr");
         const auto args =
             with({synth_, kPlane, raw ? "--raw-out" : "-o", file.string(), "-q"}, kTiny);
-        EXPECT_EQ(finish(start(args, dir / "input.txt")), 0) << slurp(dir / "input.txt");
+        EXPECT_EQ(finish(start(args, dir / "input.txt")), 0) << test::readFile(dir / "input.txt");
         return file.string();
     }
     std::string export_;
@@ -371,7 +366,8 @@ TEST_F(KillExport, BonnFileAndStatsAreWholeOrAbsent) {
 
 // Bytes and modification time of a file, to see that a failed run left it alone.
 std::string fingerprint(const fs::path& file) {
-    return slurp(file) + "@" + std::to_string(fs::last_write_time(file).time_since_epoch().count());
+    return test::readFile(file) + "@" +
+           std::to_string(fs::last_write_time(file).time_since_epoch().count());
 }
 
 // A run that cannot write its output: one line on stderr naming it, exit 1, no file under
@@ -381,8 +377,8 @@ void expectRefusedWrite(const std::vector<std::string>& args, const fs::path& ta
                         const fs::path& dir, rlim_t file_limit) {
     const fs::path log = dir.parent_path() / "refused.txt";  // outside a full disk
     fs::remove(target);
-    EXPECT_EQ(finish(start(args, log, file_limit)), 1) << slurp(log);
-    const std::string err = slurp(log);
+    EXPECT_EQ(finish(start(args, log, file_limit)), 1) << test::readFile(log);
+    const std::string err = test::readFile(log);
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
     EXPECT_NE(err.find(target.string()), std::string::npos) << err;
     EXPECT_FALSE(fs::exists(target));
@@ -399,7 +395,7 @@ TEST_F(KillNine, AFileSizeLimitFailsInOneLineAndKeepsTheEarlierFile) {
     expectRefusedWrite(make, package, dir, limit);
     expectRefusedWrite(make_raw, raw, dir, limit);
     // An earlier package stays as it was when a later run cannot write.
-    ASSERT_EQ(finish(start(make, dir / "log.txt")), 0) << slurp(dir / "log.txt");
+    ASSERT_EQ(finish(start(make, dir / "log.txt")), 0) << test::readFile(dir / "log.txt");
     const std::string before = fingerprint(package);
     EXPECT_EQ(finish(start(make, dir / "log.txt", limit)), 1);
     EXPECT_EQ(fingerprint(package), before);
@@ -427,7 +423,7 @@ TEST_F(KillNine, AFullDiskFailsInOneLineAndKeepsTheEarlierFile) {
                         "same write paths";
     const fs::path package = dir / "p.btf.exr", raw = dir / "r.exr";
     const auto make = with({synth_, kPlane, "-o", package.string(), "-q"}, kTiny);
-    ASSERT_EQ(finish(start(make, dir / "log.txt")), 0) << slurp(dir / "log.txt");
+    ASSERT_EQ(finish(start(make, dir / "log.txt")), 0) << test::readFile(dir / "log.txt");
     const std::string before = fingerprint(package);
     expectRefusedWrite(with({synth_, kPlane, "--raw-out", raw.string(), "-q"}, kTiny), raw, dir, 0);
     EXPECT_EQ(fingerprint(package), before);
@@ -461,14 +457,14 @@ TEST_F(KillNine, StatsOnAFullDiskFailInOneLineAndKeepTheEarlierFile) {
         return with({synth_, kPlane, "-o", package.string(), "--stats", target.string(), "-q"},
                     kTiny);
     };
-    ASSERT_EQ(finish(start(run(stats), dir / "log.txt")), 0) << slurp(dir / "log.txt");
+    ASSERT_EQ(finish(start(run(stats), dir / "log.txt")), 0) << test::readFile(dir / "log.txt");
     const std::string before = fingerprint(stats);
     fillUp(disk_dir / "filler");
     for (const fs::path& target : {stats, disk_dir / "new.json"}) {
         SCOPED_TRACE(target.string());
         const fs::path log = dir / "refused.txt";
-        EXPECT_EQ(finish(start(run(target), log)), 1) << slurp(log);
-        const std::string err = slurp(log);
+        EXPECT_EQ(finish(start(run(target), log)), 1) << test::readFile(log);
+        const std::string err = test::readFile(log);
         EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
         EXPECT_NE(err.find(target.string()), std::string::npos) << err;
         EXPECT_EQ(temporaries(disk_dir), std::vector<std::string>{});
