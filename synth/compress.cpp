@@ -244,7 +244,8 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
         PcaResult next = truncatedPca(x, options);
         pca = std::move(next);
         stats.products += pca.matrix_products;
-        if (stats.passes == 1 || pca.components() == 0) {
+        // The last pass's fit is the result: no blend, and no objective to compare.
+        if (pass + 1 == stats.passes || pca.components() == 0) {
             stats.passes = pass + 1;
             break;
         }
