@@ -175,8 +175,9 @@ void defaultStage() {
                 (unsigned long long)stats.reflectance_evaluations);
 }
 
-// The scene's own settings traced with a ray for every shadow test and with the horizon
-// table and walk (synth/horizon.h), interleaved, best of 2: CPU seconds and rays.
+// The scene's own settings traced with a ray for every shadow test, with the horizon table
+// alone and with the table and its near walk (synth/horizon.h), interleaved, best of 2: CPU
+// seconds and rays.
 void horizonStage(bool quick) {
     std::printf("\n== Shadow tests with and without the horizon table (the scene's settings) ==\n");
     const Scene s = scene({});
@@ -186,22 +187,27 @@ void horizonStage(bool quick) {
     std::printf("setup (BVH, normals, horizon table) %.2f CPU s\n", cpuSeconds() - cpu);
     TraceOptions options{false, {}, nullptr};
     for (int v = 0; v < kDirectionCount; v += quick ? 3 : 1) options.views.push_back(v);
-    double best[2] = {1e30, 1e30};
-    TraceStats stats[2];
+    constexpr int kVariants = 3;
+    const char* names[kVariants] = {"rays", "table", "table+near walk"};
+    double best[kVariants] = {1e30, 1e30, 1e30};
+    TraceStats stats[kVariants];
     for (int run = 0; run < 2; ++run)
-        for (int h = 0; h < 2; ++h) {
-            options.horizon = h == 1;
+        for (int h = 0; h < kVariants; ++h) {
+            options.horizon = h > 0;
+            options.horizon_near_walk = h == 2;
             TraceStats st;
             cpu = cpuSeconds();
             tracer.traceBtf(options, &st);
             best[h] = std::min(best[h], cpuSeconds() - cpu);
             stats[h] = st;
         }
-    for (int h = 0; h < 2; ++h)
-        std::printf("%-8s views %zu: %.2f CPU s, %llu shadow rays, %llu decided without a ray\n",
-                    h ? "horizon" : "rays", options.views.size(), best[h],
-                    (unsigned long long)stats[h].shadow_rays,
-                    (unsigned long long)stats[h].horizon_decisions);
+    for (int h = 0; h < kVariants; ++h)
+        std::printf(
+            "%-16s views %zu: %.2f CPU s (%.3f of rays), %llu shadow rays, %llu decided "
+            "without a ray\n",
+            names[h], options.views.size(), best[h], best[h] / best[0],
+            (unsigned long long)stats[h].shadow_rays,
+            (unsigned long long)stats[h].horizon_decisions);
 }
 
 // --- micro-benchmarks ------------------------------------------------------------------------

@@ -24,8 +24,9 @@ int floorDiv(int a, int b) {
     return a >= 0 ? a / b : -((-a + b - 1) / b);
 }
 
-// The table's 2-bit decisions per (cell, light).
-constexpr uint8_t kUndecided = 0, kInView = 1, kOccluded = 2;
+// The table's 2-bit decisions per (cell, light). kFarClear: every profile point beyond the
+// near distance is below the ray, the stretch before it is left to a short walk.
+constexpr uint8_t kUndecided = 0, kInView = 1, kOccluded = 2, kFarClear = 3;
 
 // Along one axis of a row-major grid of vertex values (`columns` x `rows`): for every cell
 // t of that axis, padded by `pad` cells on each side, the max (or min) over its vertex
@@ -282,8 +283,8 @@ void HorizonBounds::Sweep::line(int line, uint8_t* table) const {
             uint8_t d = kUndecided;
             if (occluded[k] > cells.z_high[c] - climb[k] * a + 1e-12)
                 d = kOccluded;
-            else if (t > double(near_slope) && visible[k] < cells.z_low[c] - climb[k] * a - 1e-12)
-                d = kInView;
+            else if (visible[k] < cells.z_low[c] - climb[k] * a - 1e-12)
+                d = t > double(near_slope) ? kInView : kFarClear;
             const int l = lights[k];
             bytes[l / 4] = uint8_t(bytes[l / 4] | (d << (2 * (l % 4))));
         }
@@ -291,7 +292,7 @@ void HorizonBounds::Sweep::line(int line, uint8_t* table) const {
 }
 
 void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells) {
-    const Group& group = groups_[size_t(g)];
+    Group& group = groups_[size_t(g)];
     Sweep sw{*this, cells, boxedRise(group.dx, group.dy, options.box_cells), group.lights, {}};
     const double du = group.dx * cu_, dv = group.dy * cv_;  // cells per unit distance
     sw.swap = std::abs(dv) > std::abs(du);
@@ -302,6 +303,8 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
     sw.step = 1.0 / std::abs(major);
     sw.flip = major < 0.0;
     sw.near = std::max(options.near_steps, 1);
+    // The far samples, from `near` steps on, stand for distances from (near - 1/2) steps on.
+    group.near_distance = sw.near * sw.step;
     for (int l : sw.lights) sw.climb.push_back(lights_[size_t(l)].slope * sw.step);
     const int spread = int(std::ceil(std::abs(sw.slope) * sw.na)) + 2;
     tbb::parallel_for(tbb::blocked_range<int>(-spread, sw.nb + spread + 1, 16),
@@ -349,7 +352,8 @@ int HorizonBounds::cellTest(const glm::dvec3& o, const Light& l, int cx, int cy,
     return result;
 }
 
-HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light) const {
+HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light,
+                                          bool near_walk) const {
     const Light& l = lights_[size_t(light)];
     if (table_.empty() || l.group < 0) return walk(origin, light);
     const int i = std::clamp(int(std::floor(double(origin.x) / wx_)), 0, cu_ - 1);
@@ -357,6 +361,9 @@ HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light) co
     const uint8_t byte =
         table_[(size_t(k) * size_t(cu_) + size_t(i)) * bytes_per_cell_ + size_t(light / 4)];
     const int d = (byte >> (2 * (light % 4))) & 3;
+    if (d == kFarClear)
+        return near_walk ? nearWalk(origin, l, groups_[size_t(l.group)].near_distance)
+                         : Shadow::Undecided;
     return d == kInView ? Shadow::InView : d == kOccluded ? Shadow::Occluded : Shadow::Undecided;
 }
 
@@ -404,6 +411,43 @@ HorizonBounds::Shadow HorizonBounds::walk(const glm::vec3& origin, int light,
         m = std::min(m + 1, top_level);
     }
     return Shadow::Undecided;
+}
+
+HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Light& l,
+                                              double max_distance) const {
+    constexpr double kNever = std::numeric_limits<double>::infinity();
+    const glm::dvec3 o(origin);
+    const std::vector<float>& cell_max = levels_[0];
+    int cx = std::clamp(int(std::floor(o.x / wx_)), 0, cu_ - 1);
+    int cy = std::clamp(int(std::floor(o.y / wy_)), 0, cv_ - 1);
+    const int step_x = l.dx > 0.0 ? 1 : -1, step_y = l.dy > 0.0 ? 1 : -1;
+    // Distances to the next cell boundary along u and v, and between boundaries.
+    double next_x = l.dx != 0.0 ? ((l.dx > 0.0 ? cx + 1 : cx) * wx_ - o.x) / l.dx : kNever;
+    double next_y = l.dy != 0.0 ? ((l.dy > 0.0 ? cy + 1 : cy) * wy_ - o.y) / l.dy : kNever;
+    const double delta_x = l.dx != 0.0 ? wx_ / std::abs(l.dx) : kNever;
+    const double delta_y = l.dy != 0.0 ? wy_ / std::abs(l.dy) : kNever;
+    double s = 0.0;
+    while (s < max_distance) {
+        const double ray = o.z + s * l.slope;  // the ray's lowest height in this cell
+        if (ray > double(top_) + margin_) return Shadow::InView;
+        const double exit = std::max(std::min(next_x, next_y), s);
+        if (!(ray > double(cell_max[size_t(cy) * size_t(cu_) + size_t(cx)]) + margin_)) {
+            const int cell = cellTest(o, l, cx, cy, s, exit);
+            if (cell < 0) return Shadow::Occluded;
+            if (cell == 0) return Shadow::Undecided;
+        }
+        s = exit;
+        if (next_x < next_y) {
+            cx += step_x;
+            next_x += delta_x;
+        } else {
+            cy += step_y;
+            next_y += delta_y;
+        }
+        // Past the field's border nothing lies in the way (the table is for untiled fields).
+        if (cx < 0 || cy < 0 || cx >= cu_ || cy >= cv_) return Shadow::InView;
+    }
+    return Shadow::InView;
 }
 
 }  // namespace btf

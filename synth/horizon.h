@@ -66,8 +66,10 @@ public:
 
     enum class Shadow { InView, Occluded, Undecided };
     // The shadow ray from `origin` (u, v inside the tile; height at least the lift above the
-    // surface there) toward light `light`: the table, then the walk.
-    Shadow test(const glm::vec3& origin, int light) const;
+    // surface there) toward light `light`: the table, then the walk. Where the table finds
+    // the profile beyond the near distance clear but cannot rule out the surface before it,
+    // `near_walk` walks that short stretch instead of leaving the test undecided.
+    Shadow test(const glm::vec3& origin, int light, bool near_walk = true) const;
     // The walk alone, over horizontal distances up to `max_distance` (InView: clear that far).
     Shadow walk(const glm::vec3& origin, int light,
                 double max_distance = std::numeric_limits<double>::infinity()) const;
@@ -84,6 +86,7 @@ private:
     struct Group {
         double dx = 0, dy = 0;
         std::vector<int> lights;
+        double near_distance = 0;  // horizontal distance the table's far profile starts within
     };
     struct CellBounds;
     struct Sweep;
@@ -91,6 +94,9 @@ private:
     CellBounds cellBounds(int box) const;
     std::vector<float> boxedRise(double dx, double dy, int box) const;
     void sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells);
+    // The walk's decision over distances up to `max_distance` on a non-tiled field, cell by
+    // cell without the pyramid (for the short stretches the table leaves open).
+    Shadow nearWalk(const glm::vec3& origin, const Light& l, double max_distance) const;
     // Max height of block (bx, by) of level m, unwrapped indices; -inf outside a walled block.
     float blockMax(int m, int bx, int by) const;
     // The ray against cell (cx, cy) (unwrapped) for s in [s0, s1]: -1 below, +1 clear, 0 close.
@@ -107,7 +113,7 @@ private:
     std::vector<Light> lights_;
     std::vector<Group> groups_;
     float lift_ = 0;
-    // Per cell, 2 bits per light (horizon.cpp kInView, kOccluded), four lights to a byte.
+    // Per cell, 2 bits per light (horizon.cpp kInView, kOccluded, kFarClear), four to a byte.
     size_t bytes_per_cell_ = 0;
     std::vector<uint8_t> table_;
 };

@@ -88,6 +88,7 @@ struct ViewSetup {
     // Decides shadow tests toward the lights passed without a ray where it can; nullptr:
     // a ray for every test.
     const HorizonBounds* horizon = nullptr;
+    bool near_walk = true;  // HorizonBounds::test's
 };
 
 }  // namespace
@@ -136,8 +137,8 @@ glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
 // path vertices uses the same code with the path throughput as weight).
 template <int kDiffuse, int kSpecular>
 void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& weight,
-                 const glm::vec3* lights, int light_count, const HorizonBounds* horizon,
-                 glm::vec3* acc, Counters& c, std::vector<RecordedRay>* record) {
+                 const glm::vec3* lights, int light_count, const ViewSetup& view, glm::vec3* acc,
+                 Counters& c, std::vector<RecordedRay>* record) {
     if constexpr (kDiffuse == DIFFUSE_NONE && kSpecular == SPECULAR_NONE) return;
     c.light_evaluations += uint64_t(light_count);
     // Nothing lies above the highest point of the field, so no shadow ray can meet anything.
@@ -152,7 +153,8 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
             if (trace_shadows) {
                 // The horizon walk decides what a ray would report (synth/horizon.h).
                 const HorizonBounds::Shadow shadow =
-                    horizon ? horizon->test(p.origin, i) : HorizonBounds::Shadow::Undecided;
+                    view.horizon ? view.horizon->test(p.origin, i, view.near_walk)
+                                 : HorizonBounds::Shadow::Undecided;
                 if (shadow != HorizonBounds::Shadow::Undecided) ++c.horizon_decisions;
                 if (shadow == HorizonBounds::Shadow::Occluded) continue;
                 if (shadow == HorizonBounds::Shadow::Undecided) {
@@ -186,8 +188,7 @@ float renderPixel(const Tracer::Impl& im, const ViewSetup& view, int px, int py,
         // Ta at the primary hit only (see trace.h); shade()'s clamp to >= 0.
         ambient += glm::max(glm::vec3(im.ambient.at(hit.uv)), glm::vec3(0.0f));
         if (!im.reflects_light) continue;  // E0 = 0 or no model: ambient only
-        shadeLights<kDiffuse, kSpecular>(im, p, e0, lights, light_count, view.horizon, out, c,
-                                         record);
+        shadeLights<kDiffuse, kSpecular>(im, p, e0, lights, light_count, view, out, c, record);
         if (!p.can_bounce) continue;
 
         // Interreflection paths from this hit, shared by all lights.
@@ -218,8 +219,8 @@ float renderPixel(const Tracer::Impl& im, const ViewSetup& view, int px, int py,
                 if (!im.mesh.intersect(x.origin, wi, 0.0f, kInfinity, &next, record)) break;
                 if (next.back_face) break;  // only through rounding at a crease: absorbed
                 x = im.shadePoint(next, -wi);
-                shadeLights<kDiffuse, kSpecular>(im, x, beta, lights, light_count, view.horizon,
-                                                 out, c, record);
+                shadeLights<kDiffuse, kSpecular>(im, x, beta, lights, light_count, view, out, c,
+                                                 record);
                 if (!x.can_bounce) break;
             }
         }
@@ -460,6 +461,7 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
                 if (options.horizon && im.horizon &&
                     (im.horizon->hasTable() || options.horizon_walk))
                     setup.horizon = &*im.horizon;
+                setup.near_walk = options.horizon_near_walk;
                 float* mask = raw.viewMask(view);
                 for (int py = row0; py < std::min(r, row0 + rows_per_task); ++py) {
                     for (int px = 0; px < r; ++px) {

@@ -69,6 +69,8 @@ struct TraceOptions {
     // Where the field has no table (tiled), decide by the horizon walk instead: the same
     // images again, but the walk costs more than the Embree rays it saves, so only on request.
     bool horizon_walk = false;
+    // With the table: walk the near stretch the table leaves open (HorizonBounds::test).
+    bool horizon_near_walk = true;
 };
 
 struct TraceStats {

@@ -116,9 +116,10 @@ TEST(Horizon, DecidesStraightUpBelowTheHorizonAndAWall) {
     EXPECT_FALSE(mesh.occluded(low, lights[3], 0.0f, 1e30f));
 }
 
-// Decisions of the table alone against Embree rays from random points lifted off the
-// stones field toward the 81 lights: {tests decided, decisions the ray contradicts}.
-std::pair<int, int> tableAgainstRays(const HorizonOptions& options) {
+// Decisions of the table (with or without its near walk) against Embree rays from random
+// points lifted off the stones field toward the 81 lights: {tests decided, decisions the ray
+// contradicts}.
+std::pair<int, int> tableAgainstRays(const HorizonOptions& options, bool near_walk = true) {
     const Scene s = loadScene(test::sourcePath("scenes/stones.json"), {"height.size=128"});
     const HeightFieldMesh mesh(s.height, s.depth, false);
     std::vector<glm::vec3> lights;
@@ -132,7 +133,7 @@ std::pair<int, int> tableAgainstRays(const HorizonOptions& options) {
         const float u = rng.uniform(), v = rng.uniform();
         const glm::vec3 origin(u, v, mesh.surfaceHeight(u, v) + lift);
         for (int l = 0; l < int(lights.size()); ++l) {
-            const HorizonBounds::Shadow d = bounds.test(origin, l);
+            const HorizonBounds::Shadow d = bounds.test(origin, l, near_walk);
             if (d == HorizonBounds::Shadow::Undecided) continue;
             ++decided;
             const bool occluded = mesh.occluded(origin, lights[size_t(l)], 0.0f, 1e30f);
@@ -156,6 +157,21 @@ TEST(Horizon, TableAgreesWithRaysAndABrokenTableDoesNot) {
     broken.box_cells = 0;
     broken.near_steps = 1;
     EXPECT_GT(tableAgainstRays(broken).second, 0);
+}
+
+TEST(Horizon, NearWalkDecidesMoreAndStillAgreesWithRays) {
+    const auto [table_only, table_wrong] = tableAgainstRays({}, false);
+    const auto [with_walk, walk_wrong] = tableAgainstRays({}, true);
+    EXPECT_EQ(table_wrong, 0);
+    EXPECT_EQ(walk_wrong, 0);
+    // The walk adds decisions where the table found the far profile clear (not vacuous: on
+    // this field it adds several percent of the pairs).
+    EXPECT_GT(with_walk, table_only + 4000 * 81 / 100);
+    // A near distance of one step leaves the walk nearly nothing to do and the profile bound
+    // the most to decide: the walk's range must still cover what the far bound does not.
+    HorizonOptions short_near;
+    short_near.near_steps = 1;
+    EXPECT_EQ(tableAgainstRays(short_near, true).second, 0);
 }
 
 }  // namespace
