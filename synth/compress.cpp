@@ -452,23 +452,33 @@ struct ChannelLoop {
             buildLevelMatrices(raw, ctx.shape, ctx.coverage, settings.border, first, last, channels,
                                matrices);
         seconds_filter += timer.seconds();
+        logVerbose("compress: levels " + std::to_string(first) + "-" + std::to_string(last) + " " +
+                   kChannelNames[size_t(c)] + " filtered in " + std::to_string(timer.seconds()) +
+                   " s");
         return matrices;
     }
 
     // Level 0's matrix, in the consumed raw BTF's memory where there is one.
     Eigen::MatrixXf level0() {
-        if (!consumed) return std::move(build(0, 0)[0][size_t(c)]);
         Timer timer;
-        Eigen::MatrixXf x = consumed->takeLevel0(ctx.shape, ctx.coverage, settings.border);
-        seconds_filter += timer.seconds();
+        Eigen::MatrixXf x = consumed
+                                ? consumed->takeLevel0(ctx.shape, ctx.coverage, settings.border)
+                                : std::move(build(0, 0)[0][size_t(c)]);
+        if (consumed) seconds_filter += timer.seconds();
+        logVerbose(std::string("compress: level 0 ") + kChannelNames[size_t(c)] + " filtered in " +
+                   std::to_string(timer.seconds()) + " s");
         return x;
     }
 
     void compress(Eigen::MatrixXf& x, int k) {
         Timer timer;
-        level_stats[size_t(k) * 3 + c] =
+        const LevelChannelStats& st = level_stats[size_t(k) * 3 + c] =
             compressLevel(x, k, c, ctx, settings, out.levels[size_t(k)][c], out.mean);
         seconds_pca += timer.seconds();
+        logVerbose("compress: level " + std::to_string(k) + " " + kChannelNames[size_t(c)] + ": " +
+                   std::to_string(timer.seconds()) + " s, " + st.method + ", " +
+                   std::to_string(st.passes) + " passes, " + std::to_string(st.products) +
+                   " products");
         progress.advance();
     }
 
