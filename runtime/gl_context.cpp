@@ -10,8 +10,39 @@
 #include <cstring>
 #include <map>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define BTF_LEAK_CHECKED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BTF_LEAK_CHECKED 1
+#endif
+#endif
+#ifdef BTF_LEAK_CHECKED
+#include <dlfcn.h>
+#include <link.h>
+#endif
+
 namespace btf {
 namespace {
+
+#ifdef BTF_LEAK_CHECKED
+// eglTerminate unloads Mesa's driver, and what it keeps in its statics for the process (its
+// executable-memory heap, never freed) is then reported by LeakSanitizer from an unmapped
+// library that no suppression can name. Sanitizer builds keep every loaded library until exit.
+void keepLibrariesLoaded() {
+    std::vector<std::string> names;
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, size_t, void* out) {
+            if (info->dlpi_name && *info->dlpi_name)
+                static_cast<std::vector<std::string>*>(out)->push_back(info->dlpi_name);
+            return 0;
+        },
+        &names);
+    // RTLD_NOLOAD: only the libraries already there, now never unloaded (RTLD_NODELETE)
+    for (const std::string& name : names)
+        dlopen(name.c_str(), RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
+}
+#endif
 
 // EGL displays are per-platform singletons and eglTerminate ends every context on one, so
 // the last GlContext using a display terminates it.
@@ -196,6 +227,9 @@ void GlContext::release() {
     auto& users = displayUsers();
     if (--users[display] <= 0) {
         users.erase(display);
+#ifdef BTF_LEAK_CHECKED
+        keepLibrariesLoaded();
+#endif
         eglTerminate(display);
         // frees this thread's EGL state (the driver keeps it until then)
         eglReleaseThread();
