@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "synth/color.h"
+#include "synth/huge_pages.h"
 
 #include <sys/mman.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -53,9 +54,11 @@ void sizeMatrices(const PyramidShape& shape, int first_level, int last_level, in
     matrices.resize(size_t(last_level - first_level + 1));
     for (int k = first_level; k <= last_level; ++k)
         for (int c = 0; c < 3; ++c)
-            if (channels[size_t(c)])
-                matrices[size_t(k - first_level)][size_t(c)].resize(Eigen::Index(shape.pixels(k)),
-                                                                    images);
+            if (channels[size_t(c)]) {
+                Eigen::MatrixXf& m = matrices[size_t(k - first_level)][size_t(c)];
+                m.resize(Eigen::Index(shape.pixels(k)), images);  // untouched until filled
+                adviseHugePages(m.data(), size_t(m.size()) * sizeof(float));
+            }
 }
 
 // Gives the whole pages inside [begin, end) back to the system; they read as zeros after.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/directions.h"
+#include "synth/huge_pages.h"
 
 #include <utility>
 #include <vector>
@@ -20,12 +21,13 @@ struct RawBtf {
     std::vector<float> mask;
 
     RawBtf() = default;
+    // All zeros, in huge pages where the system gives them (synth/huge_pages.h).
     explicit RawBtf(int r, DirectionSet set = DirectionSet::thesis())
-        : resolution(r),
-          directions(std::move(set)),
-          rgb(size_t(directions.count()) * size_t(directions.count()) * size_t(r) * size_t(r) * 3,
-              0.0f),
-          mask(size_t(directions.count()) * size_t(r) * size_t(r), 0.0f) {}
+        : resolution(r), directions(std::move(set)) {
+        const size_t n = size_t(directions.count()), pixels = size_t(r) * size_t(r);
+        resizeWithHugePages(rgb, n * n * pixels * 3);
+        resizeWithHugePages(mask, n * pixels);
+    }
 
     int count() const { return directions.count(); }  // n
     size_t pixelCount() const { return size_t(resolution) * resolution; }

@@ -12,7 +12,6 @@
 #include "synth/rng.h"
 #include "synth/sampling.h"
 
-#include <sys/mman.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -263,21 +262,6 @@ int strataRows(int n) {
     return best;
 }
 
-// Sizes `v` to n zeros, asking for transparent huge pages first: on virtual machines
-// first-touch page faults with 4 KB pages cost a sizeable share of the whole stage, with 2 MB
-// pages a small one. reserve() maps without touching, so the
-// advice applies before resize() writes the zeros. Harmless where THP is off.
-void resizeWithHugePages(std::vector<float>& v, size_t n) {
-    v.clear();
-    v.reserve(n);
-    constexpr uintptr_t kHugePage = uintptr_t(2) << 20;
-    const uintptr_t begin =
-        (reinterpret_cast<uintptr_t>(v.data()) + kHugePage - 1) & ~(kHugePage - 1);
-    const uintptr_t end = reinterpret_cast<uintptr_t>(v.data() + n) & ~(kHugePage - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-    v.resize(n);
-}
-
 }  // namespace
 
 Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
@@ -416,16 +400,6 @@ std::vector<int> requestedViews(const std::vector<int>& named, int count) {
     return views;
 }
 
-RawBtf emptyRawBtf(int r, const DirectionSet& set) {
-    RawBtf raw;
-    raw.resolution = r;
-    raw.directions = set;
-    const size_t n = size_t(set.count());
-    resizeWithHugePages(raw.rgb, n * n * size_t(r) * size_t(r) * 3);
-    resizeWithHugePages(raw.mask, n * size_t(r) * size_t(r));
-    return raw;
-}
-
 }  // namespace
 
 RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
@@ -434,7 +408,7 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
     const int lights_count = im.directions.count();
     const std::vector<int> views = requestedViews(options.views, lights_count);
     const int r = im.resolution;
-    RawBtf raw = emptyRawBtf(r, im.directions);
+    RawBtf raw(r, im.directions);
     std::vector<glm::vec3> lights;
     for (const Direction& d : im.directions.directions()) lights.push_back(d.vector());
 
