@@ -357,13 +357,15 @@ Eigen::MatrixXd gramMatrix(const MatrixRef& data) {
         const Index na = std::min(kBlock, n - a0), nb = std::min(kBlock, n - b0);
         // Double products: a float Gram matrix would carry rounding of 1e-7 of its largest
         // eigenvalue into every eigenvalue, and rank detection needs far less.
-        const Eigen::MatrixXd a =
-            pixel_space ? Eigen::MatrixXd(data.middleRows(a0, na).cast<double>())
-                        : Eigen::MatrixXd(data.middleCols(a0, na).transpose().cast<double>());
-        const Eigen::MatrixXd b =
-            pixel_space ? Eigen::MatrixXd(data.middleRows(b0, nb).cast<double>())
-                        : Eigen::MatrixXd(data.middleCols(b0, nb).transpose().cast<double>());
-        const Eigen::MatrixXd tile = a * b.transpose();
+        const auto rowsAsDouble = [&](Index first, Index count) {
+            return pixel_space
+                       ? Eigen::MatrixXd(data.middleRows(first, count).cast<double>())
+                       : Eigen::MatrixXd(data.middleCols(first, count).transpose().cast<double>());
+        };
+        const Eigen::MatrixXd a = rowsAsDouble(a0, na);
+        // A diagonal tile's two sides are the same rows: converted once (fresh pages fault).
+        const Eigen::MatrixXd b = a0 == b0 ? Eigen::MatrixXd() : rowsAsDouble(b0, nb);
+        const Eigen::MatrixXd tile = a * (a0 == b0 ? a : b).transpose();
         gram.block(a0, b0, na, nb) = tile;
         gram.block(b0, a0, nb, na) = tile.transpose();
     });
