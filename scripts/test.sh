@@ -5,7 +5,8 @@
 #                    (no benchmarks), labels unit and e2e
 #   --sanitize=unit  the same without the GL runtime: label unit only
 #   --sanitize=readers  only the readers' tests (fuzz crashers, corruption, hostile scenes,
-#                    scene, image, image names, package reader, raw BTF, Bonn .btf, atomic
+#                    scene, image, banded pixel reads, EXR attribute sizes, environment maps'
+#                    fuzz replay, image names, package reader, raw BTF, Bonn .btf, atomic
 #                    writes, limits), 100 corrupted copies per seed file: what .ci/run runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,11 +19,12 @@ if [[ "${1:-}" == --sanitize* ]]; then
   if [ "$mode" = "=readers" ]; then
     runtime=OFF labels="unit"
     for t in synth_corrupt_inputs synth_corrupt_scenes synth_package synth_raw_io \
-             synth_import_names core_scene core_image core_atomic_file core_limits \
-             export_bonn export_corrupt_bonn; do targets+=(--target "test_${t}_test"); done
+             synth_import_names core_scene core_image core_pixel_read core_exr_attribute_size \
+             core_environment_fuzz_replay core_atomic_file core_limits export_bonn \
+             export_corrupt_bonn; do targets+=(--target "test_${t}_test"); done
     # Of the package tests, the reader's (both versions): each test process compresses its
     # fixture first, and the writer's and stage 2's run in the full --sanitize.
-    filter=(-R '^(Crashers|Corruption|HostileScenes|RawIo|Scene|Image|ImportNames|Bonn(Btf|Corruption|Crashers)|AtomicFile|Limits)\.|^Package\.(RoundTripIsBitExact|Reader|Version1|SurfaceRead)')
+    filter=(-R '^(Crashers|Corruption|HostileScenes|RawIo|Scene|Image|PixelRead|ExrAttributeSize|EnvironmentFuzzReplay|ImportNames|Bonn(Btf|Corruption|Crashers)|AtomicFile|Limits)\.|^Package\.(RoundTripIsBitExact|Reader|Version1|SurfaceRead)')
     # A corrupted raw BTF is read far more slowly under ASan than optimised: 100 copies per
     # seed file instead of 250 keep .ci/run inside its 30 minutes; the normal suite reads all.
     export BTF_CORRUPTION_VARIANTS=${BTF_CORRUPTION_VARIANTS:-100}
