@@ -23,10 +23,11 @@
 // allocates through it (OpenImageIO, OpenEXR's C++ side, the readers).
 namespace {
 std::atomic<size_t> g_largest{0};
-// OpenImageIO's read_scanlines converts pixel types through one buffer of 64 MiB whatever the
-// image's size: a constant, not an amount a header can raise.
-// (rounded up to whole scanlines: 65 MiB covers scanlines up to 1 MiB).
-constexpr double kLibraryBuffer = 65.0 * 1024 * 1024;
+// The readers read a part's stored rows in bands of about 4 MiB (core/pixel_read.h), rounded
+// up to whole 32-row blocks: a constant, not an amount a header can raise. 5 MiB covers the
+// rounding for the seeds' rows (a few KiB each). (OpenImageIO's read_image converts through a
+// 64 MiB buffer per part whatever its size; the readers do not call it for scanline parts.)
+constexpr double kLibraryBuffer = 5.0 * 1024 * 1024;
 }  // namespace
 
 // gcc cannot see that these deletes only free what the new above allocated with malloc.
