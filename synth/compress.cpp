@@ -460,11 +460,10 @@ struct ChannelLoop {
 
     // Level 0's matrix, in the consumed raw BTF's memory where there is one.
     Eigen::MatrixXf level0() {
+        if (!consumed) return std::move(build(0, 0)[0][size_t(c)]);  // build() logs
         Timer timer;
-        Eigen::MatrixXf x = consumed
-                                ? consumed->takeLevel0(ctx.shape, ctx.coverage, settings.border)
-                                : std::move(build(0, 0)[0][size_t(c)]);
-        if (consumed) seconds_filter += timer.seconds();
+        Eigen::MatrixXf x = consumed->takeLevel0(ctx.shape, ctx.coverage, settings.border);
+        seconds_filter += timer.seconds();
         logVerbose(std::string("compress: level 0 ") + kChannelNames[size_t(c)] + " filtered in " +
                    std::to_string(timer.seconds()) + " s");
         return x;

@@ -165,10 +165,11 @@ TEST(Horizon, NearWalkDecidesMoreAndStillAgreesWithRays) {
     EXPECT_EQ(table_wrong, 0);
     EXPECT_EQ(walk_wrong, 0);
     // The walk adds decisions where the table found the far profile clear (not vacuous: on
-    // this field it adds several percent of the pairs).
-    EXPECT_GT(with_walk, table_only + 4000 * 81 / 100);
+    // this field it adds 141 K of the 324 K pairs to the table's 59 K; a tenth is the floor).
+    EXPECT_GT(with_walk, table_only + 4000 * 81 / 10);
     // A near distance of one step leaves the walk nearly nothing to do and the profile bound
-    // the most to decide: the walk's range must still cover what the far bound does not.
+    // the most to decide: the walk's range must still cover what the far bound does not (a
+    // range of a fifth of a step makes the default options' pairs disagree with the rays).
     HorizonOptions short_near;
     short_near.near_steps = 1;
     EXPECT_EQ(tableAgainstRays(short_near, true).second, 0);
