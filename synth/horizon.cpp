@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -27,6 +28,9 @@ int floorDiv(int a, int b) {
 // The table's 2-bit decisions per (cell, light). kFarClear: every profile point beyond the
 // near distance is below the ray, the stretch before it is left to a short walk.
 constexpr uint8_t kUndecided = 0, kInView = 1, kOccluded = 2, kFarClear = 3;
+// Lights one sweep decides at a time: 2 bits each in a 16-bit plane entry (an azimuth of the
+// 81- and 151-direction sets holds at most one light per elevation ring, 5 and 7).
+constexpr int kSweepLights = 8;
 
 // Along one axis of a row-major grid of vertex values (`columns` x `rows`): for every cell
 // t of that axis, padded by `pad` cells on each side, the max (or min) over its vertex
@@ -40,7 +44,7 @@ std::vector<float> windowExtreme(const std::vector<float>& in, int columns, int 
     const int last = (along_columns ? columns : rows) - 1;
     constexpr float kInf = std::numeric_limits<float>::infinity();
     std::vector<float> out(size_t(out_columns) * size_t(out_rows));
-    for (int r = 0; r < out_rows; ++r)
+    tbb::parallel_for(0, out_rows, [&](int r) {
         for (int c = 0; c < out_columns; ++c) {
             const int cell = (along_columns ? c : r) - pad;
             const int first = cell - box, end = cell + box + extra;
@@ -54,6 +58,7 @@ std::vector<float> windowExtreme(const std::vector<float>& in, int columns, int 
             }
             out[size_t(r) * size_t(out_columns) + size_t(c)] = e;
         }
+    });
     return out;
 }
 
@@ -139,8 +144,8 @@ void HorizonBounds::buildTable(const HorizonOptions& options) {
     const CellBounds cells = cellBounds(options.box_cells);
     bytes_per_cell_ = (lights_.size() + 3) / 4;
     table_.assign(size_t(cu_) * size_t(cv_) * bytes_per_cell_, 0);
-    // One azimuth at a time, its lines in parallel: a line's cells are its own, and the lights
-    // sharing a byte of the table share its azimuth or are written by a later sweep.
+    // One azimuth at a time, its lines in parallel (a line's cells are its own), then its
+    // decisions merged into the table in parallel over cells.
     for (size_t g = 0; g < groups_.size(); ++g) sweepGroup(int(g), options, cells);
 }
 
@@ -189,7 +194,7 @@ HorizonBounds::CellBounds HorizonBounds::cellBounds(int box) const {
 // cells of it (rounded up), -inf where there is none.
 std::vector<float> HorizonBounds::boxedRise(double dx, double dy, int box) const {
     std::vector<float> rise(size_t(cu_) * size_t(cv_));
-    for (int k = 0; k < cv_; ++k)
+    tbb::parallel_for(0, cv_, [&](int k) {
         for (int i = 0; i < cu_; ++i) {
             const double h00 = mesh_.vertexHeight(i, k), h10 = mesh_.vertexHeight(i + 1, k);
             const double h01 = mesh_.vertexHeight(i, k + 1), h11 = mesh_.vertexHeight(i + 1, k + 1);
@@ -198,6 +203,7 @@ std::vector<float> HorizonBounds::boxedRise(double dx, double dy, int box) const
             rise[size_t(k) * size_t(cu_) + size_t(i)] = std::nextafter(
                 float(r + 1e-9 * std::abs(r)), std::numeric_limits<float>::infinity());
         }
+    });
     return windowExtreme(windowExtreme(rise, cu_, cv_, box, box, true, true, 0), cu_ + 2 * box, cv_,
                          box, box, false, true, 0);
 }
@@ -229,7 +235,9 @@ struct HorizonBounds::Sweep {
     // Samples of `line` whose row is within the padded grid, with one to spare either way;
     // first > last when there are none.
     std::pair<int, int> samples(int line) const;
-    void line(int line, uint8_t* table) const;
+    // The decisions for the sweep's lights (at most kSweepLights), 2 bits each in light
+    // order, into `plane` (one entry per field cell).
+    void line(int line, uint16_t* plane) const;
 };
 
 std::pair<int, int> HorizonBounds::Sweep::samples(int line) const {
@@ -248,52 +256,65 @@ std::pair<int, int> HorizonBounds::Sweep::samples(int line) const {
 // ray, max (z_j - climb x_j), over the samples beyond the near distance (`visible`, upper
 // bounds at the nearest distance each sample stands for) and over all samples (`occluded`,
 // lower bounds at the farthest), and the near samples' steepest rise.
-void HorizonBounds::Sweep::line(int line, uint8_t* table) const {
+void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
     constexpr float kNone = -std::numeric_limits<float>::infinity();
-    const int pad = cells.pad;
-    const size_t count = lights.size();
-    std::vector<double> visible(count, -std::numeric_limits<double>::infinity());
-    std::vector<double> occluded = visible;
-    std::vector<float> near_rise(static_cast<size_t>(near), kNone);  // a ring
+    constexpr double kUnset = -std::numeric_limits<double>::infinity();
+    const int pad = cells.pad, count = int(lights.size());
+    assert(count <= kSweepLights);
+    double visible[kSweepLights], occluded[kSweepLights], climbs[kSweepLights],
+        slopes[kSweepLights];
+    for (int k = 0; k < count; ++k) {
+        visible[k] = occluded[k] = kUnset;
+        climbs[k] = climb[size_t(k)];
+        slopes[k] = h.lights_[size_t(lights[size_t(k)])].slope;
+    }
+    const double margin = h.margin_;
+    const float* const box_max = cells.box_max.data();
+    const float* const box_min = cells.box_min.data();
+    const float* const rises = rise.data();
+    const double* const z_low = cells.z_low.data();
+    const double* const z_high = cells.z_high.data();
+    float near_rise[64];  // a ring of the last `near` samples' rise
+    assert(near <= 64);
+    std::fill_n(near_rise, near, kNone);
     const auto [first, last] = samples(line);
     for (int a = last; a >= first; --a) {
         const int b = rowOf(line, a);
         const bool padded = b >= -pad && b < nb + pad;
-        near_rise[size_t(a % near)] = padded ? rise[cellIndex(a, b, pad)] : kNone;
+        near_rise[a % near] = padded ? rises[cellIndex(a, b, pad)] : kNone;
         const int aj = a + near, bj = rowOf(line, aj);
-        const float top = aj < na + pad && bj >= -pad && bj < nb + pad
-                              ? cells.box_max[cellIndex(aj, bj, pad)]
-                              : kNone;
+        const float top =
+            aj < na + pad && bj >= -pad && bj < nb + pad ? box_max[cellIndex(aj, bj, pad)] : kNone;
         if (top != kNone)
-            for (size_t k = 0; k < count; ++k)
-                visible[k] = std::max(visible[k], top + h.margin_ - climb[k] * (aj - 0.5));
+            for (int k = 0; k < count; ++k)
+                visible[k] = std::max(visible[k], top + margin - climbs[k] * (aj - 0.5));
         if (a >= na || b < 0 || b >= nb) continue;
-        const float bottom = cells.box_min[cellIndex(a, b, pad)];
+        const float bottom = box_min[cellIndex(a, b, pad)];
         if (bottom != kNone)
-            for (size_t k = 0; k < count; ++k)
-                occluded[k] = std::max(occluded[k], bottom - h.margin_ - climb[k] * (a + 0.5));
+            for (int k = 0; k < count; ++k)
+                occluded[k] = std::max(occluded[k], bottom - margin - climbs[k] * (a + 0.5));
         const size_t c = cellIndex(a, b, 0);
         // Within the near distance the ray climbs from at least the lift above the surface,
         // which rises no faster than its steepest triangle along the light there.
-        const float near_slope = *std::max_element(near_rise.begin(), near_rise.end());
-        uint8_t* bytes = table + c * h.bytes_per_cell_;
-        for (size_t k = 0; k < count; ++k) {
-            const double t = h.lights_[size_t(lights[k])].slope;
+        const float near_slope = *std::max_element(near_rise, near_rise + near);
+        const double high = z_high[c], low = z_low[c];
+        unsigned packed = 0;
+        for (int k = 0; k < count; ++k) {
             // A guard of 1e-12 over the double rounding of these sums (of order 1e-16).
-            uint8_t d = kUndecided;
-            if (occluded[k] > cells.z_high[c] - climb[k] * a + 1e-12)
+            unsigned d = kUndecided;
+            if (occluded[k] > high - climbs[k] * a + 1e-12)
                 d = kOccluded;
-            else if (visible[k] < cells.z_low[c] - climb[k] * a - 1e-12)
-                d = t > double(near_slope) ? kInView : kFarClear;
-            const int l = lights[k];
-            bytes[l / 4] = uint8_t(bytes[l / 4] | (d << (2 * (l % 4))));
+            else if (visible[k] < low - climbs[k] * a - 1e-12)
+                d = slopes[k] > double(near_slope) ? kInView : kFarClear;
+            packed |= d << (2 * k);
         }
+        plane[c] = uint16_t(packed);
     }
 }
 
 void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells) {
     Group& group = groups_[size_t(g)];
-    Sweep sw{*this, cells, boxedRise(group.dx, group.dy, options.box_cells), group.lights, {}};
+    Sweep sw{*this, cells, boxedRise(group.dx, group.dy, options.box_cells), {}, {}};
     const double du = group.dx * cu_, dv = group.dy * cv_;  // cells per unit distance
     sw.swap = std::abs(dv) > std::abs(du);
     sw.na = sw.swap ? cv_ : cu_;
@@ -305,13 +326,38 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
     sw.near = std::max(options.near_steps, 1);
     // The far samples, from `near` steps on, stand for distances from (near - 1/2) steps on.
     group.near_distance = sw.near * sw.step;
-    for (int l : sw.lights) sw.climb.push_back(lights_[size_t(l)].slope * sw.step);
     const int spread = int(std::ceil(std::abs(sw.slope) * sw.na)) + 2;
-    tbb::parallel_for(tbb::blocked_range<int>(-spread, sw.nb + spread + 1, 16),
-                      [&](const tbb::blocked_range<int>& lines) {
-                          for (int line = lines.begin(); line != lines.end(); ++line)
-                              sw.line(line, table_.data());
-                      });
+    // The lines write their decisions into a plane of the cells, which a row-order pass then
+    // merges into the table: a line crosses rows, and writing the table's bytes along it
+    // missed the cache at nearly every cell.
+    const size_t cell_count = size_t(cu_) * size_t(cv_);
+    std::vector<uint16_t> plane(cell_count);
+    for (size_t begin = 0; begin < group.lights.size(); begin += kSweepLights) {
+        const size_t end = std::min(group.lights.size(), begin + kSweepLights);
+        sw.lights.assign(group.lights.begin() + std::ptrdiff_t(begin),
+                         group.lights.begin() + std::ptrdiff_t(end));
+        sw.climb.clear();
+        for (int l : sw.lights) sw.climb.push_back(lights_[size_t(l)].slope * sw.step);
+        std::fill(plane.begin(), plane.end(), uint16_t(0));
+        tbb::parallel_for(tbb::blocked_range<int>(-spread, sw.nb + spread + 1, 16),
+                          [&](const tbb::blocked_range<int>& lines) {
+                              for (int line = lines.begin(); line != lines.end(); ++line)
+                                  sw.line(line, plane.data());
+                          });
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, cell_count, 4096),
+                          [&](const tbb::blocked_range<size_t>& range) {
+                              for (size_t c = range.begin(); c != range.end(); ++c) {
+                                  const unsigned packed = plane[c];
+                                  if (packed == 0) continue;
+                                  uint8_t* bytes = &table_[c * bytes_per_cell_];
+                                  for (size_t k = 0; k < sw.lights.size(); ++k) {
+                                      const int l = sw.lights[k];
+                                      const unsigned d = (packed >> (2 * k)) & 3u;
+                                      bytes[l / 4] = uint8_t(bytes[l / 4] | (d << (2 * (l % 4))));
+                                  }
+                              }
+                          });
+    }
 }
 
 float HorizonBounds::blockMax(int m, int bx, int by) const {
