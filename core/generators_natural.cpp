@@ -103,7 +103,7 @@ Image runStones(const GeneratorInput& in) {
     };
 
     Image image(in.width, in.height, 1);
-    for (int j = 0; j < in.height; ++j)
+    forEachRow(in.height, [&](int j) {
         for (int i = 0; i < in.width; ++i) {
             const double u = gridU(i, in.width, in.tiled), v = gridV(j, in.height, in.tiled);
             const double px = u * n, py = v * n;
@@ -142,6 +142,7 @@ Image runStones(const GeneratorInput& in) {
                              (1.0 - shoulder) * 0.04 * noise;
             image.at(i, j) = float(std::max(h, 0.0));
         }
+    });
     normaliseHeights(image);
     return image;
 }
@@ -159,7 +160,7 @@ Image runStonesAlbedo(const GeneratorInput& in) {
     const std::vector<int> label = labelStones(height, moss_level, in.tiled);
     const Rgb red{0.45, 0.08, 0.05}, brown{0.36, 0.14, 0.07}, moss{0.10, 0.30, 0.06};
     Image image(w, h, 4);
-    for (int j = 0; j < h; ++j)
+    forEachRow(h, [&](int j) {
         for (int i = 0; i < w; ++i) {
             const double u = gridU(i, w, in.tiled), v = gridV(j, h, in.tiled);
             const double hij = height.at(i, j);
@@ -180,6 +181,7 @@ Image runStonesAlbedo(const GeneratorInput& in) {
             const double wgt = l >= 0 ? smoothstep(moss_level, moss_level + 0.05, hij) : 0.0;
             store(image, i, j, mix(green, stone, wgt), lerp(sigma_moss, sigma_stone, wgt));
         }
+    });
     return image;
 }
 

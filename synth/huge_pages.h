@@ -13,8 +13,14 @@ namespace btf {
 // Asks for huge pages on the whole 2 MB pages inside [data, data + bytes).
 void adviseHugePages(void* data, size_t bytes);
 
-// Sizes `v` to n zeros, with the advice given before resize() writes them: reserve() maps
-// without touching.
+// Faults in the pages of [data, data + bytes) from all threads (MADV_POPULATE_WRITE, where
+// the kernel has it): a first touch costs the same in the kernel whoever makes it, and a
+// serial fill would make it on one core (0.03-0.6 s for stones' 309 MiB raw BTF, by what the
+// host still backs).
+void populateInParallel(void* data, size_t bytes);
+
+// Sizes `v` to n zeros, with the advice given before resize() writes them (reserve() maps
+// without touching) and the pages faulted in in parallel.
 void resizeWithHugePages(std::vector<float>& v, size_t n);
 
 }  // namespace btf
