@@ -398,15 +398,23 @@ int HorizonBounds::cellTest(const glm::dvec3& o, const Light& l, int cx, int cy,
     return result;
 }
 
-HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light,
-                                          bool near_walk) const {
-    const Light& l = lights_[size_t(light)];
-    if (table_.empty() || l.group < 0) return walk(origin, light);
+const uint8_t* HorizonBounds::record(const glm::vec3& origin) const {
+    if (table_.empty()) return nullptr;
     const int i = std::clamp(int(std::floor(double(origin.x) / wx_)), 0, cu_ - 1);
     const int k = std::clamp(int(std::floor(double(origin.y) / wy_)), 0, cv_ - 1);
-    const uint8_t byte =
-        table_[(size_t(k) * size_t(cu_) + size_t(i)) * bytes_per_cell_ + size_t(light / 4)];
-    const int d = (byte >> (2 * (light % 4))) & 3;
+    return &table_[(size_t(k) * size_t(cu_) + size_t(i)) * bytes_per_cell_];
+}
+
+HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light,
+                                          bool near_walk) const {
+    return test(record(origin), origin, light, near_walk);
+}
+
+HorizonBounds::Shadow HorizonBounds::test(const uint8_t* record, const glm::vec3& origin, int light,
+                                          bool near_walk) const {
+    const Light& l = lights_[size_t(light)];
+    if (!record || l.group < 0) return walk(origin, light);
+    const int d = (record[light / 4] >> (2 * (light % 4))) & 3;
     if (d == kFarClear)
         return near_walk ? nearWalk(origin, l, groups_[size_t(l.group)].near_distance)
                          : Shadow::Undecided;

@@ -70,6 +70,11 @@ public:
     // the profile beyond the near distance clear but cannot rule out the surface before it,
     // `near_walk` walks that short stretch instead of leaving the test undecided.
     Shadow test(const glm::vec3& origin, int light, bool near_walk = true) const;
+    // test() for many lights from one origin: the table's record for the origin's cell, found
+    // once (null without a table), then each light's decision from it.
+    const uint8_t* record(const glm::vec3& origin) const;
+    Shadow test(const uint8_t* record, const glm::vec3& origin, int light,
+                bool near_walk = true) const;
     // The walk alone, over horizontal distances up to `max_distance` (InView: clear that far).
     Shadow walk(const glm::vec3& origin, int light,
                 double max_distance = std::numeric_limits<double>::infinity()) const;

@@ -142,6 +142,8 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
     c.light_evaluations += uint64_t(light_count);
     // Nothing lies above the highest point of the field, so no shadow ray can meet anything.
     const bool trace_shadows = p.occludable && p.height < im.mesh.maxHeight();
+    const uint8_t* horizon_record =
+        trace_shadows && view.horizon ? view.horizon->record(p.origin) : nullptr;
     for (int i = 0; i < light_count; ++i) {
         const glm::vec3& l = lights[i];
         // Every reflectance carries max(n.l, 0): no light, no shadow ray.
@@ -152,7 +154,7 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
             if (trace_shadows) {
                 // The horizon walk decides what a ray would report (synth/horizon.h).
                 const HorizonBounds::Shadow shadow =
-                    view.horizon ? view.horizon->test(p.origin, i, view.near_walk)
+                    view.horizon ? view.horizon->test(horizon_record, p.origin, i, view.near_walk)
                                  : HorizonBounds::Shadow::Undecided;
                 if (shadow != HorizonBounds::Shadow::Undecided) ++c.horizon_decisions;
                 if (shadow == HorizonBounds::Shadow::Occluded) continue;
