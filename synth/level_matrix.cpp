@@ -155,17 +155,23 @@ Eigen::MatrixXf ConsumedRaw::takeLevel0(const PyramidShape& shape,
     std::array<bool, 3> channels{false, false, false};
     channels[size_t(c)] = true;
     sizeMatrices(shape, 0, 0, n * n, channels, matrices);
-    // A view's records are copied out first: the kept planes of its first images may land
-    // on its later images' records (for the first views only, but the copy is cheap).
-    std::vector<float> view_copy(view_floats);
+    // The kept planes of view v fill [v n kept, (v + 1) n kept), its records start at
+    // v n record: for the first views (v < kept / (record - kept)) the kept planes of its
+    // first images may land on its later images' records, so those views are copied out
+    // first. The others are read in place (a serial copy of each view took 0.3 s for Y).
+    std::vector<float> view_copy;
     tbb::enumerable_thread_specific<Scratch> scratch;
     std::atomic<int> bad_image{-1};
     for (int view = 0; view < n && bad_image.load() < 0; ++view) {
-        std::copy_n(&buffer_[size_t(view) * view_floats], view_floats, view_copy.data());
+        const float* records = &buffer_[size_t(view) * view_floats];
+        if ((size_t(view) + 1) * kept > size_t(view) * record) {
+            view_copy.assign(records, records + view_floats);
+            records = view_copy.data();
+        }
         tbb::parallel_for(0, n, [&](int light) {
             Scratch& s = scratch.local();
             const int image = view * n + light;
-            const float* rec = &view_copy[size_t(light) * record];
+            const float* rec = records + size_t(light) * record;
             const float* planes = rec;  // channels c..2, one plane each
             if (c == 0) {
                 if (!finite(rec, record)) {
