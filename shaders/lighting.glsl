@@ -58,39 +58,63 @@ BTF_INLINE vec3 lambertReflectance(vec3 n, vec3 l, vec4 td) {
 // directional albedo rises towards A + B / 2 at grazing incidence, above 1 for
 // sigma < 0.326 (at most 1.0152, sigma ~ 0.2); and for l = v it tends to rho B / pi, not 0,
 // as both approach the horizon, so it jumps to 0 there.
-BTF_INLINE vec3 orenNayarReflectance(vec3 n, vec3 l, vec3 v, vec4 td) {
-    float n_dot_l = dot(n, l);
-    // light below the horizon does not reach the surface
-    if (n_dot_l <= 0.0f) return vec3(0.0f);
+// What the Oren-Nayar reflectance takes from the view and the texel alone: computed once
+// for the many lights of a shading point (the synthesizer's 81), with the same operations
+// as orenNayarReflectance performs for each, so the results are the same bit for bit.
+struct OrenNayarView {
+    float cos_v;
+    float a, b;
+    vec3 proj_v;
+    float proj_v_len2;
+    float sin2_v;
+    vec3 rho;
+};
+
+BTF_INLINE OrenNayarView orenNayarView(vec3 n, vec3 v, vec4 td) {
+    OrenNayarView p;
     float n_dot_v = dot(n, v);
     // rounding of unit vectors can give |n.x| slightly > 1: clamp so 1 - cos^2 >= 0 under
     // the square root; a view below the shading horizon (possible with interpolated normals)
     // is treated as grazing
-    float cos_l = min(n_dot_l, 1.0f);
-    float cos_v = clamp(n_dot_v, 0.0f, 1.0f);
-
+    p.cos_v = clamp(n_dot_v, 0.0f, 1.0f);
     float sigma2 = td.w * td.w;
     // both denominators are >= 0.09 for any sigma
-    float a = 1.0f - 0.5f * sigma2 / (sigma2 + 0.33f);
-    float b = 0.45f * sigma2 / (sigma2 + 0.09f);
+    p.a = 1.0f - 0.5f * sigma2 / (sigma2 + 0.33f);
+    p.b = 0.45f * sigma2 / (sigma2 + 0.09f);
+    p.proj_v = v - n * n_dot_v;
+    p.proj_v_len2 = dot(p.proj_v, p.proj_v);
+    p.sin2_v = 1.0f - p.cos_v * p.cos_v;
+    p.rho = max(vec3(td), vec3(0.0f));
+    return p;
+}
+
+// orenNayarReflectance for light l, given the view's part.
+BTF_INLINE vec3 orenNayarLight(OrenNayarView p, vec3 n, vec3 l) {
+    float n_dot_l = dot(n, l);
+    // light below the horizon does not reach the surface
+    if (n_dot_l <= 0.0f) return vec3(0.0f);
+    float cos_l = min(n_dot_l, 1.0f);  // clamped as cos_v, see orenNayarView
 
     // cos(phi_v - phi_l) from the tangent-plane projections; when either direction is
     // (within 1e-6) along the normal its azimuth is undefined, but then C ~ sin(theta) ~ 0
     // makes the term vanish, so 0 is the continuous choice
-    vec3 proj_v = v - n * n_dot_v;
     vec3 proj_l = l - n * n_dot_l;
-    float len2_product = dot(proj_v, proj_v) * dot(proj_l, proj_l);
+    float len2_product = p.proj_v_len2 * dot(proj_l, proj_l);
     float cos_phi = 0.0f;
     if (len2_product > kLightingTinySquared * kLightingTinySquared) {
-        cos_phi = clamp(dot(proj_v, proj_l) / sqrt(len2_product), -1.0f, 1.0f);
+        cos_phi = clamp(dot(p.proj_v, proj_l) / sqrt(len2_product), -1.0f, 1.0f);
     }
 
     // C * (n.l), with n.l / max(v.n, l.n) in (0, 1] computed first: tan(theta_-) alone grows
     // without bound at grazing angles, the product with n.l stays <= 1
-    float sin_product = sqrt((1.0f - cos_v * cos_v) * (1.0f - cos_l * cos_l));
-    float c_cos_l = sin_product * (cos_l / max(cos_v, cos_l));
+    float sin_product = sqrt(p.sin2_v * (1.0f - cos_l * cos_l));
+    float c_cos_l = sin_product * (cos_l / max(p.cos_v, cos_l));
 
-    return max(vec3(td), vec3(0.0f)) * (kInvPi * (cos_l * a + b * max(cos_phi, 0.0f) * c_cos_l));
+    return p.rho * (kInvPi * (cos_l * p.a + p.b * max(cos_phi, 0.0f) * c_cos_l));
+}
+
+BTF_INLINE vec3 orenNayarReflectance(vec3 n, vec3 l, vec3 v, vec4 td) {
+    return orenNayarLight(orenNayarView(n, v, td), n, l);
 }
 
 // Blinn-Phong: Blinn 1977, "Models of Light Reflection for Computer Synthesized Pictures"
@@ -124,17 +148,41 @@ BTF_INLINE vec3 blinnPhongReflectance(vec3 n, vec3 l, vec3 v, vec4 ts) {
 // directional albedo can exceed 1, as in the original.)
 // Grazing view: G ~ 2 (n.h)(n.v) / (v.h) as n.v -> 0, so G / (n.v) tends to 2 (n.h) / (v.h);
 // we evaluate G / (n.v) directly, which has that finite limit instead of 0 / 0.
-BTF_INLINE vec3 cookTorranceReflectance(vec3 n, vec3 l, vec3 v, vec4 ts) {
-    float n_dot_l = dot(n, l);
-    // light below the horizon does not reach the surface
-    if (n_dot_l <= 0.0f) return vec3(0.0f);
+
+// What the Cook-Torrance reflectance takes from the view and the texel alone (as
+// OrenNayarView: once per shading point, the same operations, the same results).
+struct CookTorranceView {
+    bool below;  // the viewer is below the horizon: no lit facet is seen
+    float cos_v, m2;
+    vec3 f0;
+    float cos_v_floor, inv_cos_v;
+};
+
+BTF_INLINE CookTorranceView cookTorranceView(vec3 n, vec3 v, vec4 ts) {
+    CookTorranceView p;
     float n_dot_v = dot(n, v);
     // A viewer below the horizon sees no lit facet: the V-cavity masking G of eq. 2.10 is 0
     // there. This branch also covers v = -l (h undefined), since then n.v = -n.l < 0.
     // (n.v = 0 exactly takes the grazing limit below, G / (n.v) -> 2 (n.h) / (v.h).)
-    if (n_dot_v < 0.0f) return vec3(0.0f);
+    p.below = n_dot_v < 0.0f;
+    p.cos_v = min(n_dot_v, 1.0f);
+    float m = max(ts.w, kLightingMinRoughness);
+    p.m2 = m * m;
+    // Schlick's F0 (thesis eq. 2.12) is a reflectance in [0, 1].
+    p.f0 = clamp(vec3(ts), vec3(0.0f), vec3(1.0f));
+    // The cosine floor of the 1 / (n.v) factor (see cookTorranceLight).
+    p.cos_v_floor = max(p.cos_v, kLightingMinCos);
+    p.inv_cos_v = 1.0f / p.cos_v_floor;
+    return p;
+}
+
+// cookTorranceReflectance for light l, given the view's part.
+BTF_INLINE vec3 cookTorranceLight(CookTorranceView p, vec3 n, vec3 l, vec3 v) {
+    float n_dot_l = dot(n, l);
+    // light below the horizon does not reach the surface
+    if (n_dot_l <= 0.0f) return vec3(0.0f);
+    if (p.below) return vec3(0.0f);
     float cos_l = min(n_dot_l, 1.0f);
-    float cos_v = min(n_dot_v, 1.0f);
 
     // With n.l > 0 and n.v > 0, |l + v| >= n.l + n.v > 0; it underflows only when both
     // directions lie within 1e-6 of the horizon on opposite sides, where h is not defined by
@@ -157,29 +205,29 @@ BTF_INLINE vec3 cookTorranceReflectance(vec3 n, vec3 l, vec3 v, vec4 ts) {
     // exponent is <= 0, so exp never overflows. sin^2(alpha) comes from |n x h|^2, not from
     // 1 - (n.h)^2: near the peak that difference cancels to rounding noise (6e-8), which a
     // small m (1 / m^2 = 1e8) would turn into a wrong exponent of order 1.
-    float m = max(ts.w, kLightingMinRoughness);
-    float m2 = m * m;
     vec3 n_cross_h = cross(n, h);
     float sin2 = dot(n_cross_h, n_cross_h);
     float c2 = cos_h * cos_h;
-    float d = exp(-sin2 / (c2 * m2)) / (m2 * c2 * c2);
+    float d = exp(-sin2 / (c2 * p.m2)) / (p.m2 * c2 * c2);
 
-    // Schlick F = F0 + (1 - F0)(1 - v.h)^5, thesis eq. 2.12; F0 is a reflectance in [0, 1].
+    // Schlick F = F0 + (1 - F0)(1 - v.h)^5, thesis eq. 2.12.
     // The fifth power by multiplication: pow() of a (rounded) negative base is undefined.
-    vec3 f0 = clamp(vec3(ts), vec3(0.0f), vec3(1.0f));
     float w = 1.0f - cos_vh;
     float w2 = w * w;
-    vec3 fresnel = f0 + (vec3(1.0f) - f0) * (w2 * w2 * w);
+    vec3 fresnel = p.f0 + (vec3(1.0f) - p.f0) * (w2 * w2 * w);
 
     // G / (n.v) with G = min(1, 2 (n.h)(n.v) / (v.h), 2 (n.h)(n.l) / (v.h)) (eq. 2.10):
     //   = min(1 / (n.v), 2 (n.h) / (v.h) * min(1, (n.l) / (n.v))).
     // Only the 1 / (n.v) branch can grow without bound (both directions grazing); the cosine
     // floor caps it at 1e4.
-    float cos_v_floor = max(cos_v, kLightingMinCos);
     float g_over_cos_v =
-        min(1.0f / cos_v_floor, 2.0f * cos_h / cos_vh * min(1.0f, cos_l / cos_v_floor));
+        min(p.inv_cos_v, 2.0f * cos_h / cos_vh * min(1.0f, cos_l / p.cos_v_floor));
 
     return fresnel * (d * g_over_cos_v * kInvPi);
+}
+
+BTF_INLINE vec3 cookTorranceReflectance(vec3 n, vec3 l, vec3 v, vec4 ts) {
+    return cookTorranceLight(cookTorranceView(n, v, ts), n, l, v);
 }
 
 // f_d * max(n.l, 0) per unit E0 for model DIFFUSE_*; td = albedo RGB + sigma.

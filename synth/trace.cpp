@@ -132,6 +132,38 @@ glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
     return r;
 }
 
+// reflectance() for the many lights of one shading point: the models' view parts
+// (shaders/lighting.glsl, OrenNayarView and CookTorranceView) are computed once, with the
+// same operations, so every value is reflectance()'s bit for bit.
+template <int kDiffuse, int kSpecular>
+class PointLighting {
+public:
+    explicit PointLighting(const ShadePoint& p) : p_(p) {
+        if constexpr (kDiffuse == DIFFUSE_OREN_NAYAR)
+            diffuse_ = glsl::orenNayarView(p.ns, p.wo, p.td);
+        if constexpr (kSpecular == SPECULAR_COOK_TORRANCE)
+            specular_ = glsl::cookTorranceView(p.ns, p.wo, p.ts);
+    }
+
+    glm::vec3 operator()(const glm::vec3& l) const {
+        glm::vec3 r(0.0f);
+        if constexpr (kDiffuse == DIFFUSE_OREN_NAYAR)
+            r += glsl::orenNayarLight(diffuse_, p_.ns, l);
+        else if constexpr (kDiffuse != DIFFUSE_NONE)
+            r += glsl::diffuseReflectance(kDiffuse, p_.ns, l, p_.wo, p_.td);
+        if constexpr (kSpecular == SPECULAR_COOK_TORRANCE)
+            r += glsl::cookTorranceLight(specular_, p_.ns, l, p_.wo);
+        else if constexpr (kSpecular != SPECULAR_NONE)
+            r += glsl::specularReflectance(kSpecular, p_.ns, l, p_.wo, p_.ts);
+        return r;
+    }
+
+private:
+    const ShadePoint& p_;
+    glsl::OrenNayarView diffuse_{};
+    glsl::CookTorranceView specular_{};
+};
+
 // Adds weight * E0-scaled direct light from every light to acc (next-event estimation at
 // path vertices uses the same code with the path throughput as weight).
 template <int kDiffuse, int kSpecular>
@@ -144,6 +176,7 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
     const bool trace_shadows = p.occludable && p.height < im.mesh.maxHeight();
     const uint8_t* horizon_record =
         trace_shadows && view.horizon ? view.horizon->record(p.origin) : nullptr;
+    const PointLighting<kDiffuse, kSpecular> lighting(p);
     for (int i = 0; i < light_count; ++i) {
         const glm::vec3& l = lights[i];
         // Every reflectance carries max(n.l, 0): no light, no shadow ray.
@@ -165,7 +198,7 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
             }
         }
         ++c.reflectance_evaluations;
-        acc[i] += weight * reflectance<kDiffuse, kSpecular>(p, l);
+        acc[i] += weight * lighting(l);
     }
 }
 
