@@ -230,6 +230,7 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
     stats.passes = entries.empty() ? 1 : impute ? settings.impute_passes : kCoverageWeightPasses;
     PcaOptions options;
     options.components = settings.components[channel];
+    options.tolerance = kLevelPcaTolerance;
     if (!entries.empty() && !impute) {  // impute-N runs its N passes, each refined fully
         stats.passes = ctx.fit.max_passes;
         options.warm_tolerance = ctx.fit.warm_tolerance;
