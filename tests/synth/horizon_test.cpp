@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 
 namespace btf {
@@ -119,11 +120,19 @@ TEST(Horizon, DecidesStraightUpBelowTheHorizonAndAWall) {
 // Decisions of the table (with or without its near walk) against Embree rays from random
 // points lifted off the stones field toward the 81 lights: {tests decided, decisions the ray
 // contradicts}.
-std::pair<int, int> tableAgainstRays(const HorizonOptions& options, bool near_walk = true) {
-    const Scene s = loadScene(test::sourcePath("scenes/stones.json"), {"height.size=128"});
-    const HeightFieldMesh mesh(s.height, s.depth, false);
+std::vector<glm::vec3> setLights() {
     std::vector<glm::vec3> lights;
     for (int l = 0; l < kDirectionCount; ++l) lights.push_back(direction(l).vector());
+    return lights;
+}
+
+// per_light, if given: each light's decided tests.
+std::pair<int, int> tableAgainstRays(const HorizonOptions& options, bool near_walk = true,
+                                     const std::vector<glm::vec3>& lights = setLights(),
+                                     std::vector<int>* per_light = nullptr) {
+    if (per_light) per_light->assign(lights.size(), 0);
+    const Scene s = loadScene(test::sourcePath("scenes/stones.json"), {"height.size=128"});
+    const HeightFieldMesh mesh(s.height, s.depth, false);
     const float lift = 2e-5f * (1.0f + s.depth);  // the tracer's (glsl::rayLift)
     const HorizonBounds bounds(mesh, lights.data(), int(lights.size()), lift, options);
     EXPECT_TRUE(bounds.hasTable());
@@ -136,6 +145,7 @@ std::pair<int, int> tableAgainstRays(const HorizonOptions& options, bool near_wa
             const HorizonBounds::Shadow d = bounds.test(origin, l, near_walk);
             if (d == HorizonBounds::Shadow::Undecided) continue;
             ++decided;
+            if (per_light) ++(*per_light)[size_t(l)];
             const bool occluded = mesh.occluded(origin, lights[size_t(l)], 0.0f, 1e30f);
             if (occluded != (d == HorizonBounds::Shadow::Occluded)) ++wrong;
         }
@@ -157,6 +167,29 @@ TEST(Horizon, TableAgreesWithRaysAndABrokenTableDoesNot) {
     broken.box_cells = 0;
     broken.near_steps = 1;
     EXPECT_GT(tableAgainstRays(broken).second, 0);
+}
+
+TEST(Horizon, AnAzimuthWithMoreLightsThanOneSweepAgreesWithRays) {
+    // A sweep decides up to 8 lights of an azimuth at a time (horizon.cpp, kSweepLights); the
+    // direction sets hold at most 7 per azimuth. 20 lights at 30 degrees of azimuth, from 2
+    // to 78 degrees of elevation, take three sweeps; lights of other azimuths share their
+    // table bytes.
+    std::vector<glm::vec3> lights = setLights();
+    for (int k = 0; k < 20; ++k) {
+        const float elevation = glm::radians(2.0f + 4.0f * float(k));
+        const float azimuth = glm::radians(30.0f);
+        lights.push_back({std::cos(elevation) * std::cos(azimuth),
+                          std::cos(elevation) * std::sin(azimuth), std::sin(elevation)});
+    }
+    std::vector<int> per_light;
+    const auto [decided, wrong] = tableAgainstRays({}, true, lights, &per_light);
+    EXPECT_EQ(wrong, 0);
+    // Not vacuous, for every sweep: each of the 20 is decided at 2155 to 4000 of the 4000
+    // points (the fewest at 10 degrees, all from 70 on); the floor is a tenth, so a sweep
+    // that left its lights undecided would fail here.
+    for (int k = 0; k < 20; ++k)
+        EXPECT_GT(per_light[size_t(kDirectionCount + k)], 4000 / 10) << "light " << k;
+    EXPECT_GT(decided, 4000 * int(lights.size()) / 10);
 }
 
 TEST(Horizon, NearWalkDecidesMoreAndStillAgreesWithRays) {
