@@ -274,14 +274,12 @@ void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
     const float* const rises = rise.data();
     const double* const z_low = cells.z_low.data();
     const double* const z_high = cells.z_high.data();
-    float near_rise[64];  // a ring of the last `near` samples' rise
-    assert(near <= 64);
-    std::fill_n(near_rise, near, kNone);
+    std::vector<float> near_rise(size_t(near), kNone);  // a ring of the last `near` rises
     const auto [first, last] = samples(line);
     for (int a = last; a >= first; --a) {
         const int b = rowOf(line, a);
         const bool padded = b >= -pad && b < nb + pad;
-        near_rise[a % near] = padded ? rises[cellIndex(a, b, pad)] : kNone;
+        near_rise[size_t(a % near)] = padded ? rises[cellIndex(a, b, pad)] : kNone;
         const int aj = a + near, bj = rowOf(line, aj);
         const float top =
             aj < na + pad && bj >= -pad && bj < nb + pad ? box_max[cellIndex(aj, bj, pad)] : kNone;
@@ -296,7 +294,7 @@ void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
         const size_t c = cellIndex(a, b, 0);
         // Within the near distance the ray climbs from at least the lift above the surface,
         // which rises no faster than its steepest triangle along the light there.
-        const float near_slope = *std::max_element(near_rise, near_rise + near);
+        const float near_slope = *std::max_element(near_rise.begin(), near_rise.end());
         const double high = z_high[c], low = z_low[c];
         unsigned packed = 0;
         for (int k = 0; k < count; ++k) {
