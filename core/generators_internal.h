@@ -12,8 +12,6 @@
 
 namespace btf::gen {
 
-// Texture coordinate of column i / row j on the scene grid (core/scene.h). A 1-texel axis
-// sits at 0 (its (N - 1) denominator would be zero).
 // Runs row(j) for rows 0..height-1 in parallel: for generators whose texels depend only on
 // their own position and read-only state, so the image is the serial loop's, bit for bit.
 template <class Row>
@@ -21,6 +19,8 @@ void forEachRow(int height, const Row& row) {
     tbb::parallel_for(0, height, [&](int j) { row(j); });
 }
 
+// Texture coordinate of column i / row j on the scene grid (core/scene.h). A 1-texel axis
+// sits at 0 (its (N - 1) denominator would be zero).
 inline double gridU(int i, int width, bool tiled) {
     if (tiled) return double(i) / width;
     return width > 1 ? double(i) / (width - 1) : 0.0;

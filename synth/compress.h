@@ -90,7 +90,8 @@ inline constexpr int kCoverageWeightSteps = 1;
 // PcaOptions' default is 1e-9. Against 1e-9, at each scene's own settings and at stones'
 // border none / black and 1 spp, the package's RGB, Y, Cb and Cr MSE moved by at most 8e-8
 // of themselves, 10^5 times below the 0.88% between two Monte Carlo seeds of stones, while
-// the PCA took 10-22% less time (level 0's Cb: 25 products instead of 44).
+// the PCA took 4-22% less time (stones 15%, one run each; level 0's Cb: 25 products
+// instead of 44).
 inline constexpr double kLevelPcaTolerance = 1e-4;
 
 // How the coverage-weighted passes run (see "Coverage weighting"): the defaults are the

@@ -122,19 +122,9 @@ struct Tracer::Impl {
 
 namespace {
 
-template <int kDiffuse, int kSpecular>
-glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
-    glm::vec3 r(0.0f);
-    if constexpr (kDiffuse != DIFFUSE_NONE)
-        r += glsl::diffuseReflectance(kDiffuse, p.ns, l, p.wo, p.td);
-    if constexpr (kSpecular != SPECULAR_NONE)
-        r += glsl::specularReflectance(kSpecular, p.ns, l, p.wo, p.ts);
-    return r;
-}
-
-// reflectance() for the many lights of one shading point: the models' view parts
-// (shaders/lighting.glsl, OrenNayarView and CookTorranceView) are computed once, with the
-// same operations, so every value is reflectance()'s bit for bit.
+// The diffuse + specular reflectance of a shading point for its lights: the models' view
+// parts (shaders/lighting.glsl, OrenNayarView and CookTorranceView) are computed once for
+// all of them; the parts give the one-call models' values bit for bit.
 template <int kDiffuse, int kSpecular>
 class PointLighting {
 public:
@@ -163,6 +153,12 @@ private:
     glsl::OrenNayarView diffuse_{};
     glsl::CookTorranceView specular_{};
 };
+
+// One light's reflectance (a path vertex's sampled direction).
+template <int kDiffuse, int kSpecular>
+glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
+    return PointLighting<kDiffuse, kSpecular>(p)(l);
+}
 
 // Adds weight * E0-scaled direct light from every light to acc (next-event estimation at
 // path vertices uses the same code with the path throughput as weight).
