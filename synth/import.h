@@ -10,20 +10,12 @@
 // border). Anything else stops with one line naming the file.
 #pragma once
 
-#include "core/directions.h"
+#include "synth/import_names.h"
 #include "synth/raw_btf.h"
 
 #include <filesystem>
-#include <string>
-#include <utility>
-#include <vector>
 
 namespace btf {
-
-// The direction set that the (theta, phi) pairs in degrees (each direction once) form:
-// a known set when every pair is one of its directions and none is missing, else the set
-// they define ("images-N"). Throws Error saying what does not fit.
-DirectionSet directionSetFromAngles(const std::vector<std::pair<int, int>>& angles);
 
 // Reads the image set at `path` (a folder, or a .zip file). Throws Error naming the file.
 RawBtf importImageSet(const std::filesystem::path& path);

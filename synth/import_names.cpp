@@ -1,7 +1,12 @@
 #include "synth/import_names.h"
 
+#include "core/error.h"
+
+#include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
+#include <map>
 
 namespace btf {
 namespace {
@@ -56,6 +61,35 @@ std::optional<ImageSetName> parseImageSetName(std::string_view file_name) {
         name.view_phi > 359)
         return std::nullopt;
     return name;
+}
+
+DirectionSet directionSetFromAngles(const std::vector<std::pair<int, int>>& angles) {
+    for (const DirectionSet* set : {&DirectionSet::ubo2003(), &DirectionSet::thesis()}) {
+        if (int(angles.size()) != set->count()) continue;
+        std::vector<int> hit(size_t(set->count()), 0);
+        bool all = true;
+        for (const auto& [theta, phi] : angles) {
+            const int i = set->find(float(theta), float(phi));
+            if (i < 0 || hit[size_t(i)]++) all = false;
+        }
+        if (all) return *set;
+    }
+    // A set the names define: rings by theta, each equally spaced in phi.
+    std::map<int, std::vector<int>> rings;
+    for (const auto& [theta, phi] : angles) rings[theta].push_back(phi);
+    std::vector<DirectionRing> out;
+    for (auto& [theta, phis] : rings) {
+        std::sort(phis.begin(), phis.end());
+        const int n = int(phis.size());
+        for (int j = 0; j < n; ++j) {
+            const float expected = float(phis[0]) + 360.0f * float(j) / float(n);
+            if (std::abs(float(phis[size_t(j)]) - expected) > 0.5f)
+                throw Error("the names' angles form no known direction set, and ring theta " +
+                            std::to_string(theta) + " is not equally spaced in phi");
+        }
+        out.push_back({float(theta), n, float(phis[0])});
+    }
+    return DirectionSet("images-" + std::to_string(angles.size()), std::move(out));
 }
 
 }  // namespace btf

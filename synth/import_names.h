@@ -1,10 +1,15 @@
 // File names of measured BTF image sets (README, "btf-synth"): one image per (light, view)
-// pair, the angles in whole degrees in the name. A pure function, so that it can be fuzzed.
+// pair, the angles in whole degrees in the name, and the direction set those angles form.
+// Pure functions (no file is touched), so that they can be fuzzed.
 #pragma once
+
+#include "core/directions.h"
 
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace btf {
 
@@ -23,5 +28,10 @@ struct ImageSetName {
 // extension jpg or jpeg) or "tl%03d_pl%03d_tv%03d_pv%03d.png|exr" (UTIA), three digits each,
 // theta in 0..90, phi in 0..359; nullopt for anything else.
 std::optional<ImageSetName> parseImageSetName(std::string_view file_name);
+
+// The direction set that the (theta, phi) pairs in degrees (each direction once) form:
+// a known set when every pair is one of its directions and none is missing, else the set
+// they define ("images-N"). Throws Error saying what does not fit.
+DirectionSet directionSetFromAngles(const std::vector<std::pair<int, int>>& angles);
 
 }  // namespace btf

@@ -6,6 +6,7 @@
 #include "core/package.h"
 #include "core/package_surface.h"
 #include "synth/compress.h"
+#include "synth/file_io.h"
 #include "synth/pack.h"
 #include "synth/raw_io.h"
 
@@ -93,7 +94,12 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
         throw;
     }
     const double seconds_compress = compress_timer.seconds();
-    if (in_place) buildRelief();
+    if (in_place) {
+        // The raw BTF's memory is given back: load btf-synth's file I/O module (0.4-0.5 s of
+        // dynamic linking, synth/file_io.h) beside the relief map, not after it.
+        side.run([] { preloadFileIo(); });
+        buildRelief();
+    }
     side.wait();  // rethrows the relief map's error, if any
     Timer pack_timer;
     Package pkg = packBtf(btf, scene, &relief);
