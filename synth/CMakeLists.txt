@@ -1,6 +1,6 @@
 # btf_synth (btf::synth): Embree tracing, pyramids, PCA, packing. Must never link GL, GLFW or
-# glad. Like btf::core, two libraries under one name: btf_synth_base, and btf_synth_io with
-# the files that call OpenImageIO (raw_io.cpp, import.cpp) and requireFileIo's linked form.
+# glad. Like btf::core, also a btf_synth_base for btf-synth, without the files that call
+# OpenImageIO (raw_io.cpp, import.cpp) and requireFileIo's linked form.
 # CLI11 (header-only) for synth/cli.cpp, the command line as a library function; libzip for
 # --from-images of a zip (synth/import.cpp; pkg-config, as export/CMakeLists.txt says why).
 pkg_check_modules(LIBZIP QUIET IMPORTED_TARGET libzip)
@@ -12,17 +12,17 @@ file(GLOB synth_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
 list(FILTER synth_sources EXCLUDE REGEX "_main\\.cpp$")
 list(REMOVE_ITEM synth_sources ${synth_io_sources} ${dir}/file_io_linked.cpp
                                 ${dir}/file_io_forward.cpp ${dir}/file_io_module.cpp)
-add_library(btf_synth_base STATIC ${synth_sources})
-target_link_libraries(btf_synth_base PUBLIC btf_core_base embree Eigen3::Eigen btf_spectra
+add_library(btf_synth_objects OBJECT ${synth_sources})
+target_link_libraries(btf_synth_objects PUBLIC btf_core_objects embree Eigen3::Eigen btf_spectra
                       PRIVATE CLI11::CLI11 btf::warnings)
 
-add_library(btf_synth_io STATIC ${synth_io_sources} ${dir}/file_io_linked.cpp)
-target_link_libraries(btf_synth_io PUBLIC btf_synth_base btf_core_io
-                      PRIVATE PkgConfig::LIBZIP btf::warnings)
+add_library(btf_synth_base STATIC)
+target_link_libraries(btf_synth_base PUBLIC btf_synth_objects btf_core_base)
 
-add_library(btf_synth INTERFACE)
-target_link_libraries(btf_synth INTERFACE btf_synth_io btf_synth_base btf::core)
+add_library(btf_synth STATIC ${synth_io_sources} ${dir}/file_io_linked.cpp)
 add_library(btf::synth ALIAS btf_synth)
+target_link_libraries(btf_synth PUBLIC btf_synth_objects btf::core
+                      PRIVATE PkgConfig::LIBZIP btf::warnings)
 
 # The file I/O module (synth/file_io.h): the four OpenImageIO files again, position
 # independent, and the table they are reached through. Its references to the rest of the
@@ -31,7 +31,7 @@ add_library(btf::synth ALIAS btf_synth)
 add_library(btf_file_io MODULE ${BTF_CORE_IO_SOURCES} ${synth_io_sources} ${dir}/file_io_module.cpp)
 target_include_directories(btf_file_io PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(btf_file_io PRIVATE
-  $<TARGET_PROPERTY:btf_core_base,INTERFACE_COMPILE_DEFINITIONS>)
+  $<TARGET_PROPERTY:btf_core_objects,INTERFACE_COMPILE_DEFINITIONS>)
 target_link_libraries(btf_file_io PRIVATE OpenImageIO::OpenImageIO PkgConfig::LIBZIP TBB::tbb
                       glm::glm nlohmann_json::nlohmann_json Imath::Imath btf::options
                       btf::warnings)

@@ -12,6 +12,7 @@
 #include "synth/content_hash.h"
 #include "synth/env_trace.h"
 #include "synth/estimate.h"
+#include "synth/file_io.h"
 #include "synth/import.h"
 #include "synth/memory_model.h"
 #include "synth/merge.h"
@@ -382,6 +383,7 @@ void runImport(const Arguments& a, const Plan& plan, json& stats) {
 
 void run(const Arguments& a, json& stats) {
     Timer total;
+    requireFileIo();  // a missing module stops here, not after the trace (synth/file_io.h)
     const Plan plan = planRun(a);
     if (plan.from_images) return runImport(a, plan, stats);
     const Scene scene = loadRunScene(a, stats);

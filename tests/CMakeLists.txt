@@ -40,6 +40,15 @@ if(TARGET btf_runtime)
     endif()
   endforeach()
   btf_add_tests(e2e e2e btf::synth btf::runtime)
+  # A module from "another build" for file_io_module_test.cpp: an entry with a foreign ABI.
+  add_library(fake_file_io MODULE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/fake_file_io_module.cpp)
+  target_include_directories(fake_file_io PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(fake_file_io PRIVATE
+    $<TARGET_PROPERTY:btf_core_objects,INTERFACE_COMPILE_DEFINITIONS>)
+  target_link_libraries(fake_file_io PRIVATE glm::glm nlohmann_json::nlohmann_json Imath::Imath
+                        btf::warnings)
+  set_target_properties(fake_file_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  add_dependencies(test_e2e_file_io_module_test fake_file_io btf-synth)
 endif()
 
 # btf-synth must run on servers without GL: none of its own dependencies may be GL, EGL or
@@ -47,6 +56,13 @@ endif()
 add_test(NAME Build.SynthLinksNoGl
          COMMAND sh -c "readelf -d \"$<TARGET_FILE:btf-synth>\" | grep NEEDED | grep -iE 'libGL|libEGL|glfw|libOpenGL' && exit 1 || exit 0")
 set_tests_properties(Build.SynthLinksNoGl PROPERTIES LABELS unit)
+
+# btf-synth loads OpenImageIO (and libzip) only through its file I/O module, on first use
+# (synth/file_io.h): neither is among its own dependencies, and the module is built beside it.
+add_test(NAME Build.SynthLinksNoOpenImageIO
+         COMMAND sh -c "test -f \"$2\" && ! readelf -d \"$1\" | grep NEEDED | grep -iE 'OpenImageIO|libzip|OpenEXR'"
+                 sh $<TARGET_FILE:btf-synth> $<TARGET_FILE:btf_file_io>)
+set_tests_properties(Build.SynthLinksNoOpenImageIO PROPERTIES LABELS unit)
 
 # btf-export links the synthesizer's library and libzip, no GL either.
 add_test(NAME Build.ExportLinksNoGl
