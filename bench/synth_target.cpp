@@ -4,7 +4,7 @@
 //     primary ray per sample, one shadow ray per lit light per hit, as the tracer issues
 //     them without the horizon walk, synth/horizon.h), replayed with nothing around it;
 //   - `btf-synth SCENE -o X.btf.exr` at the scene's settings as a child process, from its
-//     start to the package on disk (wall time and peak RSS from wait4), and the ratio;
+//     start to the package on disk (wall time from fork to exit, peak RSS as its VmHWM), and the ratio;
 //   - the tracer as btf-synth runs it (the horizon table deciding shadow tests without a
 //     ray) against the bare loop over the naive rays, and the tracer's Embree calls per
 //     covered sample (a primary sample that hit the surface);
@@ -67,10 +67,13 @@ double cpuSeconds() {
 }
 
 // btf-synth as a child process: wall seconds from fork to exit and its peak RSS (bytes),
-// with the peaks of its anonymous and file-backed parts sampled from /proc every 10 ms (the
-// file-backed part is mostly the shared libraries' clean pages, shared with other processes
-// and reclaimable; the anonymous part is the data, the allocator and the libraries'
-// relocated pages).
+// with the peaks of its anonymous and file-backed parts, all sampled from /proc every 10 ms
+// (the file-backed part is mostly the shared libraries' clean pages, shared with other
+// processes and reclaimable; the anonymous part is the data, the allocator and the
+// libraries' relocated pages). The peak is the child's VmHWM, its own address space's
+// high-water mark, read once it runs btf-synth: wait4's ru_maxrss would also count this
+// benchmark's size, which exec records into the child's maximum when it replaces the forked
+// copy (the samples before the exec are this process's copy, and skipped likewise).
 struct ChildRun {
     double seconds = 0;
     double cpu = 0;  // its user + system seconds
@@ -79,15 +82,22 @@ struct ChildRun {
     double peak_file_bytes = 0;
 };
 
-// RssAnon and RssFile of a process now, bytes; false once it is gone.
-bool sampleRss(pid_t pid, double& anon, double& file) {
+struct RssSample {
+    double peak = 0, anon = 0, file = 0;  // VmHWM, RssAnon, RssFile
+};
+
+// The process's resident sizes now, once it runs btf-synth (its Name); false before the
+// exec, or once it is gone.
+bool sampleRss(pid_t pid, RssSample& out) {
     std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-    std::string key;
+    std::string key, name;
+    if (!(status >> key >> name) || key != "Name:" || name != "btf-synth") return false;
     bool found = false;
     while (status >> key) {
         double kib = 0;
-        if (key == "RssAnon:" && status >> kib) anon = kib * 1024.0, found = true;
-        if (key == "RssFile:" && status >> kib) file = kib * 1024.0;
+        if (key == "VmHWM:" && status >> kib) out.peak = kib * 1024.0, found = true;
+        if (key == "RssAnon:" && status >> kib) out.anon = kib * 1024.0;
+        if (key == "RssFile:" && status >> kib) out.file = kib * 1024.0;
     }
     return found;
 }
@@ -112,20 +122,21 @@ ChildRun runSynth(const std::vector<std::string>& args) {
     rusage usage{};
     ChildRun run;
     pid_t done = 0;
-    while (pid > 0 && (done = wait4(pid, &status, WNOHANG, &usage)) == 0) {
-        double anon = 0, file = 0;
-        if (sampleRss(pid, anon, file)) {
-            run.peak_anon_bytes = std::max(run.peak_anon_bytes, anon);
-            run.peak_file_bytes = std::max(run.peak_file_bytes, file);
+    // 1 ms at first, so that even --help (10 ms) is sampled after its exec, then 10 ms.
+    for (int polls = 0; pid > 0 && (done = wait4(pid, &status, WNOHANG, &usage)) == 0; ++polls) {
+        RssSample now;
+        if (sampleRss(pid, now)) {
+            run.peak_bytes = std::max(run.peak_bytes, now.peak);
+            run.peak_anon_bytes = std::max(run.peak_anon_bytes, now.anon);
+            run.peak_file_bytes = std::max(run.peak_file_bytes, now.file);
         }
-        usleep(10000);
+        usleep(polls < 50 ? 1000 : 10000);
     }
     if (done != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
         throw Error("btf-synth failed: " + storage[0]);
     run.seconds = timer.seconds();
     run.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
               1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-    run.peak_bytes = double(usage.ru_maxrss) * 1024.0;
     return run;
 }
 

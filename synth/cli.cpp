@@ -16,13 +16,13 @@
 #include "synth/import.h"
 #include "synth/memory_model.h"
 #include "synth/merge.h"
+#include "synth/process_memory.h"
 #include "synth/raw_io.h"
 #include "synth/stage2.h"
 #include "synth/task.h"
 #include "synth/trace.h"
 
 #include <malloc.h>
-#include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 #include <CLI/CLI.hpp>
@@ -62,12 +62,6 @@ std::pair<Direction, Direction> parseImagePair(const std::string& text) {
     };
     return {parseDirection(text.substr(0, colon), "view"),
             parseDirection(text.substr(colon + 1), "light")};
-}
-
-uint64_t peakMemoryBytes() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return uint64_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
 }
 
 void writeStats(const std::string& path, const json& stats) {
@@ -472,7 +466,7 @@ nlohmann::json runScene(const SynthArguments& a) {
     } catch (const std::exception& e) {  // btf::Error and anything a library throws
         stats["error"] = e.what();
     }
-    stats["peak_memory_bytes"] = peakMemoryBytes();
+    stats["peak_memory_bytes"] = peakResidentBytes();
     if (!a.stats.empty()) {
         try {
             writeStats(a.stats, stats);

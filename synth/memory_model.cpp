@@ -10,10 +10,15 @@ namespace {
 
 constexpr uint64_t kMiB = uint64_t(1) << 20;
 
-// Resident whatever the scene (code and data of the shared libraries, the C++, TBB and
-// Embree runtimes, allocator arenas): fitted to getrusage on stones at R = 64 (README, "Peak
-// memory"), where stage 2 is the peak and the other terms are computed.
-constexpr uint64_t kLibraries = 150 * kMiB;
+// Resident whatever the scene (code and data of the shared libraries btf-synth links, the
+// C++, TBB and Embree runtimes, allocator arenas): fitted to the peak on stones at R = 64
+// (README, "Peak memory"), where the trace is the peak and the other terms are computed.
+constexpr uint64_t kLibraries = 30 * kMiB;
+// At the end, once the raw BTF is given back: the file I/O module and OpenImageIO's
+// libraries, loaded to write the package (synth/file_io.h: about 87 MiB of file-backed pages
+// and 13 MiB anonymous), the package itself with its encoded parts, and the writer's buffers;
+// fitted on stones at R = 32, 64 and 128 (172-193 MiB there), where it barely moves with R.
+constexpr uint64_t kWriteBytes = 140 * kMiB;
 // Per height sample while tracing: vertex copies (ours and Embree's), the triangles'
 // indices, Embree's BVH and the relief surface's normals: fitted as kLibraries (R = 8, where
 // the trace is the peak).
@@ -56,13 +61,14 @@ MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass) {
         rows = pixels + (sizes.size() > 1 ? uint64_t(sizes[1]) * uint64_t(sizes[1]) : 0);
     m.stage2 = rows * images * sizeof(float) +
                samples * (error_pass ? kReliefBuildBytesPerSample : kReliefBytesPerSample);
-    m.peak = m.libraries + m.scene + m.raw_btf + std::max(m.trace, m.stage2);
+    m.write = kWriteBytes + samples * kReliefBytesPerSample;
+    m.peak = m.libraries + m.scene + std::max(m.raw_btf + std::max(m.trace, m.stage2), m.write);
     return m;
 }
 
 nlohmann::json MemoryEstimate::toJson() const {
-    return {{"libraries", libraries}, {"scene", scene},   {"raw_btf", raw_btf},
-            {"trace", trace},         {"stage2", stage2}, {"peak", peak}};
+    return {{"libraries", libraries}, {"scene", scene},   {"raw_btf", raw_btf}, {"trace", trace},
+            {"stage2", stage2},       {"write", write},   {"peak", peak}};
 }
 
 }  // namespace btf

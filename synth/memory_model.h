@@ -5,8 +5,9 @@
 //
 // Terms (bytes):
 //   libraries   what the process holds whatever the scene: the shared libraries' pages
-//               (OpenImageIO's 261 among them: about 120 MiB before main), the runtimes'
-//               arenas and the stages' small buffers, a constant fitted on stones;
+//               (OpenImageIO not among them: btf-synth loads it to write, synth/file_io.h),
+//               the runtimes' arenas and the stages' small buffers, a constant fitted on
+//               stones;
 //   scene       the height map and the non-constant Ta / Td / Ts textures as floats;
 //   raw_btf     n^2 R^2 RGB floats + n R^2 coverage floats, n the scene's direction count
 //               (btf.directions: 81 by default, 151 for ubo2014-151);
@@ -21,7 +22,10 @@
 //               (s_1^2 + .. + s_{L-1}^2) x n^2 floats; with the error pass (--stats), which
 //               keeps the raw BTF whole, one channel's level-0 and level-1 matrices,
 //               (R^2 + s_1^2) x n^2 floats;
-//   peak        libraries + scene + raw_btf + max(trace, stage2).
+//   write       at the end, with the raw BTF given back: the file I/O module with
+//               OpenImageIO's libraries, the package and the writer's buffers (a fitted
+//               constant) and the relief map;
+//   peak        libraries + scene + max(raw_btf + max(trace, stage2), write).
 #pragma once
 
 #include "core/scene.h"
@@ -38,6 +42,7 @@ struct MemoryEstimate {
     uint64_t raw_btf = 0;
     uint64_t trace = 0;
     uint64_t stage2 = 0;
+    uint64_t write = 0;
     uint64_t peak = 0;
 
     operator uint64_t() const { return peak; }  // the bytes a caller budgets for

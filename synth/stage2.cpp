@@ -8,32 +8,16 @@
 #include "synth/compress.h"
 #include "synth/file_io.h"
 #include "synth/pack.h"
+#include "synth/process_memory.h"
 #include "synth/raw_io.h"
 
-#include <sys/resource.h>
+#include <malloc.h>
 #include <tbb/task_group.h>
-#include <unistd.h>
 
-#include <fstream>
 #include <string>
 
 namespace btf {
 namespace {
-
-// Peak resident set size of this process so far, bytes (Linux reports kilobytes).
-double peakRssBytes() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return double(usage.ru_maxrss) * 1024.0;
-}
-
-// Resident set size now, bytes (/proc/self/statm: pages); 0 where unavailable.
-double currentRssBytes() {
-    std::ifstream statm("/proc/self/statm");
-    long pages = 0, resident = 0;
-    if (!(statm >> pages >> resident)) return 0.0;
-    return double(resident) * double(sysconf(_SC_PAGESIZE));
-}
 
 // What the package holds: its parts' sizes as uploaded, the file's and the raw BTF's sizes,
 // the components kept and the settings.
@@ -67,7 +51,7 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
                       const Stage2Options& options, RawBtf* consume) {
     Timer total;
     const size_t raw_bytes = (raw.rgb.size() + raw.mask.size()) * sizeof(float);
-    const double rss_at_start = currentRssBytes();
+    const double rss_at_start = double(currentResidentBytes());
     CompressStats compress_stats;
     const bool in_place = consume && !options.measure_errors;
     // The relief map (cone ratios: seconds at 512^2) does not depend on the BTF: build it
@@ -96,7 +80,9 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     const double seconds_compress = compress_timer.seconds();
     if (in_place) {
         // The raw BTF's memory is given back: load btf-synth's file I/O module (0.4-0.5 s of
-        // dynamic linking, synth/file_io.h) beside the relief map, not after it.
+        // dynamic linking, synth/file_io.h) beside the relief map, not after it, once the
+        // allocator has returned what the PCA freed (else the module's 100 MiB land on top).
+        malloc_trim(0);
         side.run([] { preloadFileIo(); });
         buildRelief();
     }
@@ -119,9 +105,9 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     // Peak of the whole process so far (the tracer's included), and the resident size when
     // this stage began, so that the stage's own share shows: peak - at start when the peak
     // is this stage's.
-    stats["peak_rss_bytes"] = peakRssBytes();
+    stats["peak_rss_bytes"] = double(peakResidentBytes());
     stats["rss_at_start_bytes"] = rss_at_start;
-    stats["peak_rss_over_raw"] = peakRssBytes() / double(stats["raw_bytes"].get<size_t>());
+    stats["peak_rss_over_raw"] = double(peakResidentBytes()) / double(stats["raw_bytes"].get<size_t>());
     logInfo("stage 2: " + std::to_string(total.seconds()) + " s, package " + package.string());
     return stats;
 }

@@ -16,7 +16,7 @@ namespace {
 MemoryEstimate estimate(const char* directions) {
     return estimatePeakMemory(loadScene(
         test::sourcePath("scenes/stones.json"),
-        {"btf.resolution=16", "height.size=64", std::string("btf.directions=") + directions}));
+        {"btf.resolution=64", "height.size=64", std::string("btf.directions=") + directions}));
 }
 
 TEST(MemoryModel, CountsTheScenesDirectionSet) {
@@ -25,7 +25,7 @@ TEST(MemoryModel, CountsTheScenesDirectionSet) {
     // n^2 RGB images plus n coverage planes of R^2 floats each.
     const double raw_ratio = (n151 * n151 * 3 + n151) / (n81 * n81 * 3 + n81);
     EXPECT_DOUBLE_EQ(double(ubo.raw_btf) / double(thesis.raw_btf), raw_ratio);
-    EXPECT_EQ(thesis.raw_btf, uint64_t(81 * 81 * 3 + 81) * 16 * 16 * sizeof(float));
+    EXPECT_EQ(thesis.raw_btf, uint64_t(81 * 81 * 3 + 81) * 64 * 64 * sizeof(float));
     // Stage 2's matrices have n^2 columns; the relief map beside them does not grow.
     EXPECT_GT(double(ubo.stage2) / double(thesis.stage2), 3.0);
     // The horizon table (stones: shadows on, not tiled) is 2 bits per light of the set.
@@ -33,6 +33,8 @@ TEST(MemoryModel, CountsTheScenesDirectionSet) {
     EXPECT_EQ(ubo.trace - thesis.trace, samples * ((151 + 3) / 4 - (81 + 3) / 4));
     EXPECT_EQ(ubo.libraries, thesis.libraries);
     EXPECT_EQ(ubo.scene, thesis.scene);
+    // At R 64 the raw BTF, not the end's file I/O, is the peak for both sets.
+    EXPECT_GT(thesis.raw_btf + thesis.trace, thesis.write);
     EXPECT_GT(ubo.peak, thesis.peak);
 }
 
@@ -49,8 +51,10 @@ TEST(MemoryModel, Stage2HoldsTheCoarserLevelsOrWithTheErrorPassLevelsZeroAndOne)
     // With the error pass the relief map is built beside the PCA, its scratch included.
     EXPECT_EQ(kept.stage2, (256 + 64) * row + 4 * relief);
     EXPECT_EQ(kept.raw_btf, lean.raw_btf);
-    EXPECT_EQ(kept.peak,
-              kept.libraries + kept.scene + kept.raw_btf + std::max(kept.trace, kept.stage2));
+    EXPECT_EQ(kept.peak, kept.libraries + kept.scene +
+                             std::max(kept.raw_btf + std::max(kept.trace, kept.stage2), kept.write));
+    // At R 16 the raw BTF (19 MiB) is small: the end, with OpenImageIO loaded, is the peak.
+    EXPECT_GT(kept.write, kept.raw_btf + std::max(kept.trace, kept.stage2));
 }
 
 }  // namespace
