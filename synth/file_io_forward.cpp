@@ -51,7 +51,8 @@ const FileIoModule& loadModule() {
     using Entry = const FileIoModule* (*)();
     const auto entry = reinterpret_cast<Entry>(dlsym(handle, kFileIoEntry));
     const FileIoModule* table = entry ? entry() : nullptr;
-    if (!table) throw Error(path.string() + " has no " + kFileIoEntry + "(): not btf-synth's module");
+    if (!table)
+        throw Error(path.string() + " has no " + kFileIoEntry + "(): not btf-synth's module");
     if (table->abi != kFileIoAbi)
         throw Error(path.string() + " is from another build than btf-synth (its ABI " +
                     std::to_string(table->abi) + ", btf-synth's " + std::to_string(kFileIoAbi) +
@@ -71,7 +72,9 @@ const FileIoModule& module() {
 
 }  // namespace
 
-std::string requireFileIo() { return findModule().string(); }
+std::string requireFileIo() {
+    return findModule().string();
+}
 
 bool preloadFileIo() {
     try {
@@ -83,9 +86,13 @@ bool preloadFileIo() {
     }
 }
 
-Image readImage(const fs::path& path) { return module().read_image(path); }
+Image readImage(const fs::path& path) {
+    return module().read_image(path);
+}
 
-void writeImage(const fs::path& path, const Image& image) { module().write_image(path, image); }
+void writeImage(const fs::path& path, const Image& image) {
+    module().write_image(path, image);
+}
 
 Package readPackage(const fs::path& path, PackageParts parts, PackageForm form) {
     return module().read_package(path, parts, form);
@@ -115,6 +122,8 @@ void readRawPart(const fs::path& path, RawBtf& raw, RawPartInfo* info) {
     module().read_raw_part(path, raw, info);
 }
 
-RawBtf importImageSet(const fs::path& path) { return module().import_image_set(path); }
+RawBtf importImageSet(const fs::path& path) {
+    return module().import_image_set(path);
+}
 
 }  // namespace btf

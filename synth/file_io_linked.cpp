@@ -4,8 +4,12 @@
 
 namespace btf {
 
-std::string requireFileIo() { return {}; }
+std::string requireFileIo() {
+    return {};
+}
 
-bool preloadFileIo() { return true; }
+bool preloadFileIo() {
+    return true;
+}
 
 }  // namespace btf

@@ -67,8 +67,8 @@ MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass) {
 }
 
 nlohmann::json MemoryEstimate::toJson() const {
-    return {{"libraries", libraries}, {"scene", scene},   {"raw_btf", raw_btf}, {"trace", trace},
-            {"stage2", stage2},       {"write", write},   {"peak", peak}};
+    return {{"libraries", libraries}, {"scene", scene}, {"raw_btf", raw_btf}, {"trace", trace},
+            {"stage2", stage2},       {"write", write}, {"peak", peak}};
 }
 
 }  // namespace btf

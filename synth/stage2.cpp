@@ -107,7 +107,8 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     // is this stage's.
     stats["peak_rss_bytes"] = double(peakResidentBytes());
     stats["rss_at_start_bytes"] = rss_at_start;
-    stats["peak_rss_over_raw"] = double(peakResidentBytes()) / double(stats["raw_bytes"].get<size_t>());
+    stats["peak_rss_over_raw"] =
+        double(peakResidentBytes()) / double(stats["raw_bytes"].get<size_t>());
     logInfo("stage 2: " + std::to_string(total.seconds()) + " s, package " + package.string());
     return stats;
 }

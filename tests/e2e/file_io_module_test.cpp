@@ -47,9 +47,9 @@ TEST(FileIoModule, OpenImageIOLoadsOnlyOnceTheRunWritesItsPackage) {
     EXPECT_EQ(log.find(kFileIoModuleName), std::string::npos) << log;
 
     const fs::path package = dir / "small.btf.exr";
-    ASSERT_EQ(test::runCommand("LD_DEBUG=files " + smallRun(synth) + "-v -o " + package.string(),
-                               &log),
-              0)
+    ASSERT_EQ(
+        test::runCommand("LD_DEBUG=files " + smallRun(synth) + "-v -o " + package.string(), &log),
+        0)
         << log;
     const size_t loaded = log.find("file=libOpenImageIO");
     const size_t last_compress = log.rfind("compress: level");
@@ -74,10 +74,9 @@ TEST(FileIoModule, AnErrorInsideTheModuleIsOneLine) {
         std::fclose(f);
     }
     std::string log;
-    const int status =
-        test::runCommand(smallRun(test::binPath("btf-synth")) + "-q --from-raw " +
-                             broken.string() + " -o " + (dir / "x.btf.exr").string(),
-                         &log);
+    const int status = test::runCommand(smallRun(test::binPath("btf-synth")) + "-q --from-raw " +
+                                            broken.string() + " -o " + (dir / "x.btf.exr").string(),
+                                        &log);
     EXPECT_EQ(status, 1) << log;
     EXPECT_EQ(lineCount(log), 1u) << log;
     EXPECT_NE(log.find("broken.exr"), std::string::npos) << log;
@@ -87,8 +86,8 @@ TEST(FileIoModule, AnErrorInsideTheModuleIsOneLine) {
 TEST(FileIoModule, AMissingModuleStopsTheRunBeforeAnyWork) {
     const fs::path dir = synthBeside("file_io_missing", {});
     std::string log;
-    const int status = test::runCommand(
-        smallRun(dir / "btf-synth") + "-o " + (dir / "x.btf.exr").string(), &log);
+    const int status =
+        test::runCommand(smallRun(dir / "btf-synth") + "-o " + (dir / "x.btf.exr").string(), &log);
     EXPECT_EQ(status, 1) << log;
     EXPECT_EQ(lineCount(log), 1u) << "progress before the error, or more than one line:\n" << log;
     EXPECT_NE(log.find(std::string(kFileIoModuleName) + " is missing"), std::string::npos) << log;

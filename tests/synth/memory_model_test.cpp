@@ -51,8 +51,9 @@ TEST(MemoryModel, Stage2HoldsTheCoarserLevelsOrWithTheErrorPassLevelsZeroAndOne)
     // With the error pass the relief map is built beside the PCA, its scratch included.
     EXPECT_EQ(kept.stage2, (256 + 64) * row + 4 * relief);
     EXPECT_EQ(kept.raw_btf, lean.raw_btf);
-    EXPECT_EQ(kept.peak, kept.libraries + kept.scene +
-                             std::max(kept.raw_btf + std::max(kept.trace, kept.stage2), kept.write));
+    EXPECT_EQ(kept.peak,
+              kept.libraries + kept.scene +
+                  std::max(kept.raw_btf + std::max(kept.trace, kept.stage2), kept.write));
     // At R 16 the raw BTF (19 MiB) is small: the end, with OpenImageIO loaded, is the peak.
     EXPECT_GT(kept.write, kept.raw_btf + std::max(kept.trace, kept.stage2));
 }
