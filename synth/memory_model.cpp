@@ -62,7 +62,9 @@ MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass) {
     m.stage2 = rows * images * sizeof(float) +
                samples * (error_pass ? kReliefBuildBytesPerSample : kReliefBytesPerSample);
     m.write = kWriteBytes + samples * kReliefBytesPerSample;
-    m.peak = m.libraries + m.scene + std::max(m.raw_btf + std::max(m.trace, m.stage2), m.write);
+    // The error pass keeps the raw BTF whole until the package is written.
+    const uint64_t end = error_pass ? m.raw_btf + m.write : m.write;
+    m.peak = m.libraries + m.scene + std::max(m.raw_btf + std::max(m.trace, m.stage2), end);
     return m;
 }
 

@@ -24,7 +24,8 @@
 //               (R^2 + s_1^2) x n^2 floats;
 //   write       at the end, with the raw BTF given back: the file I/O module with
 //               OpenImageIO's libraries, the package and the writer's buffers (a fitted
-//               constant) and the relief map;
+//               constant) and the relief map; with the error pass the raw BTF is still
+//               whole then, and adds to it;
 //   peak        libraries + scene + max(raw_btf + max(trace, stage2), write).
 #pragma once
 

@@ -19,10 +19,15 @@
 namespace btf {
 namespace {
 
+struct Stage2Seconds {
+    double compress = 0, relief_map = 0, pack = 0, write = 0;
+};
+
 // What the package holds: its parts' sizes as uploaded, the file's and the raw BTF's sizes,
-// the components kept and the settings.
+// the components kept and the settings; the steps' seconds and the memory.
 nlohmann::json packageStats(const Package& pkg, const std::filesystem::path& package,
-                            size_t raw_bytes) {
+                            size_t raw_bytes, const Stage2Seconds& seconds, const Timer& total,
+                            double rss_at_start) {
     nlohmann::json stats;
     nlohmann::json sizes = nlohmann::json::object();
     size_t total_bytes = 0;
@@ -40,6 +45,18 @@ nlohmann::json packageStats(const Package& pkg, const std::filesystem::path& pac
                            {"per_level", pkg.info.level_components}};
     stats["border"] = borderName(pkg.info.border, pkg.info.impute_passes);
     stats["mean"] = toString(pkg.info.mean);
+    stats["seconds"] = {{"compress", seconds.compress},
+                        {"relief_map", seconds.relief_map},
+                        {"pack", seconds.pack},
+                        {"write", seconds.write},
+                        {"total", total.seconds()}};
+    // Peak of the whole process so far (the tracer's included), and the resident size when
+    // this stage began, so that the stage's own share shows: peak - at start when the peak
+    // is this stage's.
+    const double peak = double(peakResidentBytes());
+    stats["peak_rss_bytes"] = peak;
+    stats["rss_at_start_bytes"] = rss_at_start;
+    stats["peak_rss_over_raw"] = peak / double(raw_bytes);
     return stats;
 }
 
@@ -59,11 +76,11 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     // the raw BTF's memory, since the build's scratch (64 B per height sample) would sit on
     // that stage's peak.
     Image relief;
-    double seconds_relief = 0.0;
+    Stage2Seconds seconds;
     const auto buildRelief = [&] {
         Timer relief_timer;
         relief = packageReliefMap(scene);
-        seconds_relief = relief_timer.seconds();
+        seconds.relief_map = relief_timer.seconds();
     };
     tbb::task_group side;
     if (!in_place) side.run(buildRelief);
@@ -77,7 +94,7 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
         side.wait();  // never leave the task running on a dead frame
         throw;
     }
-    const double seconds_compress = compress_timer.seconds();
+    seconds.compress = compress_timer.seconds();
     if (in_place) {
         // The raw BTF's memory is given back: load btf-synth's file I/O module (0.4-0.5 s of
         // dynamic linking, synth/file_io.h) beside the relief map, not after it, once the
@@ -90,25 +107,13 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     Timer pack_timer;
     Package pkg = packBtf(btf, scene, &relief);
     pkg.info.content_hash = options.content_hash;
-    const double seconds_pack = pack_timer.seconds();
+    seconds.pack = pack_timer.seconds();
     Timer write_timer;
     writePackage(package, pkg);
-    const double seconds_write = write_timer.seconds();
+    seconds.write = write_timer.seconds();
 
-    nlohmann::json stats = packageStats(pkg, package, raw_bytes);
+    nlohmann::json stats = packageStats(pkg, package, raw_bytes, seconds, total, rss_at_start);
     if (options.measure_errors) stats["compress"] = compress_stats.toJson();
-    stats["seconds"] = {{"compress", seconds_compress},
-                        {"relief_map", seconds_relief},
-                        {"pack", seconds_pack},
-                        {"write", seconds_write},
-                        {"total", total.seconds()}};
-    // Peak of the whole process so far (the tracer's included), and the resident size when
-    // this stage began, so that the stage's own share shows: peak - at start when the peak
-    // is this stage's.
-    stats["peak_rss_bytes"] = double(peakResidentBytes());
-    stats["rss_at_start_bytes"] = rss_at_start;
-    stats["peak_rss_over_raw"] =
-        double(peakResidentBytes()) / double(stats["raw_bytes"].get<size_t>());
     logInfo("stage 2: " + std::to_string(total.seconds()) + " s, package " + package.string());
     return stats;
 }

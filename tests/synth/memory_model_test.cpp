@@ -51,11 +51,14 @@ TEST(MemoryModel, Stage2HoldsTheCoarserLevelsOrWithTheErrorPassLevelsZeroAndOne)
     // With the error pass the relief map is built beside the PCA, its scratch included.
     EXPECT_EQ(kept.stage2, (256 + 64) * row + 4 * relief);
     EXPECT_EQ(kept.raw_btf, lean.raw_btf);
-    EXPECT_EQ(kept.peak,
-              kept.libraries + kept.scene +
-                  std::max(kept.raw_btf + std::max(kept.trace, kept.stage2), kept.write));
+    // The error pass keeps the raw BTF whole until the package is written.
+    EXPECT_EQ(kept.peak, kept.libraries + kept.scene + kept.raw_btf +
+                             std::max({kept.trace, kept.stage2, kept.write}));
+    EXPECT_EQ(lean.peak,
+              lean.libraries + lean.scene +
+                  std::max(lean.raw_btf + std::max(lean.trace, lean.stage2), lean.write));
     // At R 16 the raw BTF (19 MiB) is small: the end, with OpenImageIO loaded, is the peak.
-    EXPECT_GT(kept.write, kept.raw_btf + std::max(kept.trace, kept.stage2));
+    EXPECT_GT(lean.write, lean.raw_btf + std::max(lean.trace, lean.stage2));
 }
 
 }  // namespace
