@@ -134,6 +134,8 @@ ChildRun runSynth(const std::vector<std::string>& args) {
     }
     if (done != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
         throw Error("btf-synth failed: " + storage[0]);
+    if (run.peak_bytes <= 0)
+        throw Error("btf-synth ended before its memory could be sampled: " + storage[0]);
     run.seconds = timer.seconds();
     run.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
               1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);

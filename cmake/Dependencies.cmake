@@ -31,9 +31,12 @@ endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES
                       INTERFACE_INCLUDE_DIRECTORIES "${oiio_existing_includes}")
 
-# Imath (half floats) on its own for btf_core_base, which must not pull OpenImageIO in.
+# Imath (half floats) and OpenEXR (the package writer) on their own for btf_core_base, which
+# must not pull OpenImageIO in.
 find_package(Imath 3 QUIET CONFIG)
 btf_require(Imath_FOUND "Imath" libimath-dev)
+find_package(OpenEXR 3 QUIET CONFIG)
+btf_require(OpenEXR_FOUND "OpenEXR" libopenexr-dev)
 
 find_package(Eigen3 3.3 QUIET NO_MODULE)
 btf_require(Eigen3_FOUND "Eigen 3" libeigen3-dev)

@@ -14,9 +14,11 @@ target_include_directories(btf_core_objects PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(btf_core_objects PUBLIC
   GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL
   BTF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BTF_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
-# Imath for half floats (package_storage.cpp): one small library, not OpenImageIO's chain.
+# Imath for half floats (package_storage.cpp) and OpenEXR for the package writer
+# (package_write.cpp): a few small libraries, not OpenImageIO's chain.
 target_link_libraries(btf_core_objects
-  PUBLIC glm::glm nlohmann_json::nlohmann_json Imath::Imath TBB::tbb Threads::Threads
+  PUBLIC glm::glm nlohmann_json::nlohmann_json Imath::Imath OpenEXR::OpenEXR TBB::tbb
+         Threads::Threads
          btf::options
   PRIVATE btf::warnings)
 

@@ -1,5 +1,5 @@
-// What the package's layout, validation, EXR I/O and reconstruction files share. Internal to
-// core; core/package.h is the contract.
+// What the package's layout, validation, EXR reader and writer and reconstruction files
+// share. Internal to core; core/package.h is the contract.
 #pragma once
 
 #include "core/directions.h"
@@ -41,6 +41,17 @@ std::vector<int> parseInts(const std::string& text, const std::string& what);
 std::vector<std::pair<std::string, const Image*>> partsOf(const Package& p, const Image* fit_image);
 
 MeanFit meanFitFromImage(const Image& image);
+
+// How the package's storage keeps part `name` (README, "Package file").
+PartEncoding partEncoding(const PackageInfo& info, const std::string& name);
+
+// Compact packages compute their index maps (compactIndexMaps) instead of storing them.
+bool storedInFile(const PackageInfo& info, const std::string& name);
+
+// The pixel type a part of `encoding` is stored in: half for half, srgb8 and unorm8 (codes
+// 0..255 are exact halves), 32-bit unsigned for unorm16's codes, float for float.
+enum class StoredPixel { Half, Uint, Float };
+StoredPixel storedPixel(PartEncoding encoding);
 
 // Throws unless `version` is one this build reads (kOldestPackageFormatVersion..
 // kPackageFormatVersion). readPackage checks it first, before reading

@@ -1,7 +1,7 @@
-// Package EXR I/O: one multi-part OpenEXR file, written atomically, read strictly.
+// Reading a package: one multi-part OpenEXR file, read strictly through OpenImageIO (the
+// writer, on OpenEXR's own library, is core/package_write.cpp).
 #include "core/package_internal.h"
 
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/exr_header_check.h"
 #include "core/limits.h"
@@ -26,33 +26,16 @@
 namespace btf {
 namespace {
 
+// The OpenImageIO type of an encoding's stored pixels (core/package_internal.h).
 OIIO::TypeDesc storedType(PartEncoding encoding) {
-    switch (encoding) {
-        case PartEncoding::Half:
-        case PartEncoding::Srgb8:  // codes 0..255 are exact halves
-        case PartEncoding::Unorm8:
+    switch (storedPixel(encoding)) {
+        case StoredPixel::Half:
             return OIIO::TypeDesc::HALF;
-        case PartEncoding::Unorm16:
+        case StoredPixel::Uint:
             return OIIO::TypeDesc::UINT;
         default:
             return OIIO::TypeDesc::FLOAT;
     }
-}
-
-// How the package's storage keeps part `name` (README, "Package file").
-PartEncoding partEncoding(const PackageInfo& info, const std::string& name) {
-    if (info.storage == PackageStorage::Float) return PartEncoding::Float;
-    if (name == "eigen" || name == "weight") return PartEncoding::Half;
-    if (name == "relief") return PartEncoding::Unorm16;
-    if (name == "ambient") return info.colour_encoding[0];
-    if (name == "diffuse") return info.colour_encoding[1];
-    if (name == "specular") return info.colour_encoding[2];
-    return PartEncoding::Float;
-}
-
-// Compact packages compute their index maps (compactIndexMaps) instead of storing them.
-bool storedInFile(const PackageInfo& info, const std::string& name) {
-    return info.storage == PackageStorage::Float || (name != "index" && name != "index_weight");
 }
 
 // The header's direction set; a malformed btf:directions names the file, as validation does.
@@ -63,166 +46,6 @@ DirectionSet headerDirections(const PackageInfo& info, const std::string& where)
         throw Error(where + ": " + e.what());
     }
 }
-
-// A part as the file stores it: its encoding, channels and the values in the writer's type
-// (float, or the integer codes of srgb8 / unorm16, core/package_storage.h).
-struct StoredPart {
-    std::string name;
-    PartEncoding encoding = PartEncoding::Float;
-    int width = 0, height = 0, channels = 0;
-    std::vector<float> floats;    // float, half, srgb8 (codes as floats)
-    std::vector<uint32_t> codes;  // unorm16
-};
-
-// One spec per part; they share one display window, the union of the data windows.
-std::vector<OIIO::ImageSpec> partSpecs(const std::vector<StoredPart>& parts) {
-    int full_w = 1, full_h = 1;
-    for (const StoredPart& part : parts) {
-        full_w = std::max(full_w, part.width);
-        full_h = std::max(full_h, part.height);
-    }
-    static const std::vector<std::string> kRgba{"R", "G", "B", "A"};
-    std::vector<OIIO::ImageSpec> specs;
-    for (const StoredPart& part : parts) {
-        OIIO::ImageSpec spec(part.width, part.height, part.channels, storedType(part.encoding));
-        spec.channelnames.assign(kRgba.begin(), kRgba.begin() + part.channels);
-        spec.alpha_channel = -1;  // A is data, never an opacity to premultiply by
-        spec.full_x = spec.full_y = 0;
-        spec.full_width = full_w;
-        spec.full_height = full_h;
-        spec.attribute("oiio:subimagename", part.name);
-        spec.attribute("btf:encoding", encodingName(part.encoding));
-        // Lossless, so the round trip is bit-exact.
-        spec.attribute("compression", "zip");
-        specs.push_back(spec);
-    }
-    return specs;
-}
-
-[[noreturn]] void notExact(const std::string& where, const std::string& name, float value,
-                           PartEncoding encoding) {
-    throw Error(where + ": part '" + name + "' holds " + std::to_string(value) + ", which " +
-                encodingName(encoding) +
-                " storage does not keep exactly (core/package_storage.h rounds before packing)");
-}
-
-// The stored form of one part; every value must be one the encoding keeps exactly, so the
-// round trip is lossless. A compact relief map keeps height and cone ratio (slopes derived).
-StoredPart encodePart(const std::string& name, const Image& image, PartEncoding encoding,
-                      const std::string& where) {
-    StoredPart part{name, encoding, image.width, image.height, image.channels, {}, {}};
-    const bool relief = encoding == PartEncoding::Unorm16 && name == "relief";
-    if (relief) part.channels = 2;
-    const size_t count = image.texelCount() * size_t(part.channels);
-    for (size_t i = 0; i < count; ++i) {
-        const size_t t = i / size_t(part.channels);
-        const int c = int(i % size_t(part.channels));
-        const float v = image.data[t * size_t(image.channels) + size_t(c)];
-        switch (encoding) {
-            case PartEncoding::Float:
-                part.floats.push_back(v);
-                break;
-            case PartEncoding::Half:
-                if (!(std::abs(v) <= kHalfMax) || roundToHalf(v) != v)
-                    notExact(where, name, v, encoding);
-                part.floats.push_back(v);
-                break;
-            case PartEncoding::Srgb8:
-            case PartEncoding::Unorm8: {
-                const bool linear =
-                    encoding == PartEncoding::Unorm8 || (image.channels == 4 && c == 3);
-                const int code = linear ? int(unorm8Code(v)) : int(srgb8Code(v));
-                if ((linear ? unorm8Value(code) : srgb8Value(code)) != v)
-                    notExact(where, name, v, encoding);
-                part.floats.push_back(float(code));
-                break;
-            }
-            case PartEncoding::Unorm16: {
-                const uint16_t code = unorm16Code(v);
-                if (unorm16Value(code) != v) notExact(where, name, v, encoding);
-                part.codes.push_back(code);
-                break;
-            }
-        }
-    }
-    return part;
-}
-
-std::vector<StoredPart> storedParts(const Package& package, const std::string& where) {
-    Image fit_image;
-    if (package.mean_fit) fit_image = meanFitImage(*package.mean_fit);
-    std::vector<StoredPart> parts;
-    for (const auto& [name, image] : partsOf(package, &fit_image))
-        if (storedInFile(package.info, name))
-            parts.push_back(encodePart(name, *image, partEncoding(package.info, name), where));
-    return parts;
-}
-
-void writeHeader(OIIO::ImageSpec& head, const PackageInfo& info) {
-    head.attribute("btf:format_version", kPackageFormatVersion);
-    head.attribute("btf:storage", toString(info.storage));
-    head.attribute("btf:directions", info.direction_set);
-    head.attribute("btf:color", info.color_space);
-    head.attribute("btf:resolution", info.resolution);
-    head.attribute("btf:levels", info.levels());
-    head.attribute("btf:level_sizes", joinInts(info.level_sizes.data(), info.level_sizes.size()));
-    head.attribute("btf:components", joinInts(info.components.data(), 3));
-    head.attribute("btf:requested_components", joinInts(info.requested_components.data(), 3));
-    std::string level_components;
-    for (size_t k = 0; k < info.level_components.size(); ++k) {
-        if (k) level_components += ';';
-        level_components += joinInts(info.level_components[k].data(), 3);
-    }
-    head.attribute("btf:level_components", level_components);
-    head.attribute("btf:border", borderName(info.border, info.impute_passes));
-    head.attribute("btf:mean", toString(info.mean));
-    head.attribute("btf:scene", info.scene_json);
-    head.attribute("btf:seed", std::to_string(info.seed));
-    head.attribute("btf:depth", info.depth);
-    head.attribute("btf:tiled", int(info.tiled));
-    if (!info.surface) head.attribute("btf:surface", "none");
-    head.attribute("btf:shadows", int(info.shadows));
-    head.attribute("btf:light_intensity", info.light_intensity);
-    head.attribute("btf:diffuse_model", toString(info.diffuse_model));
-    head.attribute("btf:specular_model", toString(info.specular_model));
-    head.attribute("btf:base_shape", toString(info.base_shape));
-    head.attribute("btf:base_params", info.base_params);
-    if (!info.content_hash.empty()) head.attribute("btf:content_hash", info.content_hash);
-}
-
-}  // namespace
-
-void writePackage(const std::filesystem::path& path, const Package& package) {
-    const std::string where = "package " + path.string();
-    validatePackage(package, where);
-    const std::vector<StoredPart> parts = storedParts(package, where);
-    std::vector<OIIO::ImageSpec> specs = partSpecs(parts);
-    writeHeader(specs.front(), package.info);
-
-    AtomicFile file(path);
-    const std::string temp = file.tempPath().string();
-    auto out = OIIO::ImageOutput::create(temp);
-    if (!out) throw Error(where + ": cannot create an EXR writer: " + OIIO::geterror());
-    if (!out->supports("multiimage"))
-        throw Error(where + ": the writer for this extension has no multi-part support");
-    if (!out->open(temp, int(specs.size()), specs.data()))
-        throw Error(where + ": cannot open for writing: " + out->geterror());
-    for (size_t i = 0; i < parts.size(); ++i) {
-        const StoredPart& part = parts[i];
-        if (i > 0 && !out->open(temp, specs[i], OIIO::ImageOutput::AppendSubimage))
-            throw Error(where + ": cannot start part '" + part.name + "': " + out->geterror());
-        const bool ok = part.encoding == PartEncoding::Unorm16
-                            ? out->write_image(OIIO::TypeDesc::UINT, part.codes.data())
-                            : out->write_image(OIIO::TypeDesc::FLOAT, part.floats.data());
-        if (!ok) throw Error(where + ": cannot write part '" + part.name + "': " + out->geterror());
-    }
-    if (!out->close()) throw Error(where + ": cannot finish writing: " + out->geterror());
-    out.reset();
-    checkExrWritten(file.tempPath(), where);
-    file.commit();
-}
-
-namespace {
 
 // Attribute readers: missing or mistyped -> one line naming the attribute.
 const OIIO::ParamValue* findAttribute(const OIIO::ImageSpec& spec, const std::string& name,

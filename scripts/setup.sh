@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config ninja-build
   libembree-dev libtbb-dev
-  libopenimageio-dev libimath-dev openimageio-tools
+  libopenimageio-dev libimath-dev libopenexr-dev openimageio-tools
   libeigen3-dev libspectra-dev
   libglfw3-dev python3-glad libglm-dev libimgui-dev libstb-dev
   libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 xvfb xauth

@@ -8,6 +8,7 @@
 #include "core/scene.h"
 #include "synth/cli.h"
 #include "synth/content_hash.h"
+#include "synth/file_io.h"
 #include "synth/raw_io.h"
 #include "synth/task.h"
 
@@ -170,6 +171,8 @@ bool packageIsCurrent(const fs::path& package, const std::string& hash, std::str
         why = "no package yet";
         return false;
     }
+    // A broken file I/O module is the batch's error, not a package to make again.
+    requireFileIo(true);
     try {
         const Package p = readPackage(package);
         if (p.info.content_hash == hash) return true;
@@ -185,6 +188,7 @@ bool packageIsCurrent(const fs::path& package, const std::string& hash, std::str
 bool partIsCurrent(const fs::path& part, const std::string& hash, int slice, int slices) {
     std::error_code ec;
     if (!fs::exists(part, ec)) return false;
+    requireFileIo(true);  // as in packageIsCurrent
     try {
         const RawPartInfo info = readRawPartHeader(part);
         return info.scene_hash == hash && info.slice == slice && info.slices == slices;

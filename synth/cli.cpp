@@ -268,6 +268,13 @@ RawBtf mergeRun(const Arguments& a, const Scene& scene, json& stats) {
 // --dry-run prints the estimate (stdout, one JSON object); the memory check refuses a run
 // whose estimated peak exceeds --max-memory or, without it, the memory available.
 // Returns whether to stop (a dry run).
+// Whether the run reads or writes a file through btf-synth's file I/O module: the raw BTF,
+// an imported image set, --image's picture (a scene's texture or environment file, read as
+// the scene loads, besides).
+bool usesFileIo(const Arguments& a, const Plan& plan) {
+    return plan.from_images || plan.from_raw || plan.merge || plan.image_mode || !a.raw_out.empty();
+}
+
 bool checkBeforeWork(const Arguments& a, const Plan& plan, const Scene& scene, json& stats) {
     if (plan.image_mode && !a.dry_run) return false;
     const uint64_t limit =
@@ -286,7 +293,7 @@ bool checkBeforeWork(const Arguments& a, const Plan& plan, const Scene& scene, j
         requireMemory(estimate.peak_memory_bytes, limit, where);
         return true;
     }
-    const uint64_t needed = estimatePeakMemory(scene, !a.stats.empty());
+    const uint64_t needed = estimatePeakMemory(scene, !a.stats.empty(), usesFileIo(a, plan));
     stats["estimated_peak_memory_bytes"] = needed;
     requireMemory(needed, limit, where);
     return false;
@@ -377,8 +384,10 @@ void runImport(const Arguments& a, const Plan& plan, json& stats) {
 
 void run(const Arguments& a, json& stats) {
     Timer total;
-    requireFileIo();  // a missing module stops here, not after the trace (synth/file_io.h)
     const Plan plan = planRun(a);
+    // A missing or broken file I/O module stops here, not after the trace; loaded now where
+    // the run reads or writes through it (synth/file_io.h). The package run never loads it.
+    requireFileIo(usesFileIo(a, plan));
     if (plan.from_images) return runImport(a, plan, stats);
     const Scene scene = loadRunScene(a, stats);
     stats["content_hash"] = contentHash(scene);

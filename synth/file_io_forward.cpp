@@ -48,15 +48,25 @@ const FileIoModule& loadModule() {
         const char* why = dlerror();
         throw Error("cannot load " + path.string() + ": " + (why ? why : "dlopen failed"));
     }
+    // A refused module is closed again (its libraries' pages go back where they can).
+    const auto refuse = [&](const std::string& why) {
+        dlclose(handle);
+        return Error(path.string() + why);
+    };
     using Entry = const FileIoModule* (*)();
     const auto entry = reinterpret_cast<Entry>(dlsym(handle, kFileIoEntry));
     const FileIoModule* table = entry ? entry() : nullptr;
-    if (!table)
-        throw Error(path.string() + " has no " + kFileIoEntry + "(): not btf-synth's module");
+    if (!table) throw refuse(std::string(" has no ") + kFileIoEntry + "(): not btf-synth's module");
     if (table->abi != kFileIoAbi)
-        throw Error(path.string() + " is from another build than btf-synth (its ABI " +
-                    std::to_string(table->abi) + ", btf-synth's " + std::to_string(kFileIoAbi) +
-                    "): rebuild both");
+        throw refuse(" is from another build than btf-synth (its ABI " +
+                     std::to_string(table->abi) + ", btf-synth's " + std::to_string(kFileIoAbi) +
+                     "): rebuild both");
+    // The module's own functions, never these forwarders (it links with
+    // -Bsymbolic-functions): a table of forwarders would call itself forever.
+    if (table->read_image == &readImage || table->read_package == &readPackage)
+        throw refuse(
+            " resolves its file functions to btf-synth's own: link it with "
+            "-Bsymbolic-functions");
     char seconds[32];
     std::snprintf(seconds, sizeof seconds, "%.2f", timer.seconds());
     logVerbose("file I/O: loaded " + path.string() + " in " + seconds + " s");
@@ -72,18 +82,9 @@ const FileIoModule& module() {
 
 }  // namespace
 
-std::string requireFileIo() {
+std::string requireFileIo(bool load) {
+    if (load) module();
     return findModule().string();
-}
-
-bool preloadFileIo() {
-    try {
-        module();
-        return true;
-    } catch (const Error& e) {
-        logVerbose(std::string("file I/O: ") + e.what());
-        return false;
-    }
 }
 
 Image readImage(const fs::path& path) {
@@ -96,10 +97,6 @@ void writeImage(const fs::path& path, const Image& image) {
 
 Package readPackage(const fs::path& path, PackageParts parts, PackageForm form) {
     return module().read_package(path, parts, form);
-}
-
-void writePackage(const fs::path& path, const Package& package) {
-    module().write_package(path, package);
 }
 
 void writeRawBtf(const fs::path& path, const RawBtf& raw, const RawBtfInfo& info) {

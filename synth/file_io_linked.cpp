@@ -1,15 +1,11 @@
-// requireFileIo and preloadFileIo (synth/file_io.h) where the file functions are linked in:
+// requireFileIo (synth/file_io.h) where the file functions are linked in:
 // every program but btf-synth.
 #include "synth/file_io.h"
 
 namespace btf {
 
-std::string requireFileIo() {
+std::string requireFileIo(bool /*load*/) {
     return {};
-}
-
-bool preloadFileIo() {
-    return true;
 }
 
 }  // namespace btf

@@ -11,7 +11,6 @@ btf::FileIoModule makeTable() {
     table.read_image = &btf::readImage;
     table.write_image = &btf::writeImage;
     table.read_package = &btf::readPackage;
-    table.write_package = &btf::writePackage;
     table.write_raw_btf = &btf::writeRawBtf;
     table.read_raw_btf = &btf::readRawBtf;
     table.write_raw_part = &btf::writeRawPart;

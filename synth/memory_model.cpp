@@ -14,11 +14,12 @@ constexpr uint64_t kMiB = uint64_t(1) << 20;
 // C++, TBB and Embree runtimes, allocator arenas): fitted to the peak on stones at R = 64
 // (README, "Peak memory"), where the trace is the peak and the other terms are computed.
 constexpr uint64_t kLibraries = 30 * kMiB;
-// At the end, once the raw BTF is given back: the file I/O module and OpenImageIO's
-// libraries, loaded to write the package (synth/file_io.h: about 87 MiB of file-backed pages
-// and 13 MiB anonymous), the package itself with its encoded parts, and the writer's buffers;
-// fitted on stones at R = 32, 64 and 128 (172-193 MiB there), where it barely moves with R.
-constexpr uint64_t kWriteBytes = 140 * kMiB;
+// At the end, once the raw BTF is given back: the package with its encoded parts and the
+// writer's buffers; fitted on stones at R = 32, 64 and 128, where it barely moves with R.
+constexpr uint64_t kWriteBytes = 40 * kMiB;
+// The file I/O module and OpenImageIO's libraries (synth/file_io.h), in every phase of a run
+// that loads them at its start: about 87 MiB of file-backed pages and 13 MiB anonymous.
+constexpr uint64_t kFileIoBytes = 100 * kMiB;
 // Per height sample while tracing: vertex copies (ours and Embree's), the triangles'
 // indices, Embree's BVH and the relief surface's normals: fitted as kLibraries (R = 8, where
 // the trace is the peak).
@@ -40,13 +41,27 @@ uint64_t textureBytes(const Texture& t) {
 
 }  // namespace
 
-MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass) {
+// Whether any slot of the effective scene names a file ({"file": PATH}: a texture or an
+// environment map), which the scene's loading reads through the file I/O module.
+bool namesAFile(const nlohmann::json& json) {
+    if (json.is_object()) {
+        if (json.contains("file")) return true;
+        for (const auto& item : json.items())
+            if (namesAFile(item.value())) return true;
+    } else if (json.is_array()) {
+        for (const auto& item : json)
+            if (namesAFile(item)) return true;
+    }
+    return false;
+}
+
+MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass, bool file_io) {
     MemoryEstimate m;
     const uint64_t r = uint64_t(scene.btf.resolution), pixels = r * r;
     const uint64_t samples = uint64_t(scene.height.width) * uint64_t(scene.height.height);
     const uint64_t directions = uint64_t(scene.btf.directions.count());
     const uint64_t images = directions * directions;
-    m.libraries = kLibraries;
+    m.libraries = kLibraries + (file_io || namesAFile(scene.json) ? kFileIoBytes : 0);
     m.scene = uint64_t(scene.height.data.size()) * sizeof(float) + textureBytes(scene.ambient) +
               textureBytes(scene.diffuse) + textureBytes(scene.specular);
     m.raw_btf = (images * pixels * 3 + directions * pixels) * sizeof(float);

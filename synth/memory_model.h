@@ -4,10 +4,10 @@
 // the formula and checks it against getrusage at R = 32, 64 and 128.
 //
 // Terms (bytes):
-//   libraries   what the process holds whatever the scene: the shared libraries' pages
-//               (OpenImageIO not among them: btf-synth loads it to write, synth/file_io.h),
-//               the runtimes' arenas and the stages' small buffers, a constant fitted on
-//               stones;
+//   libraries   what the process holds whatever the scene: the shared libraries' pages, the
+//               runtimes' arenas and the stages' small buffers, a constant fitted on stones;
+//               plus the file I/O module with OpenImageIO's libraries (synth/file_io.h)
+//               where the run loads them: a scene naming a file, --raw-out, --from-raw;
 //   scene       the height map and the non-constant Ta / Td / Ts textures as floats;
 //   raw_btf     n^2 R^2 RGB floats + n R^2 coverage floats, n the scene's direction count
 //               (btf.directions: 81 by default, 151 for ubo2014-151);
@@ -22,11 +22,11 @@
 //               (s_1^2 + .. + s_{L-1}^2) x n^2 floats; with the error pass (--stats), which
 //               keeps the raw BTF whole, one channel's level-0 and level-1 matrices,
 //               (R^2 + s_1^2) x n^2 floats;
-//   write       at the end, with the raw BTF given back: the file I/O module with
-//               OpenImageIO's libraries, the package and the writer's buffers (a fitted
-//               constant) and the relief map; with the error pass the raw BTF is still
-//               whole then, and adds to it;
-//   peak        libraries + scene + max(raw_btf + max(trace, stage2), write).
+//   write       at the end, with the raw BTF given back: the package, its encoded parts
+//               and the writer's buffers (a fitted constant) and the relief map; with the
+//               error pass the raw BTF is still whole then, and adds to it;
+//   peak        libraries + scene + max(raw_btf + max(trace, stage2), write), or with the
+//               error pass libraries + scene + raw_btf + max(trace, stage2, write).
 #pragma once
 
 #include "core/scene.h"
@@ -51,7 +51,10 @@ struct MemoryEstimate {
 };
 
 // The estimate for the package run (-o) without --from-raw or --image; error_pass: with
-// --stats's reconstruction errors.
-MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass = false);
+// --stats's reconstruction errors; file_io: the run loads the file I/O module at its start
+// (--raw-out, --from-raw, merge, --from-images: synth/file_io.h), as a scene naming a texture
+// or environment file does too.
+MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass = false,
+                                  bool file_io = false);
 
 }  // namespace btf

@@ -6,12 +6,10 @@
 #include "core/package.h"
 #include "core/package_surface.h"
 #include "synth/compress.h"
-#include "synth/file_io.h"
 #include "synth/pack.h"
 #include "synth/process_memory.h"
 #include "synth/raw_io.h"
 
-#include <malloc.h>
 #include <tbb/task_group.h>
 
 #include <string>
@@ -95,14 +93,7 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
         throw;
     }
     seconds.compress = compress_timer.seconds();
-    if (in_place) {
-        // The raw BTF's memory is given back: load btf-synth's file I/O module (0.4-0.5 s of
-        // dynamic linking, synth/file_io.h) beside the relief map, not after it, once the
-        // allocator has returned what the PCA freed (else the module's 100 MiB land on top).
-        malloc_trim(0);
-        side.run([] { preloadFileIo(); });
-        buildRelief();
-    }
+    if (in_place) buildRelief();
     side.wait();  // rethrows the relief map's error, if any
     Timer pack_timer;
     Package pkg = packBtf(btf, scene, &relief);

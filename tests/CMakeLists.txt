@@ -40,15 +40,21 @@ if(TARGET btf_runtime)
     endif()
   endforeach()
   btf_add_tests(e2e e2e btf::synth btf::runtime)
-  # A module from "another build" for file_io_module_test.cpp: an entry with a foreign ABI.
-  add_library(fake_file_io MODULE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/fake_file_io_module.cpp)
-  target_include_directories(fake_file_io PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(fake_file_io PRIVATE
-    $<TARGET_PROPERTY:btf_core_objects,INTERFACE_COMPILE_DEFINITIONS>)
-  target_link_libraries(fake_file_io PRIVATE glm::glm nlohmann_json::nlohmann_json Imath::Imath
-                        btf::warnings)
-  set_target_properties(fake_file_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
-  add_dependencies(test_e2e_file_io_module_test fake_file_io btf-synth)
+  # Stand-ins for file_io_module_test.cpp: a module "from another build" (an entry with a
+  # foreign ABI) and a shared object without the entry.
+  foreach(fake stale foreign)
+    add_library(${fake}_file_io MODULE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/fake_file_io_module.cpp)
+    target_include_directories(${fake}_file_io PRIVATE ${PROJECT_SOURCE_DIR})
+    target_compile_definitions(${fake}_file_io PRIVATE
+      $<TARGET_PROPERTY:btf_core_objects,INTERFACE_COMPILE_DEFINITIONS>
+      $<$<STREQUAL:${fake},foreign>:BTF_FAKE_WITHOUT_ENTRY>)
+    target_link_libraries(${fake}_file_io PRIVATE glm::glm nlohmann_json::nlohmann_json
+                          Imath::Imath btf::warnings)
+    set_target_properties(${fake}_file_io PROPERTIES
+                          LIBRARY_OUTPUT_DIRECTORY ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+    add_dependencies(test_e2e_file_io_module_test ${fake}_file_io)
+  endforeach()
+  add_dependencies(test_e2e_file_io_module_test btf-synth btf_file_io)
 endif()
 
 # btf-synth must run on servers without GL: none of its own dependencies may be GL, EGL or
@@ -58,9 +64,10 @@ add_test(NAME Build.SynthLinksNoGl
 set_tests_properties(Build.SynthLinksNoGl PROPERTIES LABELS unit)
 
 # btf-synth loads OpenImageIO (and libzip) only through its file I/O module, on first use
-# (synth/file_io.h): neither is among its own dependencies, and the module is built beside it.
+# (synth/file_io.h): neither is among its own dependencies (it writes packages with OpenEXR's
+# library), and the module is built beside it.
 add_test(NAME Build.SynthLinksNoOpenImageIO
-         COMMAND sh -c "test -f \"$2\" && ! readelf -d \"$1\" | grep NEEDED | grep -iE 'OpenImageIO|libzip|OpenEXR'"
+         COMMAND sh -c "test -f \"$2\" && readelf -d \"$1\" | grep NEEDED | grep -q libOpenEXR && ! readelf -d \"$1\" | grep NEEDED | grep -iE 'OpenImageIO|libzip'"
                  sh $<TARGET_FILE:btf-synth> $<TARGET_FILE:btf_file_io>)
 set_tests_properties(Build.SynthLinksNoOpenImageIO PROPERTIES LABELS unit)
 

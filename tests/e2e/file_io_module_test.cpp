@@ -1,11 +1,14 @@
-// btf-synth's file I/O module (synth/file_io.h): OpenImageIO is loaded only when the run first
-// touches a file, errors thrown inside the module reach the user as one line, and a missing
-// or foreign module stops the run before any work, naming what is wrong.
+// btf-synth's file I/O module (synth/file_io.h): a package run never loads OpenImageIO (the
+// package is written with OpenEXR's library), a run that reads or writes a raw BTF loads it
+// at its start, errors thrown inside the module reach the user as one line, and a missing,
+// foreign or stale module stops such a run before any work, naming what is wrong.
+#include "core/package.h"
 #include "synth/file_io.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 
 using namespace btf;
@@ -33,41 +36,67 @@ size_t lineCount(const std::string& text) {
     return n + (!text.empty() && text.back() != '\n');
 }
 
+// A run through the module from `dir`'s btf-synth: one error line naming `expected`, exit 1,
+// nothing written, and no progress before it (the trace's progress lines would come first).
+void expectRefusedBeforeWork(const fs::path& dir, const std::string& expected) {
+    std::string log;
+    const fs::path raw = dir / "raw.exr", package = dir / "x.btf.exr";
+    const int status = test::runCommand(
+        smallRun(dir / "btf-synth") + "--raw-out " + raw.string() + " -o " + package.string(),
+        &log);
+    EXPECT_EQ(status, 1) << log;
+    EXPECT_EQ(lineCount(log), 1u) << "progress before the error, or more than one line:\n" << log;
+    EXPECT_NE(log.find(expected), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(raw));
+    EXPECT_FALSE(fs::exists(package));
+}
+
 }  // namespace
 
-TEST(FileIoModule, OpenImageIOLoadsOnlyOnceTheRunWritesItsPackage) {
-    const fs::path dir = test::tempDir("file_io_lazy");
+TEST(FileIoModule, APackageRunNeverLoadsOpenImageIO) {
+    const fs::path dir = test::tempDir("file_io_package");
     const fs::path synth = test::binPath("btf-synth");
+    const fs::path package = dir / "small.btf.exr";
     std::string log;
     // LD_DEBUG=files names every shared object as the dynamic linker loads it.
-    ASSERT_EQ(test::runCommand("LD_DEBUG=files " + smallRun(synth) + "--dry-run -q", &log), 0)
-        << log;
-    EXPECT_NE(log.find("libembree3"), std::string::npos) << "LD_DEBUG printed nothing?\n" << log;
-    EXPECT_EQ(log.find("libOpenImageIO"), std::string::npos) << log;
-    EXPECT_EQ(log.find(kFileIoModuleName), std::string::npos) << log;
-
-    const fs::path package = dir / "small.btf.exr";
     ASSERT_EQ(
         test::runCommand("LD_DEBUG=files " + smallRun(synth) + "-v -o " + package.string(), &log),
         0)
         << log;
-    const size_t loaded = log.find("file=libOpenImageIO");
-    const size_t last_compress = log.rfind("compress: level");
-    ASSERT_NE(loaded, std::string::npos) << log;
-    ASSERT_NE(last_compress, std::string::npos) << log;
-    EXPECT_GT(loaded, last_compress) << "OpenImageIO was loaded before stage 2's PCA ended";
-    EXPECT_NE(log.find("file I/O: loaded "), std::string::npos) << log;
-    // The package the module wrote reads back whole through this test's linked reader.
+    EXPECT_NE(log.find("file=libembree3"), std::string::npos) << "LD_DEBUG printed nothing?\n"
+                                                              << log;
+    EXPECT_NE(log.find("file=libOpenEXR"), std::string::npos) << log;
+    EXPECT_EQ(log.find("libOpenImageIO"), std::string::npos) << log;
+    EXPECT_EQ(log.find(kFileIoModuleName), std::string::npos) << log;
+    // The package OpenEXR's library wrote reads back whole through OpenImageIO (this test
+    // links the reader).
     const Package p = readPackage(package);
     EXPECT_EQ(p.info.resolution, 16);
     EXPECT_FALSE(p.eigen.empty());
+}
+
+TEST(FileIoModule, ARawBtfRunLoadsTheModuleBeforeTracing) {
+    const fs::path dir = test::tempDir("file_io_raw");
+    std::string log;
+    ASSERT_EQ(test::runCommand("LD_DEBUG=files " + smallRun(test::binPath("btf-synth")) +
+                                   "-v --raw-out " + (dir / "raw.exr").string(),
+                               &log),
+              0)
+        << log;
+    const size_t loaded = log.find("file=libOpenImageIO");
+    const size_t traced = log.find("btf-synth: traced ");
+    ASSERT_NE(loaded, std::string::npos) << log;
+    ASSERT_NE(traced, std::string::npos) << log;
+    EXPECT_LT(loaded, traced) << "the module was loaded after the trace";
+    EXPECT_NE(log.find("file I/O: loaded "), std::string::npos) << log;
+    EXPECT_TRUE(fs::exists(dir / "raw.exr"));
 }
 
 TEST(FileIoModule, AnErrorInsideTheModuleIsOneLine) {
     const fs::path dir = test::tempDir("file_io_error");
     const fs::path broken = dir / "broken.exr";
     {
-        std::string bytes = "not an EXR file at all";
+        const std::string bytes = "not an EXR file at all";
         FILE* f = std::fopen(broken.c_str(), "wb");
         ASSERT_NE(f, nullptr);
         std::fwrite(bytes.data(), 1, bytes.size(), f);
@@ -85,38 +114,18 @@ TEST(FileIoModule, AnErrorInsideTheModuleIsOneLine) {
 
 TEST(FileIoModule, AMissingModuleStopsTheRunBeforeAnyWork) {
     const fs::path dir = synthBeside("file_io_missing", {});
+    expectRefusedBeforeWork(dir, std::string(kFileIoModuleName) + " is missing");
+    // The folders it looked in, as /proc/self/exe resolves them.
     std::string log;
-    const int status =
-        test::runCommand(smallRun(dir / "btf-synth") + "-o " + (dir / "x.btf.exr").string(), &log);
-    EXPECT_EQ(status, 1) << log;
-    EXPECT_EQ(lineCount(log), 1u) << "progress before the error, or more than one line:\n" << log;
-    EXPECT_NE(log.find(std::string(kFileIoModuleName) + " is missing"), std::string::npos) << log;
-    EXPECT_NE(log.find(dir.lexically_normal().string()), std::string::npos) << log;
-    EXPECT_FALSE(fs::exists(dir / "x.btf.exr"));
+    test::runCommand(smallRun(dir / "btf-synth") + "-o " + (dir / "y.btf.exr").string(), &log);
+    EXPECT_NE(log.find(fs::weakly_canonical(dir).string()), std::string::npos) << log;
 }
 
-TEST(FileIoModule, AForeignOrStaleModuleIsRefused) {
-    // A shared object without the entry point (zlib, which every Debian system has).
-    {
-        const fs::path dir = synthBeside("file_io_foreign", "/lib/x86_64-linux-gnu/libz.so.1");
-        std::string log;
-        const int status = test::runCommand(
-            smallRun(dir / "btf-synth") + "-q -o " + (dir / "x.btf.exr").string(), &log);
-        EXPECT_EQ(status, 1) << log;
-        EXPECT_EQ(lineCount(log), 1u) << log;
-        EXPECT_NE(log.find("not btf-synth's module"), std::string::npos) << log;
-        EXPECT_FALSE(fs::exists(dir / "x.btf.exr"));
-    }
-    // A module from another build: the entry's table says another ABI
-    // (tests/e2e/fake_file_io_module.cpp).
-    {
-        const fs::path dir = synthBeside("file_io_stale", test::binPath("libfake_file_io.so"));
-        std::string log;
-        const int status = test::runCommand(
-            smallRun(dir / "btf-synth") + "-q -o " + (dir / "x.btf.exr").string(), &log);
-        EXPECT_EQ(status, 1) << log;
-        EXPECT_EQ(lineCount(log), 1u) << log;
-        EXPECT_NE(log.find("is from another build than btf-synth"), std::string::npos) << log;
-        EXPECT_FALSE(fs::exists(dir / "x.btf.exr"));
-    }
+TEST(FileIoModule, AForeignOrStaleModuleIsRefusedBeforeAnyWork) {
+    // A shared object without the entry point (tests/e2e/fake_file_io_module.cpp).
+    expectRefusedBeforeWork(synthBeside("file_io_foreign", test::binPath("libforeign_file_io.so")),
+                            "not btf-synth's module");
+    // A module from another build: the entry's table says another ABI.
+    expectRefusedBeforeWork(synthBeside("file_io_stale", test::binPath("libstale_file_io.so")),
+                            "is from another build than btf-synth");
 }

@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/log.h"
+#include "core/package_internal.h"
 #include "core/ycbcr.h"
 #include "synth/compress.h"
 #include "synth/pack.h"
@@ -337,6 +338,66 @@ TEST(Package, WriterRefusesAnInvalidPackageAndLeavesNoFile) {
     p.diffuse.data[0] = INFINITY;
     EXPECT_THROW(writePackage(dir / "bad.btf.exr", p), Error);
     EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// The writer (core/package_write.cpp, OpenEXR's library) makes the file OpenImageIO's EXR
+// writer made before it (README, "Package file"): scan lines, ZIP, channels R, G, B, A as the
+// part has them, data windows at the origin in one display window, each part's name and
+// btf:encoding, the header's attributes on part 0 with their types; and no time stamp, so
+// the same package is the same bytes.
+TEST(Package, TheFileKeepsItsLayoutAndTheSamePackageGivesTheSameBytes) {
+    const fs::path dir = test::tempDir("package-layout");
+    const Package& p = fixture().package;
+    writePackage(dir / "a.btf.exr", p);
+    writePackage(dir / "b.btf.exr", p);
+    EXPECT_EQ(test::readFile(dir / "a.btf.exr"), test::readFile(dir / "b.btf.exr"));
+
+    auto in = OIIO::ImageInput::open((dir / "a.btf.exr").string());
+    ASSERT_TRUE(in) << OIIO::geterror();
+    Image fit_image;
+    if (p.mean_fit) fit_image = meanFitImage(*p.mean_fit);
+    std::vector<std::pair<std::string, const Image*>> parts;
+    for (const auto& part : partsOf(p, &fit_image))
+        if (storedInFile(p.info, part.first)) parts.push_back(part);
+    int full_w = 1, full_h = 1;
+    for (const auto& [name, image] : parts) {
+        full_w = std::max(full_w, image->width);
+        full_h = std::max(full_h, image->height);
+    }
+    for (size_t s = 0; s < parts.size(); ++s) {
+        ASSERT_TRUE(in->seek_subimage(int(s), 0)) << parts[s].first;
+        const OIIO::ImageSpec& spec = in->spec();
+        const std::string name = parts[s].first;
+        EXPECT_EQ(spec.get_string_attribute("oiio:subimagename"), name);
+        EXPECT_EQ(spec.get_string_attribute("compression"), "zip") << name;
+        EXPECT_EQ(spec.tile_width, 0) << name;  // scan lines
+        EXPECT_EQ(spec.x, 0) << name;
+        EXPECT_EQ(spec.y, 0) << name;
+        EXPECT_EQ(spec.full_x, 0) << name;
+        EXPECT_EQ(spec.full_width, full_w) << name;
+        EXPECT_EQ(spec.full_height, full_h) << name;
+        EXPECT_FALSE(spec.get_string_attribute("btf:encoding").empty()) << name;
+        EXPECT_EQ(spec.find_attribute("DateTime"), nullptr) << name;
+        const char* rgba[] = {"R", "G", "B", "A"};
+        for (int c = 0; c < spec.nchannels; ++c) EXPECT_EQ(spec.channelnames[size_t(c)], rgba[c]);
+    }
+    ASSERT_TRUE(in->seek_subimage(0, 0));
+    const OIIO::ImageSpec& head = in->spec();
+    const auto type = [&](const char* attribute) {
+        const OIIO::ParamValue* v = head.find_attribute(attribute);
+        return v ? v->type() : OIIO::TypeDesc::UNKNOWN;
+    };
+    EXPECT_EQ(type("btf:format_version"), OIIO::TypeDesc::INT);
+    EXPECT_EQ(type("btf:resolution"), OIIO::TypeDesc::INT);
+    EXPECT_EQ(type("btf:levels"), OIIO::TypeDesc::INT);
+    EXPECT_EQ(type("btf:shadows"), OIIO::TypeDesc::INT);
+    EXPECT_EQ(type("btf:tiled"), OIIO::TypeDesc::INT);
+    EXPECT_EQ(type("btf:depth"), OIIO::TypeDesc::FLOAT);
+    EXPECT_EQ(type("btf:light_intensity"), OIIO::TypeDesc::FLOAT);
+    for (const char* text : {"btf:storage", "btf:directions", "btf:level_sizes", "btf:components",
+                             "btf:level_components", "btf:border", "btf:mean", "btf:scene",
+                             "btf:seed", "btf:diffuse_model", "btf:base_params"})
+        EXPECT_EQ(type(text), OIIO::TypeDesc::STRING) << text;
 }
 
 TEST(Package, OiiotoolShowsTheAttributes) {
