@@ -14,9 +14,10 @@ constexpr uint64_t kMiB = uint64_t(1) << 20;
 // C++, TBB and Embree runtimes, allocator arenas): fitted to the peak on stones at R = 64
 // (README, "Peak memory"), where the trace is the peak and the other terms are computed.
 constexpr uint64_t kLibraries = 30 * kMiB;
-// At the end, once the raw BTF is given back: the package with its encoded parts and the
-// writer's buffers; fitted on stones at R = 32, 64 and 128, where it barely moves with R.
-constexpr uint64_t kWriteBytes = 40 * kMiB;
+// At the end, once the raw BTF is given back: the package with its encoded parts, the
+// writer's buffers and what the allocator keeps of stage 2's; fitted on stones at R = 32 and
+// 64 (81-88 MiB resident then), where it barely moves with R. Below the other phases there.
+constexpr uint64_t kWriteBytes = 50 * kMiB;
 // The file I/O module and OpenImageIO's libraries (synth/file_io.h), in every phase of a run
 // that loads them at its start: about 87 MiB of file-backed pages and 13 MiB anonymous.
 constexpr uint64_t kFileIoBytes = 100 * kMiB;
