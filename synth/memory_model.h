@@ -1,7 +1,7 @@
 // Peak resident memory of `btf-synth SCENE -o NAME.btf.exr` as a function of the scene's
 // btf.resolution R, btf.spp and the height map's W x H samples, before any work: for
 // --dry-run, --max-memory and a batch job's memory request. README, "Peak memory", gives
-// the formula and checks it against getrusage at R = 32, 64 and 128.
+// the formula and checks it against the measured peak (VmHWM) at R = 32, 64 and 128.
 //
 // Terms (bytes):
 //   libraries   what the process holds whatever the scene: the shared libraries' pages, the
