@@ -48,11 +48,9 @@ const FileIoModule& loadModule() {
         const char* why = dlerror();
         throw Error("cannot load " + path.string() + ": " + (why ? why : "dlopen failed"));
     }
-    // A refused module is closed again (its libraries' pages go back where they can).
-    const auto refuse = [&](const std::string& why) {
-        dlclose(handle);
-        return Error(path.string() + why);
-    };
+    // A refused module stays loaded: the run stops, and unloading OpenImageIO's libraries
+    // (their exit handlers, their threads) is not safe to try.
+    const auto refuse = [&](const std::string& why) { return Error(path.string() + why); };
     using Entry = const FileIoModule* (*)();
     const auto entry = reinterpret_cast<Entry>(dlsym(handle, kFileIoEntry));
     const FileIoModule* table = entry ? entry() : nullptr;
