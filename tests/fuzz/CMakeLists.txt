@@ -24,8 +24,9 @@ include(${btf_root}/cmake/Warnings.cmake)
 include(${btf_root}/cmake/Dependencies.cmake)
 add_subdirectory(${btf_root}/core core)
 
-# The raw BTF reader without the rest of btf_synth (no Embree needed).
-add_library(fuzz_raw_io STATIC ${btf_root}/synth/raw_io.cpp)
+# The raw BTF reader without the rest of btf_synth (no Embree needed), and the huge-page
+# allocation its RawBtf uses.
+add_library(fuzz_raw_io STATIC ${btf_root}/synth/raw_io.cpp ${btf_root}/synth/huge_pages.cpp)
 target_link_libraries(fuzz_raw_io PUBLIC btf::core)
 # The image-set name parser and the Bonn reader and writer, likewise without their libraries.
 target_sources(fuzz_raw_io PRIVATE ${btf_root}/synth/import_names.cpp
