@@ -265,9 +265,6 @@ RawBtf mergeRun(const Arguments& a, const Scene& scene, json& stats) {
     return raw;
 }
 
-// --dry-run prints the estimate (stdout, one JSON object); the memory check refuses a run
-// whose estimated peak exceeds --max-memory or, without it, the memory available.
-// Returns whether to stop (a dry run).
 // Whether the run reads or writes a file through btf-synth's file I/O module: the raw BTF,
 // an imported image set, --image's picture (a scene's texture or environment file, read as
 // the scene loads, besides).
@@ -275,13 +272,16 @@ bool usesFileIo(const Arguments& a, const Plan& plan) {
     return plan.from_images || plan.from_raw || plan.merge || plan.image_mode || !a.raw_out.empty();
 }
 
+// --dry-run prints the estimate (stdout, one JSON object); the memory check refuses a run
+// whose estimated peak exceeds --max-memory or, without it, the memory available.
+// Returns whether to stop (a dry run).
 bool checkBeforeWork(const Arguments& a, const Plan& plan, const Scene& scene, json& stats) {
     if (plan.image_mode && !a.dry_run) return false;
     const uint64_t limit =
         a.max_memory.empty() ? availableMemoryBytes() : parseBytes(a.max_memory, "--max-memory");
     const char* where = a.max_memory.empty() ? "the memory available" : "--max-memory";
     if (a.dry_run) {
-        const RunEstimate estimate = estimateRun(scene);
+        const RunEstimate estimate = estimateRun(scene, usesFileIo(a, plan));
         json out = estimate.toJson();
         out["scene"] = a.scene;
         out["content_hash"] = stats["content_hash"];

@@ -91,7 +91,7 @@ nlohmann::json RunEstimate::toJson() const {
         {"raw_file_bytes", raw_file_bytes}};
 }
 
-RunEstimate estimateRun(const Scene& scene) {
+RunEstimate estimateRun(const Scene& scene, bool file_io) {
     Timer timer;
     const LogSilence silence;  // the calibration's own progress is no news
     RunEstimate e;
@@ -125,7 +125,7 @@ RunEstimate estimateRun(const Scene& scene) {
     e.seconds = e.seconds_setup + e.seconds_trace + e.seconds_stage2;
     const uint64_t n = uint64_t(scene.btf.directions.count());
     e.primary_rays = n * uint64_t(r) * uint64_t(r) * uint64_t(scene.btf.spp);
-    e.peak_memory_bytes = estimatePeakMemory(scene);
+    e.peak_memory_bytes = estimatePeakMemory(scene, false, file_io);
     e.package_bytes = packageBytes(scene);
     const uint64_t side = uint64_t(rawMosaicTiles(int(n))) * uint64_t(r);
     e.raw_file_bytes = side * side * (1 + 3 * n) * 4;

@@ -30,8 +30,8 @@ struct RunEstimate {
 // Traces one view per theta ring at R' = min(R, 16) and at R' / 2, weighted by the ring's
 // size, and times stage 2 on raw BTFs built from them (each ring's view repeated: the cost,
 // not the values, is measured); times and rays are extrapolated linearly in R^2. Seconds at
-// any R.
-RunEstimate estimateRun(const Scene& scene);
+// any R. file_io: the run loads btf-synth's file I/O module (estimatePeakMemory).
+RunEstimate estimateRun(const Scene& scene, bool file_io = false);
 
 // Bytes from "123", "512M", "4G", "1.5G" (K, M, G, T: powers of 1024). Throws Error
 // "FLAG: ..." on anything else.

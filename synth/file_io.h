@@ -13,9 +13,10 @@
 //
 // are built a second time into the module libbtf_file_io.so (beside btf-synth, or in
 // ../lib/btf from it), and btf-synth's own definitions of those functions
-// (synth/file_io_forward.cpp) load the module the first time one of them is called (a
-// scene's texture, --raw-out, --from-raw, merge, --from-images, --image), then call through
-// the table below. The module holds nothing else of the project: what those files call
+// (synth/file_io_forward.cpp) load the module the first time one of them is called, then
+// call through the table below; a run that will use it (--raw-out, --from-raw, merge,
+// --from-images, --image, a batch's resume check) loads it at its start (requireFileIo),
+// and a scene naming a texture or environment file as it loads. The module holds nothing else of the project: what those files call
 // (Error, the log, atomic files, package validation) comes from btf-synth, which exports its
 // btf:: symbols for it (synth/file_io_exports.list), so a process has one log and one table
 // of pending temporaries. Every other program and test links those four files directly
@@ -61,11 +62,10 @@ inline constexpr uint32_t kFileIoAbi =
 inline constexpr const char* kFileIoModuleName = "libbtf_file_io.so";
 inline constexpr const char* kFileIoEntry = "btf_file_io_module";
 
-// Where file I/O comes from in this program: the module's path in btf-synth ("" where the
-// functions are linked in). Throws Error, naming the folders looked in, when btf-synth's
-// module is missing, and with `load`, also loads it now, throwing when it cannot be loaded
+// Throws Error, naming the folders looked in, when btf-synth's file I/O module is missing
+// (nothing where the file functions are linked in), and with `load`, also loads it now, throwing when it cannot be loaded
 // or is not this build's: commands call it before any long work, with `load` when they will
 // read or write through it, so a broken install fails at once instead of after the trace.
-std::string requireFileIo(bool load);
+void requireFileIo(bool load);
 
 }  // namespace btf

@@ -80,9 +80,11 @@ const FileIoModule& module() {
 
 }  // namespace
 
-std::string requireFileIo(bool load) {
-    if (load) module();
-    return findModule().string();
+void requireFileIo(bool load) {
+    if (load)
+        module();
+    else
+        findModule();
 }
 
 Image readImage(const fs::path& path) {

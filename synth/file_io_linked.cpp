@@ -4,8 +4,6 @@
 
 namespace btf {
 
-std::string requireFileIo(bool /*load*/) {
-    return {};
-}
+void requireFileIo(bool /*load*/) {}
 
 }  // namespace btf

@@ -19,8 +19,9 @@ constexpr uint64_t kLibraries = 30 * kMiB;
 // 64 (81-88 MiB resident then), where it barely moves with R. Below the other phases there.
 constexpr uint64_t kWriteBytes = 50 * kMiB;
 // The file I/O module and OpenImageIO's libraries (synth/file_io.h), in every phase of a run
-// that loads them at its start: about 87 MiB of file-backed pages and 13 MiB anonymous.
-constexpr uint64_t kFileIoBytes = 100 * kMiB;
+// that loads them at its start: stones with --raw-out peaked 116 MiB above the package run,
+// with a 512^2 PNG diffuse map 118 MiB (about 87 MiB of it file-backed pages).
+constexpr uint64_t kFileIoBytes = 118 * kMiB;
 // Per height sample while tracing: vertex copies (ours and Embree's), the triangles'
 // indices, Embree's BVH and the relief surface's normals: fitted as kLibraries (R = 8, where
 // the trace is the peak).
@@ -40,21 +41,17 @@ uint64_t textureBytes(const Texture& t) {
     return t.isConstant() ? 0 : uint64_t(t.image.data.size()) * sizeof(float);
 }
 
-}  // namespace
-
 // Whether any slot of the effective scene names a file ({"file": PATH}: a texture or an
 // environment map), which the scene's loading reads through the file I/O module.
 bool namesAFile(const nlohmann::json& json) {
-    if (json.is_object()) {
-        if (json.contains("file")) return true;
-        for (const auto& item : json.items())
-            if (namesAFile(item.value())) return true;
-    } else if (json.is_array()) {
-        for (const auto& item : json)
-            if (namesAFile(item)) return true;
-    }
+    if (json.is_object() && json.contains("file")) return true;
+    if (!json.is_structured()) return false;
+    for (const auto& item : json)  // an object's values, an array's items
+        if (namesAFile(item)) return true;
     return false;
 }
+
+}  // namespace
 
 MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass, bool file_io) {
     MemoryEstimate m;

@@ -1,6 +1,7 @@
 // The memory model (synth/memory_model.h) counts with the scene's direction set: the raw BTF,
 // stage 2's matrices and the horizon table grow with the set's count, the rest does not.
 #include "synth/memory_model.h"
+#include "core/image.h"
 #include "core/package.h"
 #include "core/scene.h"
 #include "test_util.h"
@@ -12,6 +13,8 @@
 
 namespace btf {
 namespace {
+
+namespace fs = std::filesystem;
 
 MemoryEstimate estimate(const char* directions) {
     return estimatePeakMemory(loadScene(
@@ -59,6 +62,23 @@ TEST(MemoryModel, Stage2HoldsTheCoarserLevelsOrWithTheErrorPassLevelsZeroAndOne)
                   std::max(lean.raw_btf + std::max(lean.trace, lean.stage2), lean.write));
     // At R 16 the raw BTF (19 MiB) is small: the end, with OpenImageIO loaded, is the peak.
     EXPECT_GT(lean.write, lean.raw_btf + std::max(lean.trace, lean.stage2));
+}
+
+// The file I/O module's libraries count where the run loads them: asked for (--raw-out and
+// the like), or because a slot of the scene names a file, which its loading reads.
+TEST(MemoryModel, CountsTheFileIoModuleWhereTheRunLoadsIt) {
+    const fs::path dir = test::tempDir("memory-model-file");
+    writeImage(dir / "albedo.png", Image(64, 64, 4, 0.5f));
+    const std::vector<std::string> small{"btf.resolution=16", "height.size=64"};
+    const Scene plain = loadScene(test::sourcePath("scenes/stones.json"), small);
+    std::vector<std::string> textured = small;
+    textured.push_back("diffuse.map={\"file\":\"" + (dir / "albedo.png").string() + "\"}");
+    const Scene named = loadScene(test::sourcePath("scenes/stones.json"), textured);
+    const MemoryEstimate lean = estimatePeakMemory(plain);
+    const MemoryEstimate asked = estimatePeakMemory(plain, false, true);
+    EXPECT_GT(asked.libraries, lean.libraries);
+    EXPECT_EQ(asked.peak - lean.peak, asked.libraries - lean.libraries);
+    EXPECT_EQ(estimatePeakMemory(named).libraries, asked.libraries);
 }
 
 }  // namespace
