@@ -13,6 +13,10 @@ list(FILTER synth_sources EXCLUDE REGEX "_main\\.cpp$")
 list(REMOVE_ITEM synth_sources ${synth_io_sources} ${dir}/file_io_linked.cpp
                                 ${dir}/file_io_forward.cpp ${dir}/file_io_module.cpp)
 add_library(btf_synth_objects OBJECT ${synth_sources})
+# Its results are defined lane by lane for every instruction set it picks at run time
+# (synth/block_product.h): no fused multiply-adds, which would round differently.
+set_source_files_properties(${dir}/block_product.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off;-Wno-psabi")
 target_link_libraries(btf_synth_objects PUBLIC btf_core_objects embree Eigen3::Eigen btf_spectra
                       PRIVATE CLI11::CLI11 btf::warnings)
 

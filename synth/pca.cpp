@@ -1,6 +1,7 @@
 #include "synth/pca.h"
 
 #include "core/log.h"
+#include "synth/block_product.h"
 
 #include <Spectra/SymEigsSolver.h>
 #include <tbb/parallel_for.h>
@@ -178,9 +179,11 @@ Index warmStartBlock(Index n, Index dim) {
 // Block products for the warm start (pca.h, "Warm start"): for m x b vectors V on the small
 // side, H = X^T V (D x b) and A V = X H in pixel space (m = P), H = X V (P x b) and
 // A V = X^T H in direction space (m = D). X is cut into chunks of whole columns (pixel
-// space) or rows (direction space) that are converted to double, C (m x c) = the chunk as
-// columns of the small side; then H's rows for the chunk are C^T V and A V gains C (C^T V),
-// both while C is in cache. Fixed pieces and ordered sums keep it thread-count independent.
+// space) or rows (direction space), C (m x c) = the chunk as columns of the small side; then
+// H's rows for the chunk are C^T V and A V gains C (C^T V), both while C is in cache. Pixel
+// space reads the float columns as they are (synth/block_product.h, its own vector code);
+// direction space converts the chunk to double for Eigen's GEMMs. Fixed pieces and ordered
+// sums keep it thread-count independent.
 class BlockOperator {
 public:
     explicit BlockOperator(const MatrixRef& data)
@@ -200,10 +203,11 @@ public:
             const Index end = pieceBegin(n, piece + 1);
             for (Index first = pieceBegin(n, piece); first < end; first += kChunk) {
                 const Index count = std::min(kChunk, end - first);
-                if (pixel_space_)
-                    chunk = data_.middleCols(first, count).cast<double>();
-                else
-                    chunk = data_.middleRows(first, count).transpose().cast<double>();
+                if (pixel_space_) {
+                    blockChunk(v, first, count, half, part);
+                    continue;
+                }
+                chunk = data_.middleRows(first, count).transpose().cast<double>();
                 half.middleRows(first, count).noalias() = chunk.transpose() * v;
                 part.noalias() += chunk * half.middleRows(first, count);
             }
@@ -213,7 +217,25 @@ public:
     }
 
 private:
-    // 64 columns of a 4096-pixel level are 2 MiB of doubles: in cache between the two GEMMs.
+    // Pixel space: the chunk's columns of X are read as they are (synth/block_product.h).
+    void blockChunk(const Eigen::MatrixXd& v, Index first, Index count, Eigen::MatrixXd& half,
+                    Eigen::MatrixXd& part) const {
+        BlockProductArgs args;
+        args.x = data_.data();
+        args.rows = data_.rows();
+        args.stride = data_.outerStride();
+        args.first = first;
+        args.count = count;
+        args.v = v.data();
+        args.b = v.cols();
+        args.half = half.data();
+        args.half_rows = half.rows();
+        args.part = part.data();
+        blockProduct(args);
+    }
+
+    // 64 columns of a 4096-pixel level: 1 MiB of floats (2 MiB as the doubles of direction
+    // space), in cache between the two halves.
     static constexpr Index kChunk = 64;
     const MatrixRef& data_;
     bool pixel_space_;
