@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 namespace btf {
@@ -53,6 +54,38 @@ BTF_AVX2_CLONES void axpyFloatDouble(double s, const float* a, double* y, Index 
     for (Index i = 0; i < n; ++i) y[i] += s * double(a[i]);
 }
 
+typedef double Double4 __attribute__((vector_size(32)));
+typedef float Float4 __attribute__((vector_size(16)));
+
+// Four columns' turns of the pixel-space product at once, each as dotFloatDouble and then
+// axpyFloatDouble compute it bit for bit (lane l of a dot sums the elements i = l mod 4, the
+// updates of y go in column order), so that four dot products' dependency chains overlap
+// and y is read once for the four updates.
+BTF_AVX2_CLONES void dotAxpyFour(const float* const* columns, const double* x, double* y, Index n) {
+    Double4 acc[4] = {};
+    const Index n4 = n - n % 4;
+    for (Index i = 0; i < n4; i += 4) {
+        Double4 xs;
+        std::memcpy(&xs, x + i, sizeof(xs));
+        for (int k = 0; k < 4; ++k) {
+            Float4 c;
+            std::memcpy(&c, columns[k] + i, sizeof(c));
+            acc[k] += __builtin_convertvector(c, Double4) * xs;
+        }
+    }
+    double s[4];
+    for (int k = 0; k < 4; ++k) {
+        double s0 = acc[k][0];
+        for (Index i = n4; i < n; ++i) s0 += double(columns[k][i]) * x[i];
+        s[k] = (s0 + acc[k][1]) + (acc[k][2] + acc[k][3]);
+    }
+    for (Index i = 0; i < n; ++i) {
+        double v = y[i];
+        for (int k = 0; k < 4; ++k) v += s[k] * double(columns[k][i]);
+        y[i] = v;
+    }
+}
+
 // x -> X (X^T x), dimension P: one pass over X per product, each column read once for its
 // scalar product and its update while it is in cache.
 class PixelSpaceOperator {
@@ -67,7 +100,14 @@ public:
         tbb::parallel_for(0, kPieces, [&](int piece) {
             double* part = partial_.col(piece).data();
             std::fill(part, part + p, 0.0);
-            for (Index j = pieceBegin(d, piece); j < pieceBegin(d, piece + 1); ++j) {
+            const Index end = pieceBegin(d, piece + 1);
+            Index j = pieceBegin(d, piece);
+            for (; j + 4 <= end; j += 4) {
+                const float* four[4] = {data_.col(j).data(), data_.col(j + 1).data(),
+                                        data_.col(j + 2).data(), data_.col(j + 3).data()};
+                dotAxpyFour(four, x_in, part, p);
+            }
+            for (; j < end; ++j) {
                 const float* column = data_.col(j).data();
                 axpyFloatDouble(dotFloatDouble(column, x_in, p), column, part, p);
             }
