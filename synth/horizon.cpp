@@ -121,6 +121,7 @@ HorizonBounds::HorizonBounds(const HeightFieldMesh& mesh, const glm::vec3* light
         e.dx = v.x / horizontal;
         e.dy = v.y / horizontal;
         e.slope = v.z / horizontal;
+        e.horizontal = horizontal;
     }
     if (options.table && !tiled_) buildTable(options);
 }
@@ -324,6 +325,7 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
     sw.near = std::max(options.near_steps, 1);
     // The far samples, from `near` steps on, stand for distances from (near - 1/2) steps on.
     group.near_distance = sw.near * sw.step;
+    group.ray_walk_distance = std::max(options.ray_walk_steps, 0) * sw.step;
     const int spread = int(std::ceil(std::abs(sw.slope) * sw.na)) + 2;
     // The lines write their decisions into a plane of the cells, which a row-order pass then
     // merges into the table: a line crosses rows, and writing the table's bytes along it
@@ -409,14 +411,23 @@ HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light,
 }
 
 HorizonBounds::Shadow HorizonBounds::test(const uint8_t* record, const glm::vec3& origin, int light,
-                                          bool near_walk) const {
+                                          bool near_walk, float* tnear) const {
+    if (tnear) *tnear = 0.0f;
     const Light& l = lights_[size_t(light)];
     if (!record || l.group < 0) return walk(origin, light);
     const int d = (record[light / 4] >> (2 * (light % 4))) & 3;
-    if (d == kFarClear)
-        return near_walk ? nearWalk(origin, l, groups_[size_t(l.group)].near_distance)
-                         : Shadow::Undecided;
-    return d == kInView ? Shadow::InView : d == kOccluded ? Shadow::Occluded : Shadow::Undecided;
+    if (d == kInView || d == kOccluded) return d == kInView ? Shadow::InView : Shadow::Occluded;
+    if (!near_walk || (d == kUndecided && !tnear)) return Shadow::Undecided;
+    const Group& g = groups_[size_t(l.group)];
+    double clear = 0.0;
+    const Shadow shadow =
+        d == kFarClear
+            ? nearWalk(origin, l, g.near_distance, Shadow::InView, tnear ? &clear : nullptr)
+            : nearWalk(origin, l, g.ray_walk_distance, Shadow::Undecided, &clear);
+    // A hair short of the clear stretch: the rounding of the ray's points is far below the
+    // margin it cleared by.
+    if (shadow == Shadow::Undecided && tnear) *tnear = float(clear / l.horizontal * (1.0 - 1e-6));
+    return shadow;
 }
 
 HorizonBounds::Shadow HorizonBounds::walk(const glm::vec3& origin, int light,
@@ -466,7 +477,8 @@ HorizonBounds::Shadow HorizonBounds::walk(const glm::vec3& origin, int light,
 }
 
 HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Light& l,
-                                              double max_distance) const {
+                                              double max_distance, Shadow far,
+                                              double* clear) const {
     constexpr double kNever = std::numeric_limits<double>::infinity();
     const glm::dvec3 o(origin);
     const std::vector<float>& cell_max = levels_[0];
@@ -486,7 +498,10 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
         if (!(ray > double(cell_max[size_t(cy) * size_t(cu_) + size_t(cx)]) + margin_)) {
             const int cell = cellTest(o, l, cx, cy, s, exit);
             if (cell < 0) return Shadow::Occluded;
-            if (cell == 0) return Shadow::Undecided;
+            if (cell == 0) {
+                if (clear) *clear = s;
+                return Shadow::Undecided;
+            }
         }
         s = exit;
         if (next_x < next_y) {
@@ -499,7 +514,8 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
         // Past the field's border nothing lies in the way (the table is for untiled fields).
         if (cx < 0 || cy < 0 || cx >= cu_ || cy >= cv_) return Shadow::InView;
     }
-    return Shadow::InView;
+    if (clear) *clear = s;
+    return far;
 }
 
 }  // namespace btf

@@ -28,7 +28,9 @@
 // sample stands for (whatever the point in the cell and the line's offset from it), and the
 // light climbs faster than the steepest triangle toward it within the near distance (the ray
 // starts the lift above the surface). Occluded: some lowest vertex of such a box lies above
-// the ray by the margin. Anything else is left to the walk's caller (the tracer: a ray).
+// the ray by the margin. Anything else the table leaves to a cell walk over a longer stretch,
+// which decides nearly all of it (a near occluder, the ray above every vertex or off the
+// field); where it does not, the caller's ray starts past the stretch it found clear.
 #pragma once
 
 #include "synth/mesh.h"
@@ -52,6 +54,10 @@ struct HorizonOptions {
     // Cells around each line sample whose vertices bound the profile there; 2 holds every ray
     // position the sample stands for (horizon.cpp). Tests lower it to break the table.
     int box_cells = 2;
+    // Line steps a test the table leaves undecided walks before the caller's ray, which then
+    // starts where the walk ended: a walk finds most near occluders, and Embree's traversal
+    // is costliest where the ray still skims the surface (chosen on stones by CPU time).
+    int ray_walk_steps = 128;
 };
 
 class HorizonBounds {
@@ -73,8 +79,12 @@ public:
     // test() for many lights from one origin: the table's record for the origin's cell, found
     // once (null without a table), then each light's decision from it.
     const uint8_t* record(const glm::vec3& origin) const;
-    Shadow test(const uint8_t* record, const glm::vec3& origin, int light,
-                bool near_walk = true) const;
+    // With `tnear`, a test the table leaves undecided walks a stretch first, and where it
+    // stays undecided *tnear is the ray parameter (unit direction toward the light) up to
+    // which the ray is clear by the margin: a ray over [*tnear, inf) decides it as a whole
+    // ray would (no hit lies before), 0 where nothing is known.
+    Shadow test(const uint8_t* record, const glm::vec3& origin, int light, bool near_walk = true,
+                float* tnear = nullptr) const;
     // The walk alone, over horizontal distances up to `max_distance` (InView: clear that far).
     Shadow walk(const glm::vec3& origin, int light,
                 double max_distance = std::numeric_limits<double>::infinity()) const;
@@ -86,12 +96,14 @@ private:
         enum Kind : uint8_t { Below, Up, Slanted } kind = Below;
         double dx = 0, dy = 0;  // horizontal direction, unit
         double slope = 0;       // tan(elevation)
+        double horizontal = 0;  // length of the unit direction's horizontal part
         int group = -1;         // azimuth of the table
     };
     struct Group {
         double dx = 0, dy = 0;
         std::vector<int> lights;
-        double near_distance = 0;  // horizontal distance the table's far profile starts within
+        double near_distance = 0;      // horizontal distance the table's far profile starts within
+        double ray_walk_distance = 0;  // HorizonOptions::ray_walk_steps as a distance
     };
     struct CellBounds;
     struct Sweep;
@@ -100,8 +112,11 @@ private:
     std::vector<float> boxedRise(double dx, double dy, int box) const;
     void sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells);
     // The walk's decision over distances up to `max_distance` on a non-tiled field, cell by
-    // cell without the pyramid (for the short stretches the table leaves open).
-    Shadow nearWalk(const glm::vec3& origin, const Light& l, double max_distance) const;
+    // cell without the pyramid (for the short stretches the table leaves open): at that
+    // distance `far` (InView where the table found the rest clear, else Undecided); *clear,
+    // when given, receives the distance up to which the ray is clear by the margin.
+    Shadow nearWalk(const glm::vec3& origin, const Light& l, double max_distance, Shadow far,
+                    double* clear = nullptr) const;
     // Max height of block (bx, by) of level m, unwrapped indices; -inf outside a walled block.
     float blockMax(int m, int bx, int by) const;
     // The ray against cell (cx, cy) (unwrapped) for s in [s0, s1]: -1 below, +1 clear, 0 close.

@@ -182,14 +182,16 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
             if (glm::dot(p.ng, l) <= 0.0f) continue;
             if (trace_shadows) {
                 // The horizon walk decides what a ray would report (synth/horizon.h).
+                float tnear = 0.0f;  // where the walk left it, the stretch it found clear
                 const HorizonBounds::Shadow shadow =
-                    view.horizon ? view.horizon->test(horizon_record, p.origin, i, view.near_walk)
-                                 : HorizonBounds::Shadow::Undecided;
+                    view.horizon
+                        ? view.horizon->test(horizon_record, p.origin, i, view.near_walk, &tnear)
+                        : HorizonBounds::Shadow::Undecided;
                 if (shadow != HorizonBounds::Shadow::Undecided) ++c.horizon_decisions;
                 if (shadow == HorizonBounds::Shadow::Occluded) continue;
                 if (shadow == HorizonBounds::Shadow::Undecided) {
                     ++c.shadow_rays;
-                    if (im.mesh.occluded(p.origin, l, 0.0f, kInfinity, record)) continue;
+                    if (im.mesh.occluded(p.origin, l, tnear, kInfinity, record)) continue;
                 }
             }
         }

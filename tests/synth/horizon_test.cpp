@@ -126,10 +126,13 @@ std::vector<glm::vec3> setLights() {
     return lights;
 }
 
-// per_light, if given: each light's decided tests.
+// per_light, if given: each light's decided tests. shortened, if given: the tests are asked
+// as the tracer asks them (walking the stretch the table leaves undecided), and it counts
+// the rays that then start past the origin; each must report what the whole ray does.
 std::pair<int, int> tableAgainstRays(const HorizonOptions& options, bool near_walk = true,
                                      const std::vector<glm::vec3>& lights = setLights(),
-                                     std::vector<int>* per_light = nullptr) {
+                                     std::vector<int>* per_light = nullptr,
+                                     int* shortened = nullptr) {
     if (per_light) per_light->assign(lights.size(), 0);
     const Scene s = loadScene(test::sourcePath("scenes/stones.json"), {"height.size=128"});
     const HeightFieldMesh mesh(s.height, s.depth, false);
@@ -142,11 +145,18 @@ std::pair<int, int> tableAgainstRays(const HorizonOptions& options, bool near_wa
         const float u = rng.uniform(), v = rng.uniform();
         const glm::vec3 origin(u, v, mesh.surfaceHeight(u, v) + lift);
         for (int l = 0; l < int(lights.size()); ++l) {
-            const HorizonBounds::Shadow d = bounds.test(origin, l, near_walk);
-            if (d == HorizonBounds::Shadow::Undecided) continue;
+            float tnear = 0.0f;
+            const HorizonBounds::Shadow d = bounds.test(bounds.record(origin), origin, l, near_walk,
+                                                        shortened ? &tnear : nullptr);
+            const bool occluded = mesh.occluded(origin, lights[size_t(l)], 0.0f, 1e30f);
+            if (d == HorizonBounds::Shadow::Undecided) {
+                if (tnear == 0.0f) continue;
+                ++*shortened;
+                if (mesh.occluded(origin, lights[size_t(l)], tnear, 1e30f) != occluded) ++wrong;
+                continue;
+            }
             ++decided;
             if (per_light) ++(*per_light)[size_t(l)];
-            const bool occluded = mesh.occluded(origin, lights[size_t(l)], 0.0f, 1e30f);
             if (occluded != (d == HorizonBounds::Shadow::Occluded)) ++wrong;
         }
     }
@@ -190,6 +200,19 @@ TEST(Horizon, AnAzimuthWithMoreLightsThanOneSweepAgreesWithRays) {
     for (int k = 0; k < 20; ++k)
         EXPECT_GT(per_light[size_t(kDirectionCount + k)], 4000 / 10) << "light " << k;
     EXPECT_GT(decided, 4000 * int(lights.size()) / 10);
+}
+
+TEST(Horizon, TheWalkOfUndecidedTestsAndTheRaysPastItAgreeWithWholeRays) {
+    const auto [table_walk, table_walk_wrong] = tableAgainstRays({}, true);
+    int shortened = 0;
+    const auto [decided, wrong] = tableAgainstRays({}, true, setLights(), nullptr, &shortened);
+    EXPECT_EQ(table_walk_wrong, 0);
+    EXPECT_EQ(wrong, 0);
+    // Not vacuous: the walk decides tests the table left open (on this field the table and
+    // near walk decide 200 K of the 324 K pairs, with the walk 323.7 K; a tenth of the pairs
+    // is the floor), and rays start past the stretch it cleared (49 here, of 316 left open).
+    EXPECT_GT(decided, table_walk + 4000 * 81 / 10);
+    EXPECT_GT(shortened, 0);
 }
 
 TEST(Horizon, NearWalkDecidesMoreAndStillAgreesWithRays) {

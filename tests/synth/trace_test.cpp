@@ -343,13 +343,18 @@ TEST(Trace, SimulatesOnlyWhatTheSceneAsksFor) {
     Scene rough = basicScene(randomHeights(12, 12, 6), 0.3f, false, 8, 1);
     TraceStats with_shadows;
     traceBtf(rough, options, &with_shadows);
-    EXPECT_GT(with_shadows.shadow_rays, 0u);
-    EXPECT_EQ(with_shadows.bounce_rays, 0u);                              // bounces = 0
-    EXPECT_LT(with_shadows.shadow_rays, with_shadows.light_evaluations);  // unlit sides skip
+    // Shadow tests: by a ray, or by the horizon table and walk (which on a field this small
+    // decide them all).
+    const auto shadowTests = [](const TraceStats& t) {
+        return t.shadow_rays + t.horizon_decisions;
+    };
+    EXPECT_GT(shadowTests(with_shadows), 0u);
+    EXPECT_EQ(with_shadows.bounce_rays, 0u);                               // bounces = 0
+    EXPECT_LT(shadowTests(with_shadows), with_shadows.light_evaluations);  // unlit sides skip
     rough.shadows = false;
     TraceStats no_shadows;
     traceBtf(rough, options, &no_shadows);
-    EXPECT_EQ(no_shadows.shadow_rays, 0u);
+    EXPECT_EQ(shadowTests(no_shadows), 0u);
     rough.bounces = 1;
     rough.bounce_samples = 2;
     TraceStats bounced;
