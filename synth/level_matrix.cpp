@@ -61,9 +61,12 @@ void sizeMatrices(const PyramidShape& shape, int first_level, int last_level, in
             }
 }
 
-// Gives the whole pages inside [begin, end) back to the system; they read as zeros after.
+// Gives the whole 2 MB pages inside [begin, end) back to the system; they read as zeros
+// after. Whole huge pages only: the kept planes are written into most of them again, and a
+// huge page split by a partial release would come back in faults of 4 KB each (half a
+// million of them for stones' Y, a quarter of a second on a virtual machine).
 void releasePages(float* begin, float* end) {
-    const uintptr_t page = uintptr_t(sysconf(_SC_PAGESIZE));
+    const uintptr_t page = uintptr_t(2) << 20;
     const uintptr_t b = (reinterpret_cast<uintptr_t>(begin) + page - 1) & ~(page - 1);
     const uintptr_t e = reinterpret_cast<uintptr_t>(end) & ~(page - 1);
     if (e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_DONTNEED);

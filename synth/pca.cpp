@@ -418,26 +418,40 @@ const char* pcaMethodName(PcaMethod method) {
 Eigen::MatrixXd gramMatrix(const MatrixRef& data) {
     const bool pixel_space = data.rows() <= data.cols();
     const Index n = pixel_space ? data.rows() : data.cols();
+    const Index inner = pixel_space ? data.cols() : data.rows();
     Eigen::MatrixXd gram(n, n);
     constexpr Index kBlock = 256;
     const Index blocks = (n + kBlock - 1) / kBlock;
     std::vector<std::pair<Index, Index>> tiles;
     for (Index a = 0; a < blocks; ++a)
         for (Index b = a; b < blocks; ++b) tiles.push_back({a, b});
-    tbb::parallel_for(size_t(0), tiles.size(), [&](size_t t) {
+    // Few tiles (a small level's Gram matrix is one): each is also split along the inner
+    // dimension so every thread has work; the pieces are added in order, whatever the threads.
+    const Index pieces = std::max<Index>(1, kPieces / Index(tiles.size()));
+    std::vector<Eigen::MatrixXd> partial(tiles.size() * size_t(pieces));
+    tbb::parallel_for(size_t(0), partial.size(), [&](size_t job) {
+        const size_t t = job / size_t(pieces);
+        const Index piece = Index(job % size_t(pieces));
         const Index a0 = tiles[t].first * kBlock, b0 = tiles[t].second * kBlock;
         const Index na = std::min(kBlock, n - a0), nb = std::min(kBlock, n - b0);
+        const Index i0 = inner * piece / pieces, ni = inner * (piece + 1) / pieces - i0;
         // Double products: a float Gram matrix would carry rounding of 1e-7 of its largest
         // eigenvalue into every eigenvalue, and rank detection needs far less.
         const auto rowsAsDouble = [&](Index first, Index count) {
-            return pixel_space
-                       ? Eigen::MatrixXd(data.middleRows(first, count).cast<double>())
-                       : Eigen::MatrixXd(data.middleCols(first, count).transpose().cast<double>());
+            return pixel_space ? Eigen::MatrixXd(data.block(first, i0, count, ni).cast<double>())
+                               : Eigen::MatrixXd(
+                                     data.block(i0, first, ni, count).transpose().cast<double>());
         };
         const Eigen::MatrixXd a = rowsAsDouble(a0, na);
         // A diagonal tile's two sides are the same rows: converted once (fresh pages fault).
         const Eigen::MatrixXd b = a0 == b0 ? Eigen::MatrixXd() : rowsAsDouble(b0, nb);
-        const Eigen::MatrixXd tile = a * (a0 == b0 ? a : b).transpose();
+        partial[job] = a * (a0 == b0 ? a : b).transpose();
+    });
+    tbb::parallel_for(size_t(0), tiles.size(), [&](size_t t) {
+        const Index a0 = tiles[t].first * kBlock, b0 = tiles[t].second * kBlock;
+        const Index na = std::min(kBlock, n - a0), nb = std::min(kBlock, n - b0);
+        Eigen::MatrixXd tile = partial[t * size_t(pieces)];
+        for (Index piece = 1; piece < pieces; ++piece) tile += partial[t * size_t(pieces) + piece];
         gram.block(a0, b0, na, nb) = tile;
         gram.block(b0, a0, nb, na) = tile.transpose();
     });
