@@ -3,14 +3,17 @@
 // peak memory at R = 128. Every ratio is measured in one run.
 //
 //   bench-trace [--scene scenes/stones.json] [--set KEY=VALUE]... [--quick]
-//               [--only stage|ratio|growth|horizon] [--micro [google-benchmark flags]]
+//               [--only stage|ratio|growth|horizon|tests] [--micro [google-benchmark flags]]
 //
 // --quick skips the R = 128 row and the slow rows of the growth table; --micro also runs the
-// Google Benchmark micro-benchmarks (samplers, one primary ray).
+// Google Benchmark micro-benchmarks (samplers, one primary ray); --only tests times the shadow
+// tests alone (not part of the default run).
 #include "synth/trace.h"
 #include "bench/bare_loop.h"
 #include "core/log.h"
 #include "core/scene.h"
+#include "core/shared_glsl.h"
+#include "synth/horizon.h"
 #include "synth/rng.h"
 #include "synth/sampling.h"
 
@@ -23,6 +26,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -32,6 +36,7 @@ using namespace btf;
 
 std::string g_scene = BTF_SOURCE_DIR "/scenes/stones.json";
 std::vector<std::string> g_sets;  // --set overrides applied to every scene
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
 double peakMemoryGiB() {
     rusage usage{};
@@ -210,6 +215,66 @@ void horizonStage(bool quick) {
             (unsigned long long)stats[h].horizon_decisions);
 }
 
+// The shadow tests alone on one thread, as the tracer asks them: random points of the
+// scene's field lifted as the tracer lifts hits, toward every light above their triangle's
+// plane, by the horizon table, its walks and the rays they leave; best of 5, CPU seconds
+// (for comparing versions of the walks, which the whole trace's noise hides).
+void horizonTests() {
+    std::printf("\n== Shadow tests alone, one thread (the scene's field and lights) ==\n");
+    const Scene s = scene({});
+    const HeightFieldMesh mesh(s.height, s.depth, s.tiled);
+    const float lift = glsl::rayLift(s.depth);
+    std::vector<glm::vec3> lights;
+    for (const Direction& d : s.btf.directions.directions()) lights.push_back(d.vector());
+    const HorizonBounds bounds(mesh, lights.data(), int(lights.size()), lift);
+    struct Test {
+        glm::vec3 origin;
+        int light;
+        const uint8_t* record;  // the tracer finds it once per origin
+    };
+    std::vector<Test> tests;
+    Rng rng(5, 0, 0, 0, 0);
+    // Jittered points in raster order, as a view's pixels are traced.
+    constexpr int kSide = 224;
+    for (int n = 0; n < kSide * kSide; ++n) {
+        const float u = (float(n % kSide) + rng.uniform()) / float(kSide);
+        const float v = (float(n / kSide) + rng.uniform()) / float(kSide);
+        const float x = u * float(mesh.cellsU()), y = v * float(mesh.cellsV());
+        const int i = std::min(int(x), mesh.cellsU() - 1), k = std::min(int(y), mesh.cellsV() - 1);
+        const float h00 = mesh.vertexHeight(i, k), h10 = mesh.vertexHeight(i + 1, k);
+        const float h01 = mesh.vertexHeight(i, k + 1), h11 = mesh.vertexHeight(i + 1, k + 1);
+        const bool lower = x - float(i) >= y - float(k);  // the triangle fu >= fv
+        const float gu = (lower ? h10 - h00 : h11 - h01) * float(mesh.cellsU());
+        const float gv = (lower ? h11 - h10 : h01 - h00) * float(mesh.cellsV());
+        const glm::vec3 ng = glm::normalize(glm::vec3(-gu, -gv, 1.0f));
+        const glm::vec3 origin(u, v, mesh.surfaceHeight(u, v) + lift / std::max(ng.z, 0.05f));
+        for (int l = 0; l < int(lights.size()); ++l)
+            if (glm::dot(ng, lights[size_t(l)]) > 0.0f)
+                tests.push_back({origin, l, bounds.record(origin)});
+    }
+    double best = 1e30;
+    uint64_t rays = 0, occluded = 0;
+    for (int run = 0; run < 5; ++run) {
+        rays = occluded = 0;
+        const double cpu = cpuSeconds();
+        for (const Test& t : tests) {
+            float tnear = 0.0f;
+            HorizonBounds::Shadow d = bounds.test(t.record, t.origin, t.light, true, &tnear);
+            if (d == HorizonBounds::Shadow::Undecided) {
+                ++rays;
+                d = mesh.occluded(t.origin, lights[size_t(t.light)], tnear, kInfinity)
+                        ? HorizonBounds::Shadow::Occluded
+                        : HorizonBounds::Shadow::InView;
+            }
+            occluded += d == HorizonBounds::Shadow::Occluded;
+        }
+        best = std::min(best, cpuSeconds() - cpu);
+    }
+    std::printf("%zu tests: %.3f CPU s (%.1f ns each), %llu rays, %llu occluded\n", tests.size(),
+                best, best / double(tests.size()) * 1e9, (unsigned long long)rays,
+                (unsigned long long)occluded);
+}
+
 // --- micro-benchmarks ------------------------------------------------------------------------
 
 void BM_CosineSample(benchmark::State& state) {
@@ -259,6 +324,7 @@ int main(int argc, char** argv) {
         if (only.empty() || only == "ratio") renderVersusBareLoop(quick);
         if (only.empty() || only == "growth") growthTable(quick);
         if (only.empty() || only == "horizon") horizonStage(quick);
+        if (only == "tests") horizonTests();
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench-trace: %s\n", e.what());
         return 1;

@@ -371,27 +371,37 @@ float HorizonBounds::blockMax(int m, int bx, int by) const {
     return levels_[size_t(m)][size_t(by) * size_t(nx) + size_t(bx)];
 }
 
-int HorizonBounds::cellTest(const glm::dvec3& o, const Light& l, int cx, int cy, double s0,
-                            double s1) const {
+HorizonBounds::CellRay HorizonBounds::cellRay(const glm::dvec3& o, const Light& l) const {
+    CellRay r;
+    r.fu = o.x * cu_;
+    r.fv = o.y * cv_;
+    r.du = l.dx * cu_;
+    r.dv = l.dy * cv_;
+    r.z = o.z;
+    r.slope = l.slope;
+    r.diagonal = r.du != r.dv ? 1.0 / (r.du - r.dv) : 0.0;
+    return r;
+}
+
+int HorizonBounds::cellTest(const CellRay& r, int cx, int cy, double s0, double s1) const {
     const int i = tiled_ ? ((cx % cu_) + cu_) % cu_ : cx,
               k = tiled_ ? ((cy % cv_) + cv_) % cv_ : cy;
     const double h00 = mesh_.vertexHeight(i, k), h10 = mesh_.vertexHeight(i + 1, k);
     const double h01 = mesh_.vertexHeight(i, k + 1), h11 = mesh_.vertexHeight(i + 1, k + 1);
     // The cell's local (fu, fv) along the line; the diagonal fu = fv splits its triangles.
-    const double fu0 = o.x / wx_ - cx, fv0 = o.y / wy_ - cy;
-    const double du = l.dx / wx_, dv = l.dy / wy_;
+    const double fu0 = r.fu - cx, fv0 = r.fv - cy;
     double points[3] = {s0, s1, s1};
-    if (du != dv) {
-        const double d = (fv0 - fu0) / (du - dv);
+    if (r.diagonal != 0.0) {
+        const double d = (fv0 - fu0) * r.diagonal;
         if (d > s0 && d < s1) points[2] = d;
     }
     int result = 1;
     for (const double s : points) {
-        const double fu = std::clamp(fu0 + s * du, 0.0, 1.0),
-                     fv = std::clamp(fv0 + s * dv, 0.0, 1.0);
+        const double fu = std::clamp(fu0 + s * r.du, 0.0, 1.0),
+                     fv = std::clamp(fv0 + s * r.dv, 0.0, 1.0);
         const double h = fu >= fv ? h00 + fu * (h10 - h00) + fv * (h11 - h10)
                                   : h00 + fv * (h01 - h00) + fu * (h11 - h01);
-        const double gap = o.z + s * l.slope - h;
+        const double gap = r.z + s * r.slope - h;
         if (gap < -margin_) return -1;
         if (!(gap > margin_)) result = 0;
     }
@@ -435,6 +445,7 @@ HorizonBounds::Shadow HorizonBounds::walk(const glm::vec3& origin, int light,
     const Light& l = lights_[size_t(light)];
     if (l.kind != Light::Slanted) return l.kind == Light::Up ? Shadow::InView : Shadow::Undecided;
     const glm::dvec3 o(origin);
+    const CellRay ray_cells = cellRay(o, l);
     const int top_level = int(levels_.size()) - 1;
     double s = 0.0;
     int m = 0;
@@ -463,7 +474,7 @@ HorizonBounds::Shadow HorizonBounds::walk(const glm::vec3& origin, int light,
                 --m;
                 continue;
             }
-            const int cell = cellTest(o, l, cx, cy, s, exit);
+            const int cell = cellTest(ray_cells, cx, cy, s, exit);
             // Embree's tiled walk gives up after kMaxTileCrossings tiles: decide only well
             // within them.
             if (cell < 0) return s < kMaxOccluderDistance ? Shadow::Occluded : Shadow::Undecided;
@@ -480,23 +491,26 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
                                               double max_distance, Shadow far,
                                               double* clear) const {
     constexpr double kNever = std::numeric_limits<double>::infinity();
-    const glm::dvec3 o(origin);
-    const std::vector<float>& cell_max = levels_[0];
-    int cx = std::clamp(int(std::floor(o.x / wx_)), 0, cu_ - 1);
-    int cy = std::clamp(int(std::floor(o.y / wy_)), 0, cv_ - 1);
-    const int step_x = l.dx > 0.0 ? 1 : -1, step_y = l.dy > 0.0 ? 1 : -1;
+    const CellRay r = cellRay(glm::dvec3(origin), l);
+    int cx = std::clamp(int(std::floor(r.fu)), 0, cu_ - 1);
+    int cy = std::clamp(int(std::floor(r.fv)), 0, cv_ - 1);
+    const int step_x = r.du > 0.0 ? 1 : -1, step_y = r.dv > 0.0 ? 1 : -1;
     // Distances to the next cell boundary along u and v, and between boundaries.
-    double next_x = l.dx != 0.0 ? ((l.dx > 0.0 ? cx + 1 : cx) * wx_ - o.x) / l.dx : kNever;
-    double next_y = l.dy != 0.0 ? ((l.dy > 0.0 ? cy + 1 : cy) * wy_ - o.y) / l.dy : kNever;
-    const double delta_x = l.dx != 0.0 ? wx_ / std::abs(l.dx) : kNever;
-    const double delta_y = l.dy != 0.0 ? wy_ / std::abs(l.dy) : kNever;
+    double next_x = r.du != 0.0 ? ((r.du > 0.0 ? cx + 1 : cx) - r.fu) / r.du : kNever;
+    double next_y = r.dv != 0.0 ? ((r.dv > 0.0 ? cy + 1 : cy) - r.fv) / r.dv : kNever;
+    const double delta_x = r.du != 0.0 ? 1.0 / std::abs(r.du) : kNever;
+    const double delta_y = r.dv != 0.0 ? 1.0 / std::abs(r.dv) : kNever;
+    // From this distance on the ray is above every vertex by the margin.
+    const double above_all = (double(top_) + margin_ - r.z) / r.slope;
+    const double end = std::min(max_distance, above_all);
+    const float* cell_max = &levels_[0][size_t(cy) * size_t(cu_) + size_t(cx)];
+    const std::ptrdiff_t row_step = std::ptrdiff_t(step_y) * cu_;
     double s = 0.0;
-    while (s < max_distance) {
-        const double ray = o.z + s * l.slope;  // the ray's lowest height in this cell
-        if (ray > double(top_) + margin_) return Shadow::InView;
+    while (s < end) {
+        const double ray = r.z + s * r.slope;  // the ray's lowest height in this cell
         const double exit = std::max(std::min(next_x, next_y), s);
-        if (!(ray > double(cell_max[size_t(cy) * size_t(cu_) + size_t(cx)]) + margin_)) {
-            const int cell = cellTest(o, l, cx, cy, s, exit);
+        if (!(ray > double(*cell_max) + margin_)) {
+            const int cell = cellTest(r, cx, cy, s, exit);
             if (cell < 0) return Shadow::Occluded;
             if (cell == 0) {
                 if (clear) *clear = s;
@@ -507,13 +521,16 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
         if (next_x < next_y) {
             cx += step_x;
             next_x += delta_x;
+            cell_max += step_x;
         } else {
             cy += step_y;
             next_y += delta_y;
+            cell_max += row_step;
         }
         // Past the field's border nothing lies in the way (the table is for untiled fields).
         if (cx < 0 || cy < 0 || cx >= cu_ || cy >= cv_) return Shadow::InView;
     }
+    if (s >= above_all) return Shadow::InView;
     if (clear) *clear = s;
     return far;
 }

@@ -119,8 +119,16 @@ private:
                     double* clear = nullptr) const;
     // Max height of block (bx, by) of level m, unwrapped indices; -inf outside a walled block.
     float blockMax(int m, int bx, int by) const;
+    // A ray in the grid's cell units, as cellTest takes it.
+    struct CellRay {
+        double fu = 0, fv = 0;  // the origin, in cells along u and v
+        double du = 0, dv = 0;  // cells per unit of horizontal distance
+        double z = 0, slope = 0;
+        double diagonal = 0;  // 1 / (du - dv), 0 for a line parallel to the cells' diagonal
+    };
+    CellRay cellRay(const glm::dvec3& origin, const Light& l) const;
     // The ray against cell (cx, cy) (unwrapped) for s in [s0, s1]: -1 below, +1 clear, 0 close.
-    int cellTest(const glm::dvec3& o, const Light& l, int cx, int cy, double s0, double s1) const;
+    int cellTest(const CellRay& ray, int cx, int cy, double s0, double s1) const;
 
     const HeightFieldMesh& mesh_;
     int cu_ = 0, cv_ = 0;
