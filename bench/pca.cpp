@@ -122,11 +122,12 @@ struct Run {
     double error;
 };
 
-// One PCA per method (matrix-free, Gram with Spectra, then dense unless skipped), each
-// printed as it finishes.
+// One PCA per method (Spectra's matrix-free Lanczos, the block Lanczos, Gram with Spectra,
+// then dense unless skipped), each printed as it finishes.
 std::vector<Run> runMethods(const Eigen::MatrixXf& x, const Options& o, double energy) {
     std::vector<Run> runs;
-    for (PcaMethod method : {PcaMethod::MatrixFree, PcaMethod::GramSpectra, PcaMethod::Dense}) {
+    for (PcaMethod method : {PcaMethod::MatrixFree, PcaMethod::BlockLanczos, PcaMethod::GramSpectra,
+                             PcaMethod::Dense}) {
         if (method == PcaMethod::Dense && o.skip_dense) continue;
         PcaOptions options;
         options.components = o.components;
@@ -134,9 +135,10 @@ std::vector<Run> runMethods(const Eigen::MatrixXf& x, const Options& o, double e
         options.tolerance = o.tolerance;
         PcaResult result = truncatedPca(x, options);
         const double error = residual(x, result);
-        std::printf("%-13s %8.3f s  %4d components  %5ld products  relative error %.9f\n",
-                    pcaMethodName(result.method), result.seconds, result.components(),
-                    result.matrix_products, error / energy);
+        std::printf(
+            "%-13s %8.3f s  %4d components  %5ld products  %4ld passes  relative error %.9f\n",
+            pcaMethodName(result.method), result.seconds, result.components(),
+            result.matrix_products, result.data_passes, error / energy);
         runs.push_back({pcaMethodName(method), std::move(result), error});
     }
     return runs;
@@ -173,8 +175,13 @@ int main(int argc, char** argv) {
     if (!x) return 2;
     const double energy = x->cast<double>().squaredNorm();
     const std::vector<Run> runs = runMethods(*x, *options, energy);
+    std::printf(
+        "block-lanczos / matrix-free time: %.2fx faster; largest principal angle between "
+        "them %.3e rad\n",
+        runs[0].result.seconds / runs[1].result.seconds,
+        largestPrincipalAngle(runs[0].result.eigen, runs[1].result.eigen));
     std::printf("matrix-free / gram-spectra time: %.2fx faster\n",
-                runs[1].result.seconds / runs[0].result.seconds);
-    if (runs.size() == 3) compareWithDense(*x, runs[0], runs[2], energy);
+                runs[2].result.seconds / runs[0].result.seconds);
+    if (runs.size() == 4) compareWithDense(*x, runs[0], runs[3], energy);
     return 0;
 }

@@ -14,9 +14,10 @@ list(REMOVE_ITEM synth_sources ${synth_io_sources} ${dir}/file_io_linked.cpp
                                 ${dir}/file_io_forward.cpp ${dir}/file_io_module.cpp)
 add_library(btf_synth_objects OBJECT ${synth_sources})
 # Its results are defined lane by lane for every instruction set it picks at run time
-# (synth/block_product.h): no fused multiply-adds, which would round differently.
+# (synth/block_product.h): no fused multiply-adds, which would round differently. GCC 12
+# warns falsely inside its own AVX-512 conversion intrinsic (its undefined source register).
 set_source_files_properties(${dir}/block_product.cpp PROPERTIES COMPILE_OPTIONS
-                            "-ffp-contract=off;-Wno-psabi")
+                            "-ffp-contract=off;-Wno-psabi;-Wno-maybe-uninitialized")
 target_link_libraries(btf_synth_objects PUBLIC btf_core_objects embree Eigen3::Eigen btf_spectra
                       PRIVATE CLI11::CLI11 btf::warnings)
 

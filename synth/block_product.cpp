@@ -31,9 +31,11 @@ namespace avx2 {
 
 #pragma GCC push_options
 #pragma GCC target("avx512f")
+#define BTF_KERNEL_AVX512 1
 namespace avx512 {
 #include "synth/block_product_kernel.inc"
 }  // namespace avx512
+#undef BTF_KERNEL_AVX512
 #pragma GCC pop_options
 
 // Block shapes sized to the register file: 16 accumulators and 8 operands of the 32 zmm

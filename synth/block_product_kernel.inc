@@ -1,6 +1,6 @@
 // The kernels of synth/block_product.cpp, included once per instruction set inside a
 // `#pragma GCC target` region and a namespace of its own, so each copy is compiled for its
-// set (the pragma also defines the set's macros, which pick the wide conversion below).
+// set; BTF_KERNEL_AVX512 picks the one-instruction wide conversion of that set.
 
 // Eight doubles, the lane structure of every product whatever the vector width: GCC lowers
 // one to a zmm, two ymm or four xmm registers with the same IEEE operations.
@@ -8,7 +8,7 @@ typedef double D8 __attribute__((vector_size(64)));
 typedef float F8 __attribute__((vector_size(32)));
 
 BTF_INLINE D8 loadWide(const float* p) {
-#ifdef __AVX512F__
+#ifdef BTF_KERNEL_AVX512
     return D8(_mm512_cvtps_pd(_mm256_loadu_ps(p)));  // the generic code takes five instructions
 #else
     F8 f;
@@ -134,6 +134,10 @@ BTF_INLINE void run(const BlockProductArgs& a, double* lanes) {
     for (; k + 8 * RB <= n8; k += 8 * RB) {
         Index i = 0;
         for (; i + UB <= a.b; i += UB) updates<RB, UB>(a, k, i);
+        if (UB > 4 && i + 4 <= a.b) {  // the block solvers' blocks of 4
+            updates<RB, 4>(a, k, i);
+            i += 4;
+        }
         for (; i < a.b; ++i) updates<RB, 1>(a, k, i);
     }
     for (; k < n8; k += 8)

@@ -86,8 +86,8 @@ inline constexpr double kCoverageWeightTolerance = 1e-3;
 // Block Krylov steps per warm pass: one gives the package errors of fully refined passes
 // (within the seed-to-seed spread) at a fraction of the products.
 inline constexpr int kCoverageWeightSteps = 1;
-// Spectra's relative eigenvalue tolerance for a level's cold (first) solve, where
-// PcaOptions' default is 1e-9. Against 1e-9, at each scene's own settings and at stones'
+// The tolerance of a level's cold (first) solve (Spectra's test, which the block Lanczos
+// solver shares), where PcaOptions' default is 1e-9. Against 1e-9, at each scene's own settings and at stones'
 // border none / black and 1 spp, the package's RGB, Y, Cb and Cr MSE moved by at most 8e-8
 // of themselves, 10^5 times below the 0.88% between two Monte Carlo seeds of stones, while
 // the PCA took 4-22% less time (stones 15%, one run each; level 0's Cb: 25 products

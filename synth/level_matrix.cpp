@@ -41,7 +41,8 @@ void fillColumns(const PyramidShape& shape, const std::vector<float>& coverage, 
     s.levels.resize(shape.total);
     s.gaussian.resize(shape.total);
     const float* cover = &coverage[size_t(image / n) * shape.total];
-    buildFilterPyramid(shape, plane, cover, border, s.levels.data(), s.gaussian.data(), last_level);
+    buildFilterPyramid(shape, plane, cover, border, s.levels.data(), s.gaussian.data(), last_level,
+                       first_level);
     for (int k = first_level; k <= last_level; ++k) {
         float* column = matrices[size_t(k - first_level)][size_t(c)].col(image).data();
         std::copy_n(&s.levels[shape.offset(k)], shape.pixels(k), column);

@@ -2,6 +2,7 @@
 
 #include "core/log.h"
 #include "synth/block_product.h"
+#include "synth/rng.h"
 
 #include <Spectra/SymEigsSolver.h>
 #include <tbb/parallel_for.h>
@@ -240,9 +241,9 @@ public:
             Eigen::MatrixXd& part = partial_[size_t(piece)];
             part.setZero(m, b);
             Eigen::MatrixXd chunk;
-            const Index end = pieceBegin(n, piece + 1);
-            for (Index first = pieceBegin(n, piece); first < end; first += kChunk) {
-                const Index count = std::min(kChunk, end - first);
+            const Index end = pieceBegin(n, piece + 1), step = chunkColumns(b);
+            for (Index first = pieceBegin(n, piece); first < end; first += step) {
+                const Index count = std::min(step, end - first);
                 if (pixel_space_) {
                     blockChunk(v, first, count, half, part);
                     continue;
@@ -274,9 +275,12 @@ private:
         blockProduct(args);
     }
 
-    // 64 columns of a 4096-pixel level: 1 MiB of floats (2 MiB as the doubles of direction
-    // space), in cache between the two halves.
-    static constexpr Index kChunk = 64;
+    // Columns (rows in direction space) per chunk, so that the chunk stays in cache between
+    // the two halves: 64 of a 4096-pixel level are 2 MiB of doubles in direction space. The
+    // block kernel reads a pixel-space chunk twice from the cache it fits: 8 columns (128 KiB
+    // of a 4096-pixel level) for a few vectors, 32 to reuse each read across many (a b = 4
+    // product over stones' level 0 took 10 ms with 8 and 18 with 64; b = 24 was the other way).
+    Index chunkColumns(Index b) const { return !pixel_space_ ? 64 : b <= 8 ? 8 : 32; }
     const MatrixRef& data_;
     bool pixel_space_;
     std::vector<Eigen::MatrixXd> partial_;
@@ -368,6 +372,91 @@ void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, const P
     values.conservativeResize(n);
 }
 
+// A fixed pseudo-random m x b block, entries uniform in [-1, 1): the cold block solver's
+// start, the same on every run (a random start has a part along every eigenvector).
+Eigen::MatrixXd randomBlock(Index m, Index b) {
+    Eigen::MatrixXd start(m, b);
+    for (Index j = 0; j < b; ++j)
+        for (Index i = 0; i < m; ++i) {
+            const uint64_t bits = mix64(uint64_t(j) * uint64_t(m) + uint64_t(i) + 1);
+            start(i, j) = double(bits >> 11) * 0x1p-52 - 1.0;
+        }
+    return start;
+}
+
+// The Krylov basis of the block Lanczos solver with A applied to it: V (m x k, orthonormal),
+// A V and H = the half products of V (X^T V in pixel space).
+struct KrylovBasis {
+    Eigen::MatrixXd v, av, h;
+
+    void append(const Eigen::MatrixXd& block, const Eigen::MatrixXd& a_block,
+                const Eigen::MatrixXd& h_block) {
+        const Index k = v.cols(), b = block.cols();
+        v.conservativeResize(block.rows(), k + b);
+        av.conservativeResize(a_block.rows(), k + b);
+        h.conservativeResize(h_block.rows(), k + b);
+        v.rightCols(b) = block;
+        av.rightCols(b) = a_block;
+        h.rightCols(b) = h_block;
+    }
+    void rotate(const Eigen::MatrixXd& s) {
+        v = v * s;
+        av = av * s;
+        h = h * s;
+    }
+};
+
+// Cold block Lanczos (pca.h, "Solvers"): the basis grows by blocks of kLanczosBlock vectors,
+// A applied to the newest block only (one pass over X for the block); each step's
+// Rayleigh-Ritz on the whole basis (projected A = H^T H, positive semi-definite to rounding)
+// checks the n leading Ritz pairs' residuals, ||A y - theta y|| <= tolerance theta (Spectra's
+// test); a full basis restarts thick, from its leading Ritz vectors. The next block is A's
+// newest block outside the basis, which in exact arithmetic spans every Ritz residual.
+// False when it does not converge within the step cap (the caller falls back).
+bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::MatrixXd& vectors,
+                  Eigen::VectorXd& values, Eigen::MatrixXd& half, long& products) {
+    BlockOperator op(data);
+    const Index m = op.dim(), b = std::min<Index>(kLanczosBlock, m);
+    const Index full = std::min<Index>(m, std::max<Index>(2 * n + 2 * b, n + 6 * b));
+    const Index keep = std::min<Index>(full - b, n + std::max<Index>(b, n / 2));
+    KrylovBasis basis;
+    Eigen::MatrixXd block = orthonormalize(randomBlock(m, b));
+    for (int step = 0; step < kLanczosMaxSteps && block.cols() > 0; ++step) {
+        Eigen::MatrixXd a_block, h_block;
+        op.apply(block, h_block, a_block);
+        products += long(block.cols());
+        basis.append(block, a_block, h_block);
+        // The next block before any restart: A's newest block outside the whole basis.
+        const Eigen::MatrixXd next = orthonormalComplement(basis.v, a_block);
+        const Eigen::MatrixXd projected = basis.h.transpose() * basis.h;
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(projected);
+        const Index k = projected.rows();
+        Eigen::MatrixXd rot(k, k);
+        Eigen::VectorXd theta(k);
+        for (Index j = 0; j < k; ++j) {  // Eigen sorts ascending
+            rot.col(j) = eig.eigenvectors().col(k - 1 - j);
+            theta[j] = eig.eigenvalues()[k - 1 - j];
+        }
+        bool converged = k >= n || next.cols() == 0;
+        const double floor = kPcaRankTolerance * std::max(theta[0], 0.0);
+        for (Index j = 0; j < std::min(n, k) && converged; ++j) {
+            const Eigen::VectorXd y = basis.v * rot.col(j);
+            const double residual = (basis.av * rot.col(j) - theta[j] * y).norm();
+            converged = residual <= tolerance * std::max(theta[j], floor);
+        }
+        if (converged || next.cols() == 0) {
+            const Index wanted = std::min(n, k);
+            vectors = basis.v * rot.leftCols(wanted);
+            half = basis.h * rot.leftCols(wanted);
+            values = theta.head(wanted);
+            return true;  // fewer than n only when the basis is invariant: the rank is k
+        }
+        if (k + next.cols() > full) basis.rotate(rot.leftCols(std::min(keep, k)));
+        block = next;
+    }
+    return false;
+}
+
 // Leading `count` eigenpairs of a symmetric matrix, descending, by the dense solver.
 void denseEigen(const Eigen::MatrixXd& gram, int count, Eigen::MatrixXd& vectors,
                 Eigen::VectorXd& values) {
@@ -411,6 +500,8 @@ const char* pcaMethodName(PcaMethod method) {
             return "dense";
         case PcaMethod::WarmStart:
             return "warm-start";
+        case PcaMethod::BlockLanczos:
+            return "block-lanczos";
     }
     return "?";
 }
@@ -470,6 +561,7 @@ PcaChoice choosePcaMethod(long rows, long cols, int wanted, PcaMethod asked, int
         method = PcaMethod::WarmStart;
     if (method == PcaMethod::Auto)
         method = dim <= dense_limit || 2 * long(wanted) + 1 > dim ? PcaMethod::Dense
+                 : rows <= cols                                   ? PcaMethod::BlockLanczos
                                                                   : PcaMethod::MatrixFree;
     if (method == PcaMethod::MatrixFree && warm_usable) method = PcaMethod::WarmStart;
     // Spectra needs nev < dim: the last component of a square problem comes from the dense
@@ -496,6 +588,12 @@ bool solveEigen(const MatrixRef& data, PcaMethod method, int wanted, const PcaOp
                        result.warm_steps);
         result.data_passes = 1 + result.warm_steps;  // the start's product, then one per step
         return true;
+    }
+    if (method == PcaMethod::BlockLanczos) {
+        const bool solved = blockLanczos(data, wanted, options.tolerance, vectors, values, half,
+                                         result.matrix_products);
+        result.data_passes = (result.matrix_products + kLanczosBlock - 1) / kLanczosBlock;
+        return solved;
     }
     if (method == PcaMethod::MatrixFree && pixel_space) {
         PixelSpaceOperator op(data);
@@ -581,7 +679,8 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
         method = PcaMethod::Dense;
     }
     result.method = method;
-    if (method != PcaMethod::WarmStart) result.data_passes = result.matrix_products;
+    if (method != PcaMethod::WarmStart && method != PcaMethod::BlockLanczos)
+        result.data_passes = result.matrix_products;
 
     // Drop numerical-noise components (rank-deficient data): the rest are the rank.
     const double largest = values.size() > 0 ? values[0] : 0.0;

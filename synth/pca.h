@@ -8,14 +8,22 @@
 //   MatrixFree  Spectra's Lanczos (SymEigsSolver) on the operator x -> X (X^T x) (or
 //               X^T (X x) when P > D), applied straight from X in one pass over the matrix
 //               per product, in double precision, in parallel;
+//   BlockLanczos  block Lanczos on X X^T (P <= D only): the Krylov basis grows by blocks of
+//               kLanczosBlock vectors, each block's product one pass over X through the
+//               block kernel (synth/block_product.h), Rayleigh-Ritz on the whole basis,
+//               thick restart from the leading Ritz vectors when it is full, and Spectra's
+//               stopping test (every wanted Ritz pair's residual within `tolerance` of its
+//               value). Reading X, not arithmetic, bounds a product, so a block of 4 costs
+//               about what Lanczos pays for one or two vectors and needs a third of the
+//               passes (bench-pca: stones' level 0, Y: 16 passes against 47, 1.55x faster);
 //   GramSpectra the same Lanczos on the explicitly formed Gram matrix (min(P, D)^2);
 //   Dense       the Gram matrix and Eigen's dense SelfAdjointEigenSolver (every eigenpair);
 //   Auto        Dense for tiny problems (min(P, D) <= dense_limit, or n above half of
 //               min(P, D), where Lanczos would span nearly everything anyway; Spectra needs
-//               n < min(P, D)), MatrixFree otherwise, or WarmStart where a previous result
-//               is given (choosePcaMethod). Forming the double Gram matrix costs more
-//               than the whole matrix-free solve on every level but the smallest
-//               (bench-pca times all three side by side);
+//               n < min(P, D)), BlockLanczos otherwise where P <= D and MatrixFree where
+//               P > D, or WarmStart where a previous result is given (choosePcaMethod).
+//               Forming the double Gram matrix costs more than the whole matrix-free solve
+//               on every level but the smallest (bench-pca times them side by side);
 //   WarmStart   refinement of a previous result on a nearby matrix (below); asked for
 //               without one, it is Auto.
 //
@@ -55,7 +63,7 @@
 
 namespace btf {
 
-enum class PcaMethod { Auto, MatrixFree, GramSpectra, Dense, WarmStart };
+enum class PcaMethod { Auto, MatrixFree, GramSpectra, Dense, WarmStart, BlockLanczos };
 const char* pcaMethodName(PcaMethod method);
 
 // Relative eigenvalue below which a component is numerical noise. The products are exact to
@@ -77,6 +85,11 @@ inline constexpr double kWarmStartOversampling = 0.5;
 inline constexpr double kWarmStartTolerance = 3e-3;
 inline constexpr int kWarmStartMaxSteps = 40;
 inline constexpr long kWarmStartDenseRatio = 8;
+
+// Block Lanczos (see "Solvers"): vectors per block (a pass over X for 4 vectors costs little
+// more than for one: it is bound by reading X), and a cap on its steps.
+inline constexpr long kLanczosBlock = 4;
+inline constexpr int kLanczosMaxSteps = 500;
 
 struct PcaResult;
 

@@ -63,7 +63,8 @@ void buildCoveragePyramid(const PyramidShape& shape, const float* mask, float* o
 }
 
 void buildFilterPyramid(const PyramidShape& shape, const float* image, const float* coverage,
-                        BorderMode border, float* out, float* scratch, int last_level) {
+                        BorderMode border, float* out, float* scratch, int last_level,
+                        int first_level) {
     const int levels = shape.levels();
     const bool masked = border != BorderMode::None;
     if (last_level < 0 || last_level >= levels) last_level = levels - 1;
@@ -74,7 +75,7 @@ void buildFilterPyramid(const PyramidShape& shape, const float* image, const flo
         boxDown(scratch + shape.offset(k), masked ? coverage + shape.offset(k) : nullptr,
                 shape.sizes[k], scratch + shape.offset(k + 1), shape.sizes[k + 1]);
 
-    for (int k = 0; k <= last_level; ++k) {
+    for (int k = std::max(first_level, 0); k <= last_level; ++k) {
         const int s = shape.sizes[k];
         const float* g = scratch + shape.offset(k);
         const float* m = masked ? coverage + shape.offset(k) : nullptr;

@@ -56,10 +56,12 @@ void buildCoveragePyramid(const PyramidShape& shape, const float* mask, float* o
 // The filter pyramid of one channel image (R x R) into out (shape.total values).
 // `coverage` is the image's coverage pyramid (buildCoveragePyramid); border None ignores it
 // (unmasked filter, no empty pixels); Impute fills like Average. `scratch` holds shape.total
-// floats (the Gaussian levels). Only levels 0 .. last_level are written (-1: all), and only
-// the Gaussian levels those need are computed.
+// floats (the Gaussian levels). Only levels first_level .. last_level are written (-1: all),
+// and only the Gaussian levels those need are computed; a level's values do not depend on
+// which others are written.
 void buildFilterPyramid(const PyramidShape& shape, const float* image, const float* coverage,
-                        BorderMode border, float* out, float* scratch, int last_level = -1);
+                        BorderMode border, float* out, float* scratch, int last_level = -1,
+                        int first_level = 0);
 
 // Gaussian level `level` reconstructed from filter levels level .. L-1 of `levels`
 // (shape.total values): writes s_level^2 values to out. `scratch` holds s_level^2 floats.

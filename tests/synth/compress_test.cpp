@@ -40,7 +40,7 @@ protected:
 }  // namespace
 
 TEST_F(Compress, ExactRankBtfReconstructsFromThatManyComponents) {
-    // R = 32: level 0 has 1024 pixels and runs the matrix-free Spectra path.
+    // R = 32: level 0 has 1024 pixels and runs the block Lanczos path.
     const RawBtf raw = syntheticLowRankBtf(32, 3, 11);
     CompressStats stats;
     const CompressedBtf btf = compressBtf(raw, settings({3, 3, 3}), &stats);
@@ -53,7 +53,7 @@ TEST_F(Compress, ExactRankBtfReconstructsFromThatManyComponents) {
         EXPECT_LE(s.kept, 3);
         EXPECT_LT(s.mse, 1e-11 * power) << "level " << s.level << " channel " << s.channel;
     }
-    EXPECT_EQ(stats.levels[0].method, "matrix-free");
+    EXPECT_EQ(stats.levels[0].method, "block-lanczos");
     EXPECT_DOUBLE_EQ(stats.covered_fraction, 1.0);
 }
 

@@ -51,10 +51,10 @@ double largestPrincipalAngle(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b)
 }  // namespace
 
 TEST(Pca, ExactRankReconstructsExactlyWithEverySolver) {
-    // Auto takes the matrix-free Spectra path at this size.
+    // Auto takes the block Lanczos path at this size.
     const Eigen::MatrixXf x = spectrumMatrix(700, 900, 5, 0.5, 1);
-    for (PcaMethod method :
-         {PcaMethod::Auto, PcaMethod::MatrixFree, PcaMethod::GramSpectra, PcaMethod::Dense}) {
+    for (PcaMethod method : {PcaMethod::Auto, PcaMethod::MatrixFree, PcaMethod::BlockLanczos,
+                             PcaMethod::GramSpectra, PcaMethod::Dense}) {
         PcaOptions options;
         options.components = 5;
         options.method = method;
@@ -84,7 +84,8 @@ TEST(Pca, MoreComponentsThanRankGivesTheRank) {
 
 TEST(Pca, ZeroVarianceGivesNoComponentsAndNoFailure) {
     const Eigen::MatrixXf zero = Eigen::MatrixXf::Zero(600, 800);
-    for (PcaMethod method : {PcaMethod::Auto, PcaMethod::MatrixFree, PcaMethod::Dense}) {
+    for (PcaMethod method :
+         {PcaMethod::Auto, PcaMethod::MatrixFree, PcaMethod::BlockLanczos, PcaMethod::Dense}) {
         PcaOptions options;
         options.components = 4;
         options.method = method;
@@ -104,7 +105,8 @@ TEST(Pca, SpectraSubspaceAgreesWithDenseSolver) {
     // Rank-60 data with a decaying spectrum: the leading 8-dimensional subspace is well
     // separated (sigma_8 / sigma_9 = 1 / 0.6).
     Eigen::MatrixXf x = spectrumMatrix(800, 1000, 60, 0.6, 4);
-    for (PcaMethod method : {PcaMethod::MatrixFree, PcaMethod::GramSpectra}) {
+    for (PcaMethod method :
+         {PcaMethod::MatrixFree, PcaMethod::BlockLanczos, PcaMethod::GramSpectra}) {
         PcaOptions options;
         options.components = 8;
         options.method = method;
@@ -239,6 +241,26 @@ TEST(Pca, WarmStartedPassesReachTheColdPassesError) {
     EXPECT_GT(one.weighted_error, 1.01 * four.weighted_error);
 }
 
+TEST(Pca, BlockLanczosRestartsAndStillAgreesWithDenseSolver) {
+    // A slow spectrum (sigma_8 / sigma_9 = 1 / 0.9): the 32-vector basis of 8 wanted fills and
+    // restarts from its Ritz vectors before the residuals pass the default tolerance (1e-9).
+    const Eigen::MatrixXf x = spectrumMatrix(800, 1000, 200, 0.9, 5);
+    PcaOptions options;
+    options.components = 8;
+    options.method = PcaMethod::BlockLanczos;
+    const PcaResult block = truncatedPca(x, options);
+    options.method = PcaMethod::Dense;
+    const PcaResult dense = truncatedPca(x, options);
+    ASSERT_EQ(block.method, PcaMethod::BlockLanczos);
+    EXPECT_GT(block.matrix_products, 32);  // it restarted
+    ASSERT_EQ(block.components(), 8);
+    // The residual test bounds the angle by about 1e-9 / the relative gap (0.19), below the
+    // float rounding of the bases (6e-8 per entry); 1e-5 rad is far below a real miss.
+    EXPECT_LT(largestPrincipalAngle(block.eigen, dense.eigen), 1e-5);
+    for (int j = 0; j < 8; ++j)
+        EXPECT_NEAR(block.eigenvalues[j], dense.eigenvalues[j], 1e-7 * dense.eigenvalues[0]);
+}
+
 TEST(Pca, WarmStartOfTheSameMatrixKeepsItsSubspace) {
     // A converged start is already the answer: one step finds nothing to add.
     const Eigen::MatrixXf x = spectrumMatrix(600, 800, 40, 0.8, 13);
@@ -342,7 +364,7 @@ TEST(PcaMethodChoice, EachRowOfTheDecisionTable) {
     using M = PcaMethod;
     const Row rows[] = {
         {"auto, small: dense", 256, 6561, 16, M::Auto, false, M::Dense, false},
-        {"auto, large: matrix-free", 4096, 6561, 16, M::Auto, false, M::MatrixFree, false},
+        {"auto, large: block Lanczos", 4096, 6561, 16, M::Auto, false, M::BlockLanczos, false},
         {"auto, large but n over half: dense", 600, 6561, 300, M::Auto, false, M::Dense, false},
         {"auto, large, warm: warm start", 4096, 6561, 16, M::Auto, true, M::WarmStart, false},
         // 256 >= 8 blocks of max(16, min(16 + 8, 128)) = 24: the Gram matrix costs more
@@ -350,7 +372,7 @@ TEST(PcaMethodChoice, EachRowOfTheDecisionTable) {
          false},
         // 64 < 8 x 24: forming the Gram matrix is cheaper than the warm steps
         {"auto, small, warm, dear block: dense", 64, 6561, 16, M::Auto, true, M::Dense, false},
-        {"warm start asked without one: auto", 4096, 6561, 16, M::WarmStart, false, M::MatrixFree,
+        {"warm start asked without one: auto", 4096, 6561, 16, M::WarmStart, false, M::BlockLanczos,
          false},
         {"warm start asked, small, without one: auto", 256, 6561, 16, M::WarmStart, false, M::Dense,
          false},

@@ -176,6 +176,35 @@ TEST(Pyramid, PeriodicImageKeepsItsPeriodOnEveryLevel) {
     }
 }
 
+// The level-matrix builds write some levels at a time (levels 1..L-1, then level 0): a
+// level's values must be those of the whole pyramid, bit for bit, and levels outside the range
+// must stay untouched.
+TEST(Pyramid, ALevelRangeGivesTheWholePyramidsValues) {
+    const int r = 24;  // levels 24, 12, 6, 3
+    const PyramidShape shape = pyramidShape(r);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> value(0.0f, 1.0f);
+    std::vector<float> image(shape.pixels(0)), mask(shape.pixels(0));
+    for (float& v : image) v = value(rng);
+    for (float& m : mask) m = value(rng) < 0.3f ? 0.0f : value(rng);
+    std::vector<float> coverage(shape.total), whole(shape.total), scratch(shape.total);
+    buildCoveragePyramid(shape, mask.data(), coverage.data());
+    buildFilterPyramid(shape, image.data(), coverage.data(), BorderMode::Average, whole.data(),
+                       scratch.data());
+    const int last = shape.levels() - 1;
+    for (const auto& [first, to] : {std::pair{1, last}, std::pair{0, 0}, std::pair{2, 2}}) {
+        std::vector<float> part(shape.total, -5.0f);
+        buildFilterPyramid(shape, image.data(), coverage.data(), BorderMode::Average, part.data(),
+                           scratch.data(), to, first);
+        for (int k = 0; k <= last; ++k)
+            for (size_t i = 0; i < shape.pixels(k); ++i) {
+                const float want = k >= first && k <= to ? whole[shape.offset(k) + i] : -5.0f;
+                ASSERT_EQ(part[shape.offset(k) + i], want)
+                    << "levels " << first << "-" << to << ", level " << k << " texel " << i;
+            }
+    }
+}
+
 // An odd side cannot stay periodic: its last block holds one column (the missing one is
 // weighted 0, never wrapped to column 0, which would count that pixel twice), so that texel
 // averages fewer pixels than the others. Pinned here so a change to it is deliberate.
