@@ -142,12 +142,39 @@ void HorizonBounds::buildTable(const HorizonOptions& options) {
         groups_[size_t(l.group)].lights.push_back(i);
     }
     if (groups_.empty()) return;
+    shareAzimuths();
     const CellBounds cells = cellBounds(options.box_cells);
     bytes_per_cell_ = (lights_.size() + 3) / 4;
     table_.assign(size_t(cu_) * size_t(cv_) * bytes_per_cell_, 0);
     // One azimuth at a time, its lines in parallel (a line's cells are its own), then its
     // decisions merged into the table in parallel over cells.
     for (size_t g = 0; g < groups_.size(); ++g) sweepGroup(int(g), options, cells);
+}
+
+void HorizonBounds::shareAzimuths() {
+    // The steepest rise of any triangle (|grad h| <= |h_u| + |h_v|).
+    double steepest = 0.0;
+    for (int k = 0; k < cv_; ++k)
+        for (int i = 0; i < cu_; ++i) {
+            const double h00 = mesh_.vertexHeight(i, k), h10 = mesh_.vertexHeight(i + 1, k);
+            const double h01 = mesh_.vertexHeight(i, k + 1), h11 = mesh_.vertexHeight(i + 1, k + 1);
+            steepest = std::max({steepest, std::abs(h10 - h00) * cu_ + std::abs(h11 - h10) * cv_,
+                                 std::abs(h11 - h01) * cu_ + std::abs(h01 - h00) * cv_});
+        }
+    for (size_t g = 0; g < groups_.size(); ++g) {
+        std::vector<double> slopes;
+        for (int l : groups_[g].lights) slopes.push_back(lights_[size_t(l)].slope);
+        if (slopes.size() < 2) continue;
+        std::sort(slopes.begin(), slopes.end());
+        // A group's directions differ by under 3e-7 (buildTable); at a distance s the higher
+        // ray is above the lower one by s times their slopes' difference, less the surface's
+        // rise over their drift apart, s 3e-7 steepest: kept with a factor of 2 to spare.
+        bool apart = true;
+        for (size_t j = 1; j < slopes.size(); ++j)
+            apart = apart && slopes[j] - slopes[j - 1] > 2.0 * 3e-7 * steepest;
+        if (apart)
+            for (int l : groups_[g].lights) lights_[size_t(l)].shared = int(g);
+    }
 }
 
 HorizonBounds::CellBounds HorizonBounds::cellBounds(int box) const {

@@ -90,6 +90,12 @@ public:
                 double max_distance = std::numeric_limits<double>::infinity()) const;
     bool hasTable() const { return !table_.empty(); }
     int azimuthCount() const { return int(groups_.size()); }
+    // Along one azimuth a ray from an origin lies below every higher light's ray, by more
+    // than the surface rises over their drift apart (checked per azimuth): a decision of
+    // test() (by the margin, not a ray's) that a light is in view holds for the higher
+    // lights of its azimuth, as their rays would report. -1: no such azimuth.
+    int sharedAzimuth(int light) const { return lights_[size_t(light)].shared; }
+    double slope(int light) const { return lights_[size_t(light)].slope; }
 
 private:
     struct Light {
@@ -98,6 +104,7 @@ private:
         double slope = 0;       // tan(elevation)
         double horizontal = 0;  // length of the unit direction's horizontal part
         int group = -1;         // azimuth of the table
+        int shared = -1;        // sharedAzimuth
     };
     struct Group {
         double dx = 0, dy = 0;
@@ -108,6 +115,7 @@ private:
     struct CellBounds;
     struct Sweep;
     void buildTable(const HorizonOptions& options);
+    void shareAzimuths();
     CellBounds cellBounds(int box) const;
     std::vector<float> boxedRise(double dx, double dy, int box) const;
     void sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells);

@@ -16,6 +16,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cassert>
 #include <cmath>
@@ -173,7 +174,15 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
     const uint8_t* horizon_record =
         trace_shadows && view.horizon ? view.horizon->record(p.origin) : nullptr;
     const PointLighting<kDiffuse, kSpecular> lighting(p);
-    for (int i = 0; i < light_count; ++i) {
+    // Per shared azimuth, the least slope of a light the horizon found in view: the lights
+    // above it are in view too (HorizonBounds::sharedAzimuth). The loop runs from the last
+    // light down, the set's lights being theta-major, so lower lights come first.
+    const HorizonBounds* const horizon = trace_shadows ? view.horizon : nullptr;
+    std::array<double, kMaxDirections> in_view_from;
+    if (horizon)
+        std::fill_n(in_view_from.begin(), horizon->azimuthCount(),
+                    std::numeric_limits<double>::infinity());
+    for (int i = light_count - 1; i >= 0; --i) {
         const glm::vec3& l = lights[i];
         // Every reflectance carries max(n.l, 0): no light, no shadow ray.
         if (glm::dot(p.ns, l) <= 0.0f) continue;
@@ -181,6 +190,13 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
             // Light behind the triangle's own plane: the solid blocks it.
             if (glm::dot(p.ng, l) <= 0.0f) continue;
             if (trace_shadows) {
+                const int a = horizon ? horizon->sharedAzimuth(i) : -1;
+                if (a >= 0 && horizon->slope(i) >= in_view_from[size_t(a)]) {
+                    ++c.horizon_decisions;
+                    ++c.reflectance_evaluations;
+                    acc[i] += weight * lighting(l);
+                    continue;
+                }
                 // The horizon walk decides what a ray would report (synth/horizon.h).
                 float tnear = 0.0f;  // where the walk left it, the stretch it found clear
                 const HorizonBounds::Shadow shadow =
@@ -188,6 +204,8 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
                         ? view.horizon->test(horizon_record, p.origin, i, view.near_walk, &tnear)
                         : HorizonBounds::Shadow::Undecided;
                 if (shadow != HorizonBounds::Shadow::Undecided) ++c.horizon_decisions;
+                if (shadow == HorizonBounds::Shadow::InView && a >= 0)
+                    in_view_from[size_t(a)] = std::min(in_view_from[size_t(a)], horizon->slope(i));
                 if (shadow == HorizonBounds::Shadow::Occluded) continue;
                 if (shadow == HorizonBounds::Shadow::Undecided) {
                     ++c.shadow_rays;

@@ -215,6 +215,45 @@ TEST(Horizon, TheWalkOfUndecidedTestsAndTheRaysPastItAgreeWithWholeRays) {
     EXPECT_GT(shortened, 0);
 }
 
+TEST(Horizon, ALightInViewByTheHorizonMeansItsAzimuthsHigherLightsAreToo) {
+    // The tracer passes a decision in view (by the margin) on to the higher lights of its
+    // azimuth (HorizonBounds::sharedAzimuth): their rays must agree, on the stones field
+    // and on walled V-grooves (whose faces are steeper).
+    const std::vector<glm::vec3> lights = setLights();
+    for (const bool grooves : {false, true}) {
+        const Scene s =
+            grooves ? test::basicScene(test::vGrooves(4, 8, false, 9), 0.25f, false, 16, 2)
+                    : loadScene(test::sourcePath("scenes/stones.json"), {"height.size=128"});
+        const HeightFieldMesh mesh(s.height, s.depth, false);
+        const float lift = 2e-5f * (1.0f + s.depth);  // the tracer's (glsl::rayLift)
+        const HorizonBounds bounds(mesh, lights.data(), int(lights.size()), lift);
+        Rng rng(4, 0, 0, 0, 0);
+        int passed = 0, wrong = 0;
+        for (int n = 0; n < 2000; ++n) {
+            const float u = rng.uniform(), v = rng.uniform();
+            const glm::vec3 origin(u, v, mesh.surfaceHeight(u, v) + lift);
+            for (int low = 0; low < int(lights.size()); ++low) {
+                const int a = bounds.sharedAzimuth(low);
+                float tnear = 0.0f;
+                if (a < 0 || bounds.test(bounds.record(origin), origin, low, true, &tnear) !=
+                                 HorizonBounds::Shadow::InView)
+                    continue;
+                for (int high = 0; high < int(lights.size()); ++high) {
+                    if (bounds.sharedAzimuth(high) != a ||
+                        !(bounds.slope(high) > bounds.slope(low)))
+                        continue;
+                    ++passed;
+                    if (mesh.occluded(origin, lights[size_t(high)], 0.0f, 1e30f)) ++wrong;
+                }
+            }
+        }
+        EXPECT_EQ(wrong, 0) << (grooves ? "V-grooves" : "stones");
+        // Not vacuous: 38 K decisions passed on, on each field here (a tenth is the floor;
+        // passed on the other way, to lower lights, 34 K and 45 K of them would be wrong).
+        EXPECT_GT(passed, 3800) << (grooves ? "V-grooves" : "stones");
+    }
+}
+
 TEST(Horizon, NearWalkDecidesMoreAndStillAgreesWithRays) {
     const auto [table_only, table_wrong] = tableAgainstRays({}, false);
     const auto [with_walk, walk_wrong] = tableAgainstRays({}, true);
