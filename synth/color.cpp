@@ -11,6 +11,13 @@ void rgbToYCbCrPlane(const float* rgb, size_t count, int channel, float* plane) 
     }
 }
 
+void rgbToYCbCrPlanes(const float* rgb, size_t count, float* planes) {
+    for (size_t i = 0; i < count; ++i) {
+        const glm::vec3 ycc = rgbToYCbCr(glm::vec3(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]));
+        for (int c = 0; c < 3; ++c) planes[size_t(c) * count + i] = ycc[c];
+    }
+}
+
 namespace {
 
 // out[3 i .. 3 i + 2] = f(in[3 i .. 3 i + 2]).

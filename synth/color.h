@@ -9,6 +9,8 @@ namespace btf {
 // Writes channel `channel` (0 = Y, 1 = Cb, 2 = Cr) of `count` interleaved RGB texels
 // (rgb[3 i + 0..2]) to plane[i].
 void rgbToYCbCrPlane(const float* rgb, size_t count, int channel, float* plane);
+// The three planes at once (Y, Cb, Cr at planes + c count), each as rgbToYCbCrPlane writes it.
+void rgbToYCbCrPlanes(const float* rgb, size_t count, float* planes);
 
 // Writes all three channels: ycc[3 i + c] from rgb[3 i + 0..2]. In place (ycc == rgb) works.
 void rgbToYCbCr(const float* rgb, size_t count, float* ycc);

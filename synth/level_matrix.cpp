@@ -183,8 +183,7 @@ Eigen::MatrixXf ConsumedRaw::takeLevel0(const PyramidShape& shape,
                     return;
                 }
                 s.plane.resize(3 * pixels_);
-                for (int k = 0; k < 3; ++k)
-                    rgbToYCbCrPlane(rec, pixels_, k, &s.plane[size_t(k) * pixels_]);
+                rgbToYCbCrPlanes(rec, pixels_, s.plane.data());
                 planes = s.plane.data();
             }
             fillColumns(shape, coverage, border, 0, 0, c, n, image, planes, s, matrices);

@@ -385,34 +385,59 @@ Eigen::MatrixXd randomBlock(Index m, Index b) {
 }
 
 // The Krylov basis of the block Lanczos solver with A applied to it: V (m x k, orthonormal),
-// A V and H = the half products of V (X^T V in pixel space).
+// A V, H = the half products of V (X^T V in pixel space) and the projected A, V^T A V = H^T H
+// (positive semi-definite to rounding), kept up to date block by block.
 struct KrylovBasis {
-    Eigen::MatrixXd v, av, h;
+    Eigen::MatrixXd v, av, h, projected;
 
     void append(const Eigen::MatrixXd& block, const Eigen::MatrixXd& a_block,
                 const Eigen::MatrixXd& h_block) {
         const Index k = v.cols(), b = block.cols();
+        const Eigen::MatrixXd cross = h.transpose() * h_block;  // k x b
         v.conservativeResize(block.rows(), k + b);
         av.conservativeResize(a_block.rows(), k + b);
         h.conservativeResize(h_block.rows(), k + b);
+        projected.conservativeResize(k + b, k + b);
         v.rightCols(b) = block;
         av.rightCols(b) = a_block;
         h.rightCols(b) = h_block;
+        projected.topRightCorner(k, b) = cross;
+        projected.bottomLeftCorner(b, k) = cross.transpose();
+        projected.bottomRightCorner(b, b) = h_block.transpose() * h_block;
     }
     void rotate(const Eigen::MatrixXd& s) {
         v = v * s;
         av = av * s;
         h = h * s;
+        projected = h.transpose() * h;
+    }
+    // ||A y - theta y|| of the Ritz pair with coefficients s (y = V s), explicitly.
+    double residual(const Eigen::VectorXd& s, double theta) const {
+        return (av * s - theta * (v * s)).norm();
     }
 };
 
+// The Ritz pairs of the basis, descending: values theta, coefficients rot (k x k).
+void ritzPairs(const Eigen::MatrixXd& projected, Eigen::VectorXd& theta, Eigen::MatrixXd& rot) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(projected);
+    const Index k = projected.rows();
+    rot.resize(k, k);
+    theta.resize(k);
+    for (Index j = 0; j < k; ++j) {  // Eigen sorts ascending
+        rot.col(j) = eig.eigenvectors().col(k - 1 - j);
+        theta[j] = eig.eigenvalues()[k - 1 - j];
+    }
+}
+
 // Cold block Lanczos (pca.h, "Solvers"): the basis grows by blocks of kLanczosBlock vectors,
 // A applied to the newest block only (one pass over X for the block); each step's
-// Rayleigh-Ritz on the whole basis (projected A = H^T H, positive semi-definite to rounding)
-// checks the n leading Ritz pairs' residuals, ||A y - theta y|| <= tolerance theta (Spectra's
-// test); a full basis restarts thick, from its leading Ritz vectors. The next block is A's
-// newest block outside the basis, which in exact arithmetic spans every Ritz residual.
-// False when it does not converge within the step cap (the caller falls back).
+// Rayleigh-Ritz on the whole basis checks the n leading Ritz pairs' residuals, ||A y - theta
+// y|| <= tolerance theta (Spectra's test); a full basis restarts thick, from its leading Ritz
+// vectors. The next block is A's newest block outside the basis: in exact arithmetic every
+// Ritz residual lies in its span, as C s_new (C = next^T A block, s_new a pair's coefficients
+// on the newest block), which estimates the residuals cheaply; the pairs that pass are
+// checked explicitly before the solve ends. False when it does not converge within the step
+// cap (the caller falls back).
 bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::MatrixXd& vectors,
                   Eigen::VectorXd& values, Eigen::MatrixXd& half, long& products) {
     BlockOperator op(data);
@@ -420,7 +445,8 @@ bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::Matri
     const Index full = std::min<Index>(m, std::max<Index>(2 * n + 2 * b, n + 6 * b));
     const Index keep = std::min<Index>(full - b, n + std::max<Index>(b, n / 2));
     KrylovBasis basis;
-    Eigen::MatrixXd block = orthonormalize(randomBlock(m, b));
+    Eigen::MatrixXd block = orthonormalize(randomBlock(m, b)), rot;
+    Eigen::VectorXd theta;
     for (int step = 0; step < kLanczosMaxSteps && block.cols() > 0; ++step) {
         Eigen::MatrixXd a_block, h_block;
         op.apply(block, h_block, a_block);
@@ -428,22 +454,18 @@ bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::Matri
         basis.append(block, a_block, h_block);
         // The next block before any restart: A's newest block outside the whole basis.
         const Eigen::MatrixXd next = orthonormalComplement(basis.v, a_block);
-        const Eigen::MatrixXd projected = basis.h.transpose() * basis.h;
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(projected);
-        const Index k = projected.rows();
-        Eigen::MatrixXd rot(k, k);
-        Eigen::VectorXd theta(k);
-        for (Index j = 0; j < k; ++j) {  // Eigen sorts ascending
-            rot.col(j) = eig.eigenvectors().col(k - 1 - j);
-            theta[j] = eig.eigenvalues()[k - 1 - j];
-        }
-        bool converged = k >= n || next.cols() == 0;
+        const Eigen::MatrixXd coupling = next.transpose() * a_block;
+        ritzPairs(basis.projected, theta, rot);
+        const Index k = theta.size(), newest = block.cols();
         const double floor = kPcaRankTolerance * std::max(theta[0], 0.0);
-        for (Index j = 0; j < std::min(n, k) && converged; ++j) {
-            const Eigen::VectorXd y = basis.v * rot.col(j);
-            const double residual = (basis.av * rot.col(j) - theta[j] * y).norm();
-            converged = residual <= tolerance * std::max(theta[j], floor);
-        }
+        const auto passes = [&](Index j, double residual) {
+            return residual <= tolerance * std::max(theta[j], floor);
+        };
+        bool converged = k >= n || next.cols() == 0;
+        for (Index j = 0; j < std::min(n, k) && converged; ++j)
+            converged = passes(j, (coupling * rot.col(j).tail(newest)).norm());
+        for (Index j = 0; j < std::min(n, k) && converged && next.cols() > 0; ++j)
+            converged = passes(j, basis.residual(rot.col(j), theta[j]));
         if (converged || next.cols() == 0) {
             const Index wanted = std::min(n, k);
             vectors = basis.v * rot.leftCols(wanted);

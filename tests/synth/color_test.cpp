@@ -67,9 +67,12 @@ TEST(Color, PlanesMatchTexelConversion) {
     for (float& v : rgb) v = value(rng);
     std::vector<float> ycc(rgb.size()), plane(257), back(rgb.size());
     rgbToYCbCr(rgb.data(), 257, ycc.data());
+    std::vector<float> planes(rgb.size());
+    rgbToYCbCrPlanes(rgb.data(), 257, planes.data());
     for (int c = 0; c < 3; ++c) {
         rgbToYCbCrPlane(rgb.data(), 257, c, plane.data());
         for (int i = 0; i < 257; ++i) ASSERT_EQ(plane[i], ycc[3 * i + c]);  // same code path
+        for (int i = 0; i < 257; ++i) ASSERT_EQ(planes[size_t(c) * 257 + i], plane[i]);
     }
     ycbcrToRgb(ycc.data(), 257, back.data());
     for (size_t i = 0; i < rgb.size(); ++i) ASSERT_NEAR(back[i], rgb[i], 1e-6f);  // as above
