@@ -28,6 +28,7 @@ struct Context {
     BorderMode border;
     int views;  // n: the direction set's count; level matrices have n x n columns
     const CoverageFit& fit;
+    bool level_errors;  // measure each level's residual (stats only: the package needs none)
     // Coverage of level k in view v (s_k^2 values).
     const float* cover(int view, int level) const {
         return &coverage[size_t(view) * shape.total + shape.offset(level)];
@@ -264,9 +265,11 @@ LevelChannelStats compressLevel(Eigen::MatrixXf& x, int level, int channel, cons
     stats.kept = pca.components();
     stats.energy = pca.energy;
     stats.captured = pca.energy > 0.0 ? pca.eigenvalues.sum() / pca.energy : 1.0;
-    const Residual residual = coveredResidual(x, pca, ctx, level);
-    stats.mse = residual.mse;
-    stats.weighted_mse = residual.weighted_mse;
+    if (ctx.level_errors) {
+        const Residual residual = coveredResidual(x, pca, ctx, level);
+        stats.mse = residual.mse;
+        stats.weighted_mse = residual.weighted_mse;
+    }
     stats.method = pcaMethodName(pca.method);
     stats.note = pca.note;
     basis.eigen = std::move(pca.eigen);
@@ -544,7 +547,8 @@ CompressedBtf compressFlow(const RawBtf& raw, const BtfSettings& settings, Compr
     Timer filter_timer;
     const std::vector<float> coverage = viewCoveragePyramids(raw, shape);
     double seconds_filter = filter_timer.seconds(), seconds_pca = 0.0;
-    const Context ctx{shape, coverage, settings.border, raw.count(), coverage_fit};
+    const Context ctx{shape,       coverage,     settings.border,
+                      raw.count(), coverage_fit, stats != nullptr};
     std::vector<LevelChannelStats> level_stats(size_t(levels) * 3);
     Progress progress("compress", size_t(levels) * 3);
     std::optional<ConsumedRaw> consumed;
