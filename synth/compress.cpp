@@ -101,6 +101,29 @@ struct WeightedEntries {
     }
 };
 
+// Rows `rows` of columns [first, first + count) of x as a rows.size() x count matrix, read
+// column by column: x is column-major, so a row of it steps a whole column per entry.
+Eigen::MatrixXf gatherRows(const Eigen::MatrixXf& x, const std::vector<Eigen::Index>& rows,
+                           Eigen::Index first, Eigen::Index count) {
+    Eigen::MatrixXf out(Eigen::Index(rows.size()), count);
+    for (Eigen::Index l = 0; l < count; ++l) {
+        const float* column = x.col(first + l).data();
+        float* to = out.col(l).data();
+        for (size_t r = 0; r < rows.size(); ++r) to[r] = column[rows[r]];
+    }
+    return out;
+}
+
+// The inverse: rows `rows` of those columns of x set to `values`, column by column.
+void scatterRows(const Eigen::MatrixXf& values, const std::vector<Eigen::Index>& rows,
+                 Eigen::Index first, Eigen::MatrixXf& x) {
+    for (Eigen::Index l = 0; l < values.cols(); ++l) {
+        float* column = x.col(first + l).data();
+        const float* from = values.col(l).data();
+        for (size_t r = 0; r < rows.size(); ++r) column[rows[r]] = from[r];
+    }
+}
+
 WeightedEntries collectWeightedEntries(const Eigen::MatrixXf& x, const Context& ctx, int level,
                                        bool impute) {
     WeightedEntries entries;
@@ -116,10 +139,7 @@ WeightedEntries collectWeightedEntries(const Eigen::MatrixXf& x, const Context& 
             v.rows.push_back(i);
             v.weights.push_back(cover[i] > 0.0f ? cover[i] : 0.0f);
         }
-        v.data.resize(Eigen::Index(v.rows.size()), views);
-        for (size_t r = 0; r < v.rows.size(); ++r)
-            v.data.row(Eigen::Index(r)) =
-                x.row(v.rows[r]).segment(Eigen::Index(view) * views, views);
+        v.data = gatherRows(x, v.rows, Eigen::Index(view) * views, views);
     });
     return entries;
 }
@@ -148,17 +168,17 @@ EntrySums blendWeightedEntries(Eigen::MatrixXf& x, const WeightedEntries& entrie
             Eigen::MatrixXf w(n, pca->components());
             for (Eigen::Index r = 0; r < n; ++r) w.row(r) = pca->weights.row(v.rows[size_t(r)]);
             const Eigen::MatrixXf rec = w * pca->eigen.middleRows(first, views).transpose();
+            const Eigen::MatrixXf seen_rows = gatherRows(x, v.rows, first, views);
             EntrySums& e = sums[size_t(view)];
             for (Eigen::Index r = 0; r < n; ++r) {
                 const float a = v.weights[size_t(r)];
-                const auto seen = x.row(v.rows[size_t(r)]).segment(first, views);
+                const auto seen = seen_rows.row(r);
                 e.seen += (seen - rec.row(r)).cast<double>().squaredNorm();
                 e.weighted += double(a) * (v.data.row(r) - rec.row(r)).cast<double>().squaredNorm();
                 value.row(r) = a * v.data.row(r) + (1.0f - a) * rec.row(r);
             }
         }
-        for (Eigen::Index r = 0; r < n; ++r)
-            x.row(v.rows[size_t(r)]).segment(first, views) = value.row(r);
+        scatterRows(value, v.rows, first, x);
     });
     EntrySums total;
     for (const EntrySums& e : sums) {
