@@ -161,6 +161,31 @@ glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
     return PointLighting<kDiffuse, kSpecular>(p)(l);
 }
 
+// The shadow test of light i (direction l) from p: the horizon table and walk decide what a
+// ray would report (synth/horizon.h), a decision in view passes on to the higher lights of
+// its azimuth (in_view_from: per shared azimuth, the least such slope), else a ray decides.
+bool inView(const Tracer::Impl& im, const ShadePoint& p, const HorizonBounds* horizon,
+            bool near_walk, const uint8_t* horizon_record, double* in_view_from, int i,
+            const glm::vec3& l, Counters& c, std::vector<RecordedRay>* record) {
+    const int a = horizon ? horizon->sharedAzimuth(i) : -1;
+    if (a >= 0 && horizon->slope(i) >= in_view_from[a]) {
+        ++c.horizon_decisions;
+        return true;
+    }
+    float tnear = 0.0f;  // where the walk left it, the stretch it found clear
+    const HorizonBounds::Shadow shadow =
+        horizon ? horizon->test(horizon_record, p.origin, i, near_walk, &tnear)
+                : HorizonBounds::Shadow::Undecided;
+    if (shadow != HorizonBounds::Shadow::Undecided) {
+        ++c.horizon_decisions;
+        if (shadow == HorizonBounds::Shadow::InView && a >= 0)
+            in_view_from[a] = std::min(in_view_from[a], horizon->slope(i));
+        return shadow == HorizonBounds::Shadow::InView;
+    }
+    ++c.shadow_rays;
+    return !im.mesh.occluded(p.origin, l, tnear, kInfinity, record);
+}
+
 // Adds weight * E0-scaled direct light from every light to acc (next-event estimation at
 // path vertices uses the same code with the path throughput as weight).
 template <int kDiffuse, int kSpecular>
@@ -171,13 +196,12 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
     c.light_evaluations += uint64_t(light_count);
     // Nothing lies above the highest point of the field, so no shadow ray can meet anything.
     const bool trace_shadows = p.occludable && p.height < im.mesh.maxHeight();
-    const uint8_t* horizon_record =
-        trace_shadows && view.horizon ? view.horizon->record(p.origin) : nullptr;
+    const HorizonBounds* const horizon = trace_shadows ? view.horizon : nullptr;
+    const uint8_t* horizon_record = horizon ? horizon->record(p.origin) : nullptr;
     const PointLighting<kDiffuse, kSpecular> lighting(p);
     // Per shared azimuth, the least slope of a light the horizon found in view: the lights
     // above it are in view too (HorizonBounds::sharedAzimuth). The loop runs from the last
     // light down, the set's lights being theta-major, so lower lights come first.
-    const HorizonBounds* const horizon = trace_shadows ? view.horizon : nullptr;
     std::array<double, kMaxDirections> in_view_from;
     if (horizon)
         std::fill_n(in_view_from.begin(), horizon->azimuthCount(),
@@ -189,29 +213,9 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
         if (p.occludable) {
             // Light behind the triangle's own plane: the solid blocks it.
             if (glm::dot(p.ng, l) <= 0.0f) continue;
-            if (trace_shadows) {
-                const int a = horizon ? horizon->sharedAzimuth(i) : -1;
-                if (a >= 0 && horizon->slope(i) >= in_view_from[size_t(a)]) {
-                    ++c.horizon_decisions;
-                    ++c.reflectance_evaluations;
-                    acc[i] += weight * lighting(l);
-                    continue;
-                }
-                // The horizon walk decides what a ray would report (synth/horizon.h).
-                float tnear = 0.0f;  // where the walk left it, the stretch it found clear
-                const HorizonBounds::Shadow shadow =
-                    view.horizon
-                        ? view.horizon->test(horizon_record, p.origin, i, view.near_walk, &tnear)
-                        : HorizonBounds::Shadow::Undecided;
-                if (shadow != HorizonBounds::Shadow::Undecided) ++c.horizon_decisions;
-                if (shadow == HorizonBounds::Shadow::InView && a >= 0)
-                    in_view_from[size_t(a)] = std::min(in_view_from[size_t(a)], horizon->slope(i));
-                if (shadow == HorizonBounds::Shadow::Occluded) continue;
-                if (shadow == HorizonBounds::Shadow::Undecided) {
-                    ++c.shadow_rays;
-                    if (im.mesh.occluded(p.origin, l, tnear, kInfinity, record)) continue;
-                }
-            }
+            if (trace_shadows && !inView(im, p, horizon, view.near_walk, horizon_record,
+                                         in_view_from.data(), i, l, c, record))
+                continue;
         }
         ++c.reflectance_evaluations;
         acc[i] += weight * lighting(l);
