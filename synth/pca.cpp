@@ -316,7 +316,7 @@ Eigen::MatrixXd orthonormalComplement(const Eigen::MatrixXd& q, const Eigen::Mat
 // space: the unnormalised eigen-ABRDFs).
 void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, const PcaOptions& options,
                     Eigen::MatrixXd& vectors, Eigen::VectorXd& values, Eigen::MatrixXd& half,
-                    long& products, int& steps) {
+                    Eigen::MatrixXd& image, long& products, int& steps) {
     BlockOperator op(data);
     const Index n = start.cols();
     Eigen::MatrixXd q = orthonormalize(start), aq, tq;
@@ -369,6 +369,7 @@ void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, const P
     }
     vectors = q.leftCols(n);
     half = tq.leftCols(n);
+    image = aq.leftCols(n);
     values.conservativeResize(n);
 }
 
@@ -439,7 +440,8 @@ void ritzPairs(const Eigen::MatrixXd& projected, Eigen::VectorXd& theta, Eigen::
 // checked explicitly before the solve ends. False when it does not converge within the step
 // cap (the caller falls back).
 bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::MatrixXd& vectors,
-                  Eigen::VectorXd& values, Eigen::MatrixXd& half, long& products) {
+                  Eigen::VectorXd& values, Eigen::MatrixXd& half, Eigen::MatrixXd& image,
+                  long& products) {
     BlockOperator op(data);
     const Index m = op.dim(), b = std::min<Index>(kLanczosBlock, m);
     const Index full = std::min<Index>(m, std::max<Index>(2 * n + 2 * b, n + 6 * b));
@@ -470,6 +472,7 @@ bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::Matri
             const Index wanted = std::min(n, k);
             vectors = basis.v * rot.leftCols(wanted);
             half = basis.h * rot.leftCols(wanted);
+            image = basis.av * rot.leftCols(wanted);
             values = theta.head(wanted);
             return true;  // fewer than n only when the basis is invariant: the rank is k
         }
@@ -598,7 +601,7 @@ namespace {
 // Runs the chosen solver; false when Spectra did not converge (the caller falls back).
 bool solveEigen(const MatrixRef& data, PcaMethod method, int wanted, const PcaOptions& options,
                 Eigen::MatrixXd& vectors, Eigen::VectorXd& values, Eigen::MatrixXd& half,
-                PcaResult& result) {
+                Eigen::MatrixXd& image, PcaResult& result) {
     const bool pixel_space = data.rows() <= data.cols();
     if (method == PcaMethod::WarmStart) {
         // The previous weights are the pixel-space vectors scaled by their singular values,
@@ -606,14 +609,14 @@ bool solveEigen(const MatrixRef& data, PcaMethod method, int wanted, const PcaOp
         const PcaResult* warm = options.warm_start;
         const Eigen::MatrixXd start = pixel_space ? warm->weights.leftCols(wanted).cast<double>()
                                                   : warm->eigen.leftCols(wanted).cast<double>();
-        warmStartEigen(data, start, options, vectors, values, half, result.matrix_products,
+        warmStartEigen(data, start, options, vectors, values, half, image, result.matrix_products,
                        result.warm_steps);
         result.data_passes = 1 + result.warm_steps;  // the start's product, then one per step
         return true;
     }
     if (method == PcaMethod::BlockLanczos) {
         const bool solved = blockLanczos(data, wanted, options.tolerance, vectors, values, half,
-                                         result.matrix_products);
+                                         image, result.matrix_products);
         result.data_passes = (result.matrix_products + kLanczosBlock - 1) / kLanczosBlock;
         return solved;
     }
@@ -636,8 +639,10 @@ bool solveEigen(const MatrixRef& data, PcaMethod method, int wanted, const PcaOp
 // Eigen-ABRDFs and weights of the `kept` leading eigenpairs. From pixel-space eigenvectors
 // u_j, e_j is X^T u_j normalised; in direction space the eigenvectors are the eigen-ABRDFs.
 // Re-orthonormalised in double so that the weights are exact projections (thesis eq. 3.10).
+// Where the block solvers give A U (`image`) beside H = X^T U, the weights need no pass over
+// X: H = E R (the re-orthonormalisation) makes W = X E = X H R^-1 = (A U) R^-1.
 void storeBasis(const MatrixRef& data, const Eigen::MatrixXd& vectors, const Eigen::MatrixXd& half,
-                int kept, PcaResult& result) {
+                const Eigen::MatrixXd& image, int kept, PcaResult& result) {
     const Index p = data.rows(), d = data.cols();
     const bool pixel_space = p <= d;
     Eigen::MatrixXd basis;
@@ -654,7 +659,15 @@ void storeBasis(const MatrixRef& data, const Eigen::MatrixXd& vectors, const Eig
     } else {
         basis = vectors.leftCols(kept);
     }
-    result.eigen = orthonormalize(basis).cast<float>();
+    const Eigen::MatrixXd e = orthonormalize(basis);
+    result.eigen = e.cast<float>();
+    if (pixel_space && half.cols() >= kept && image.cols() >= kept) {
+        const Eigen::MatrixXd r = e.transpose() * basis;  // upper triangular to rounding
+        result.weights = r.triangularView<Eigen::Upper>()
+                             .solve<Eigen::OnTheRight>(image.leftCols(kept))
+                             .cast<float>();
+        return;
+    }
     result.weights.resize(p, kept);
     tbb::parallel_for(0, kPieces, [&](int piece) {
         const Index b = pieceBegin(p, piece), n = pieceBegin(p, piece + 1) - b;
@@ -689,14 +702,18 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
     PcaMethod method = choice.method;
     result.note = choice.note;
 
-    Eigen::MatrixXd vectors, half;  // half: X^T U of pixel-space vectors, when a solver has it
+    // half: X^T U of pixel-space vectors, image: A U, when a solver has them
+    Eigen::MatrixXd vectors, half, image;
     Eigen::VectorXd values;
-    const bool solved = solveEigen(data, method, wanted, options, vectors, values, half, result);
+    const bool solved =
+        solveEigen(data, method, wanted, options, vectors, values, half, image, result);
     if (!solved) {
         if (method != PcaMethod::Dense) {
             result.note = "Spectra did not converge; dense solver used";
             logVerbose("pca: " + result.note);
         }
+        half.resize(0, 0);  // nothing of a solver that gave up is used
+        image.resize(0, 0);
         denseEigen(gramMatrix(data), wanted, vectors, values);
         method = PcaMethod::Dense;
     }
@@ -710,7 +727,7 @@ PcaResult truncatedPca(const MatrixRef& data, const PcaOptions& options) {
     while (kept < values.size() && values[kept] > 0.0 && values[kept] > kPcaRankTolerance * largest)
         ++kept;
     if (kept > 0) {
-        storeBasis(data, vectors, half, kept, result);
+        storeBasis(data, vectors, half, image, kept, result);
         result.eigenvalues = values.head(kept);
     }
     result.seconds = timer.seconds();
