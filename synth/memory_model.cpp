@@ -32,8 +32,8 @@ constexpr uint64_t kTraceBytesPerSample = 160;
 uint64_t horizonTableBytesPerSample(uint64_t lights) {
     return (lights + 3) / 4;
 }
-// Per height sample in stage 2: the package's relief map (4 floats), built after the PCA;
-// with the error pass it is built beside the PCA, with its build's scratch (measured).
+// Per height sample in stage 2: the package's relief map (4 floats), built beside the PCA
+// with its build's scratch (measured), and kept to the end.
 constexpr uint64_t kReliefBytesPerSample = 16;
 constexpr uint64_t kReliefBuildBytesPerSample = 64;
 
@@ -72,8 +72,7 @@ MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass, bool file
     for (size_t k = 1; k < sizes.size(); ++k) rows += uint64_t(sizes[k]) * uint64_t(sizes[k]);
     if (error_pass)
         rows = pixels + (sizes.size() > 1 ? uint64_t(sizes[1]) * uint64_t(sizes[1]) : 0);
-    m.stage2 = rows * images * sizeof(float) +
-               samples * (error_pass ? kReliefBuildBytesPerSample : kReliefBytesPerSample);
+    m.stage2 = rows * images * sizeof(float) + samples * kReliefBuildBytesPerSample;
     m.write = kWriteBytes + samples * kReliefBytesPerSample;
     // The error pass keeps the raw BTF whole until the package is written.
     const uint64_t end = error_pass ? m.raw_btf + m.write : m.write;

@@ -16,8 +16,8 @@
 //               light: 21 for 81 lights) with shadows on a
 //               non-tiled field;
 //   stage2      what stage 2 holds beside the raw BTF at its peak, and the package's relief
-//               map, 16 bytes per height sample (64 while it is built, beside the PCA only
-//               with the error pass) (synth/compress.h, "Memory"): the level-0
+//               map while it is built beside the PCA, 64 bytes per height sample
+//               (synth/compress.h, "Memory"): the level-0
 //               matrices are built in the raw BTF's memory, so one channel's coarser levels,
 //               (s_1^2 + .. + s_{L-1}^2) x n^2 floats; with the error pass (--stats), which
 //               keeps the raw BTF whole, one channel's level-0 and level-1 matrices,

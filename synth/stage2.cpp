@@ -70,9 +70,8 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     CompressStats compress_stats;
     const bool in_place = consume && !options.measure_errors;
     // The relief map (cone ratios: seconds at 512^2) does not depend on the BTF: build it
-    // while the PCA, which is mostly waiting on memory, runs; after it where stage 2 runs in
-    // the raw BTF's memory, since the build's scratch (64 B per height sample) would sit on
-    // that stage's peak.
+    // beside the PCA, whose solves leave a core idle at their serial steps; its build's scratch
+    // (64 B per height sample) sits on stage 2's peak (synth/memory_model.h counts it).
     Image relief;
     Stage2Seconds seconds;
     const auto buildRelief = [&] {
@@ -81,7 +80,7 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
         seconds.relief_map = relief_timer.seconds();
     };
     tbb::task_group side;
-    if (!in_place) side.run(buildRelief);
+    side.run(buildRelief);
     Timer compress_timer;
     CompressedBtf btf;
     try {
@@ -93,7 +92,6 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
         throw;
     }
     seconds.compress = compress_timer.seconds();
-    if (in_place) buildRelief();
     side.wait();  // rethrows the relief map's error, if any
     Timer pack_timer;
     Package pkg = packBtf(btf, scene, &relief);

@@ -50,8 +50,8 @@ TEST(MemoryModel, Stage2HoldsTheCoarserLevelsOrWithTheErrorPassLevelsZeroAndOne)
     const MemoryEstimate lean = estimatePeakMemory(scene), kept = estimatePeakMemory(scene, true);
     const uint64_t row = 81 * 81 * sizeof(float), relief = 64 * 64 * 16;
     ASSERT_EQ(pyramidLevelSizes(16), (std::vector<int>{16, 8, 4}));
-    EXPECT_EQ(lean.stage2, (64 + 16) * row + relief);
-    // With the error pass the relief map is built beside the PCA, its scratch included.
+    // The relief map is built beside the PCA, its build's scratch included.
+    EXPECT_EQ(lean.stage2, (64 + 16) * row + 4 * relief);
     EXPECT_EQ(kept.stage2, (256 + 64) * row + 4 * relief);
     EXPECT_EQ(kept.raw_btf, lean.raw_btf);
     // The error pass keeps the raw BTF whole until the package is written.
