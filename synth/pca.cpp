@@ -278,8 +278,9 @@ private:
     // Columns (rows in direction space) per chunk, so that the chunk stays in cache between
     // the two halves: 64 of a 4096-pixel level are 2 MiB of doubles in direction space. The
     // block kernel reads a pixel-space chunk twice from the cache it fits: 8 columns (128 KiB
-    // of a 4096-pixel level) for a few vectors, 32 to reuse each read across many (a b = 4
-    // product over stones' level 0 took 10 ms with 8 and 18 with 64; b = 24 was the other way).
+    // of a 4096-pixel level) for a few vectors, 32 to reuse each read across many (on a
+    // random 4096 x 6561 matrix, b = 4: 10 ms with 8 against 18 with 64; b = 24: 105 ms with 8
+    // against 90 with 64; one run each, both cores, while another job ran).
     Index chunkColumns(Index b) const { return !pixel_space_ ? 64 : b <= 8 ? 8 : 32; }
     const MatrixRef& data_;
     bool pixel_space_;
@@ -310,6 +311,19 @@ Eigen::MatrixXd orthonormalComplement(const Eigen::MatrixXd& q, const Eigen::Mat
     return out.leftCols(taken);
 }
 
+// The eigenpairs of a projected matrix (k x k), descending: the Ritz values theta and the
+// coefficients rot of the Ritz vectors in the basis.
+void ritzPairs(const Eigen::MatrixXd& projected, Eigen::VectorXd& theta, Eigen::MatrixXd& rot) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(projected);
+    const Index k = projected.rows();
+    rot.resize(k, k);
+    theta.resize(k);
+    for (Index j = 0; j < k; ++j) {  // Eigen sorts ascending
+        rot.col(j) = eig.eigenvectors().col(k - 1 - j);
+        theta[j] = eig.eigenvalues()[k - 1 - j];
+    }
+}
+
 // Warm start: refines `start` (m x n, the previous result's vectors on the small side) to
 // the leading n eigenvectors of A by block Krylov steps (pca.h, "Warm start"). vectors:
 // m x n; values: their Ritz values, descending; half: H of the vectors (X^T U in pixel
@@ -329,17 +343,12 @@ void warmStartEigen(const MatrixRef& data, const Eigen::MatrixXd& start, const P
     double turned = 0.0;
     const auto rayleighRitz = [&](const Eigen::MatrixXd& basis, const Eigen::MatrixXd& a_basis,
                                   const Eigen::MatrixXd& h_basis) {
-        const Eigen::MatrixXd m = h_basis.transpose() * h_basis;
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
-        const Index k = m.rows();
-        const Index keep = std::min(k, block);
-        const Index old = q.cols();
-        Eigen::MatrixXd rot(k, keep);
-        values.resize(keep);
-        for (Index j = 0; j < keep; ++j) {  // Eigen sorts ascending
-            rot.col(j) = eig.eigenvectors().col(k - 1 - j);
-            values[j] = eig.eigenvalues()[k - 1 - j];
-        }
+        Eigen::MatrixXd all;
+        Eigen::VectorXd theta;
+        ritzPairs(h_basis.transpose() * h_basis, theta, all);
+        const Index k = theta.size(), keep = std::min(k, block), old = q.cols();
+        const Eigen::MatrixXd rot = all.leftCols(keep);
+        values = theta.head(keep);
         // The leading n new vectors' part outside the old span (the old Q is the first
         // columns of the basis, orthonormal to the rest): the sine of how far the step
         // turned the wanted subspace (Frobenius, so at least the largest angle's).
@@ -418,18 +427,6 @@ struct KrylovBasis {
     }
 };
 
-// The Ritz pairs of the basis, descending: values theta, coefficients rot (k x k).
-void ritzPairs(const Eigen::MatrixXd& projected, Eigen::VectorXd& theta, Eigen::MatrixXd& rot) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(projected);
-    const Index k = projected.rows();
-    rot.resize(k, k);
-    theta.resize(k);
-    for (Index j = 0; j < k; ++j) {  // Eigen sorts ascending
-        rot.col(j) = eig.eigenvectors().col(k - 1 - j);
-        theta[j] = eig.eigenvalues()[k - 1 - j];
-    }
-}
-
 // Cold block Lanczos (pca.h, "Solvers"): the basis grows by blocks of kLanczosBlock vectors,
 // A applied to the newest block only (one pass over X for the block); each step's
 // Rayleigh-Ritz on the whole basis checks the n leading Ritz pairs' residuals, ||A y - theta
@@ -441,7 +438,7 @@ void ritzPairs(const Eigen::MatrixXd& projected, Eigen::VectorXd& theta, Eigen::
 // cap (the caller falls back).
 bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::MatrixXd& vectors,
                   Eigen::VectorXd& values, Eigen::MatrixXd& half, Eigen::MatrixXd& image,
-                  long& products) {
+                  long& products, long& passes) {
     BlockOperator op(data);
     const Index m = op.dim(), b = std::min<Index>(kLanczosBlock, m);
     const Index full = std::min<Index>(m, std::max<Index>(2 * n + 2 * b, n + 6 * b));
@@ -453,6 +450,7 @@ bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::Matri
         Eigen::MatrixXd a_block, h_block;
         op.apply(block, h_block, a_block);
         products += long(block.cols());
+        ++passes;
         basis.append(block, a_block, h_block);
         // The next block before any restart: A's newest block outside the whole basis.
         const Eigen::MatrixXd next = orthonormalComplement(basis.v, a_block);
@@ -460,21 +458,23 @@ bool blockLanczos(const MatrixRef& data, Index n, double tolerance, Eigen::Matri
         ritzPairs(basis.projected, theta, rot);
         const Index k = theta.size(), newest = block.cols();
         const double floor = kPcaRankTolerance * std::max(theta[0], 0.0);
-        const auto passes = [&](Index j, double residual) {
+        const auto small = [&](Index j, double residual) {
             return residual <= tolerance * std::max(theta[j], floor);
         };
-        bool converged = k >= n || next.cols() == 0;
-        for (Index j = 0; j < std::min(n, k) && converged; ++j)
-            converged = passes(j, (coupling * rot.col(j).tail(newest)).norm());
-        for (Index j = 0; j < std::min(n, k) && converged && next.cols() > 0; ++j)
-            converged = passes(j, basis.residual(rot.col(j), theta[j]));
-        if (converged || next.cols() == 0) {
+        // An invariant basis (no next block) holds exact eigenpairs: the rank, if below n.
+        const bool invariant = next.cols() == 0;
+        bool converged = invariant || k >= n;
+        for (Index j = 0; j < std::min(n, k) && converged && !invariant; ++j)
+            converged = small(j, (coupling * rot.col(j).tail(newest)).norm());
+        for (Index j = 0; j < std::min(n, k) && converged && !invariant; ++j)
+            converged = small(j, basis.residual(rot.col(j), theta[j]));
+        if (converged) {
             const Index wanted = std::min(n, k);
             vectors = basis.v * rot.leftCols(wanted);
             half = basis.h * rot.leftCols(wanted);
             image = basis.av * rot.leftCols(wanted);
             values = theta.head(wanted);
-            return true;  // fewer than n only when the basis is invariant: the rank is k
+            return true;
         }
         if (k + next.cols() > full) basis.rotate(rot.leftCols(std::min(keep, k)));
         block = next;
@@ -615,10 +615,8 @@ bool solveEigen(const MatrixRef& data, PcaMethod method, int wanted, const PcaOp
         return true;
     }
     if (method == PcaMethod::BlockLanczos) {
-        const bool solved = blockLanczos(data, wanted, options.tolerance, vectors, values, half,
-                                         image, result.matrix_products);
-        result.data_passes = (result.matrix_products + kLanczosBlock - 1) / kLanczosBlock;
-        return solved;
+        return blockLanczos(data, wanted, options.tolerance, vectors, values, half, image,
+                            result.matrix_products, result.data_passes);
     }
     if (method == PcaMethod::MatrixFree && pixel_space) {
         PixelSpaceOperator op(data);

@@ -257,6 +257,8 @@ TEST(Pca, BlockLanczosRestartsAndStillAgreesWithDenseSolver) {
     // The residual test bounds the angle by about 1e-9 / the relative gap (0.19), below the
     // float rounding of the bases (6e-8 per entry); 1e-5 rad is far below a real miss.
     EXPECT_LT(largestPrincipalAngle(block.eigen, dense.eigen), 1e-5);
+    // A Ritz value is off by at most its residual, 1e-9 of itself; 1e-7 of the largest
+    // leaves room for the double Gram matrices' rounding and still fails a missed pair.
     for (int j = 0; j < 8; ++j)
         EXPECT_NEAR(block.eigenvalues[j], dense.eigenvalues[j], 1e-7 * dense.eigenvalues[0]);
 }
