@@ -4,14 +4,17 @@
 // between.
 //
 //   bench-pca [--raw RAW.exr | --resolution R] [--level K] [--components N]
-//             [--channel 0|1|2] [--tolerance T] [--skip-dense]
+//             [--channel 0|1|2] [--tolerance T] [--skip-dense] [--kernels]
 //
 // The data is level K (default 0, the finest Laplacian level; border "average") of a raw BTF file
 // (btf-synth --raw-out), or else of a procedural shaded surface BTF (synth/synthetic_btf.h:
 // parallax, shadowing, empty block corners), R x R pixels by 81 x 81 images, in channel Y
 // unless told otherwise. --tolerance is Spectra's (default that of synth/pca.h).
+// --kernels times instead the block product X X^T V (synth/block_product.h) on that matrix
+// with every code path this CPU has, one thread, in the solvers' chunks and block sizes.
 #include "synth/pca.h"
 #include "core/log.h"
+#include "synth/block_product.h"
 #include "synth/level_matrix.h"
 #include "synth/raw_io.h"
 #include "synth/synthetic_btf.h"
@@ -22,6 +25,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <optional>
+#include <random>
 #include <string>
 
 using namespace btf;
@@ -54,7 +58,7 @@ double largestPrincipalAngle(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b)
 
 struct Options {
     int resolution = 64, components = 16, channel = 0, level = 0;
-    bool skip_dense = false;
+    bool skip_dense = false, kernels = false;
     std::string raw_file;
     double tolerance = PcaOptions{}.tolerance;
 };
@@ -70,6 +74,8 @@ std::optional<Options> parseOptions(int argc, char** argv) {
             o.components = std::atoi(argv[++i]);
         else if (arg == "--channel" && i + 1 < argc)
             o.channel = std::atoi(argv[++i]);
+        else if (arg == "--kernels")
+            o.kernels = true;
         else if (arg == "--skip-dense")
             o.skip_dense = true;
         else if (arg == "--level" && i + 1 < argc)
@@ -82,7 +88,7 @@ std::optional<Options> parseOptions(int argc, char** argv) {
             std::fprintf(stderr,
                          "usage: bench-pca [--raw RAW.exr | --resolution R] "
                          "[--level K] [--components N] [--channel 0|1|2] [--tolerance T] "
-                         "[--skip-dense]\n");
+                         "[--skip-dense] [--kernels]\n");
             return std::nullopt;
         }
     }
@@ -165,6 +171,62 @@ void compareWithDense(const Eigen::MatrixXf& x, const Run& spectra, const Run& d
                 largestPrincipalAngle(spectra.result.eigen, dense.result.eigen));
 }
 
+// Seconds of one whole product X X^T V with the code path `isa`, the best of `repeats`, in
+// the chunks of columns the solvers take (synth/pca.cpp: 8 for b <= 8, else 32); the result
+// for comparing the paths (they agree bit for bit: tests/synth/block_product_test.cpp).
+double productSeconds(const Eigen::MatrixXf& x, const Eigen::MatrixXd& v, const char* isa,
+                      int repeats, Eigen::MatrixXd& part) {
+    const Eigen::Index step = v.cols() <= 8 ? 8 : 32;
+    Eigen::MatrixXd half(x.cols(), v.cols());
+    double best = 1e300;
+    for (int r = 0; r < repeats; ++r) {
+        part.setZero(x.rows(), v.cols());
+        Timer timer;
+        for (Eigen::Index first = 0; first < x.cols(); first += step) {
+            BlockProductArgs a;
+            a.x = x.data();
+            a.rows = x.rows();
+            a.stride = x.rows();
+            a.first = first;
+            a.count = std::min(step, x.cols() - first);
+            a.v = v.data();
+            a.b = v.cols();
+            a.half = half.data();
+            a.half_rows = half.rows();
+            a.part = part.data();
+            if (!blockProductWith(isa, a)) return -1.0;
+        }
+        best = std::min(best, timer.seconds());
+    }
+    return best;
+}
+
+// Every code path's time per product at the block solvers' block sizes, against the path
+// blockProduct picks on this CPU.
+void timeKernels(const Eigen::MatrixXf& x) {
+    std::printf("block product X X^T V, one thread; blockProduct runs \"%s\" here\n",
+                blockProductIsa());
+    std::mt19937 rng(7);
+    std::normal_distribution<double> normal;
+    for (int b : {4, 24}) {
+        const Eigen::MatrixXd v =
+            Eigen::MatrixXd::NullaryExpr(x.rows(), b, [&] { return normal(rng); });
+        Eigen::MatrixXd reference;
+        const double chosen = productSeconds(x, v, blockProductIsa(), 5, reference);
+        for (const char* isa : {"avx512f", "avx2", "baseline"}) {
+            Eigen::MatrixXd part;
+            const double seconds = productSeconds(x, v, isa, 5, part);
+            if (seconds < 0.0) {
+                std::printf("  b = %2d  %-8s  not on this CPU or build\n", b, isa);
+                continue;
+            }
+            std::printf("  b = %2d  %-8s  %8.2f ms  %.2fx the chosen path's time%s\n", b, isa,
+                        1e3 * seconds, seconds / chosen,
+                        part == reference ? "" : "  (RESULT DIFFERS)");
+        }
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -173,6 +235,10 @@ int main(int argc, char** argv) {
     setLogLevel(LogLevel::Quiet);
     const std::optional<Eigen::MatrixXf> x = levelMatrix(*options);
     if (!x) return 2;
+    if (options->kernels) {
+        timeKernels(*x);
+        return 0;
+    }
     const double energy = x->cast<double>().squaredNorm();
     const std::vector<Run> runs = runMethods(*x, *options, energy);
     std::printf(

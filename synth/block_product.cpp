@@ -24,9 +24,11 @@ namespace baseline {
 #ifdef BTF_BLOCK_PRODUCT_ISA
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#define BTF_KERNEL_AVX2 1
 namespace avx2 {
 #include "synth/block_product_kernel.inc"
 }  // namespace avx2
+#undef BTF_KERNEL_AVX2
 #pragma GCC pop_options
 
 #pragma GCC push_options
@@ -39,7 +41,9 @@ namespace avx512 {
 #pragma GCC pop_options
 
 // Block shapes sized to the register file: 16 accumulators and 8 operands of the 32 zmm
-// registers; the same in ymm pairs within 16 registers.
+// registers; the same in ymm pairs within 16 registers; half of that in the 16 xmm registers
+// of the baseline (its 2 x 2 dot blocks spilled: 57 ms a product at b = 4 against 54 with
+// 1 x 2, stones' level 0, bench-pca --kernels).
 __attribute__((target("avx512f"))) void runAvx512(const BlockProductArgs& a, double* lanes) {
     avx512::run<4, 4, 2, 8>(a, lanes);
 }
@@ -49,7 +53,7 @@ __attribute__((target("avx2"))) void runAvx2(const BlockProductArgs& a, double* 
 #endif
 
 void runBaseline(const BlockProductArgs& a, double* lanes) {
-    baseline::run<2, 2, 1, 2>(a, lanes);
+    baseline::run<1, 2, 1, 2>(a, lanes);
 }
 
 using Kernel = void (*)(const BlockProductArgs&, double*);

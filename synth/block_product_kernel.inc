@@ -2,33 +2,77 @@
 // `#pragma GCC target` region and a namespace of its own, so each copy is compiled for its
 // set; BTF_KERNEL_AVX512 picks the one-instruction wide conversion of that set.
 
-// Eight doubles, the lane structure of every product whatever the vector width: GCC lowers
-// one to a zmm, two ymm or four xmm registers with the same IEEE operations.
-typedef double D8 __attribute__((vector_size(64)));
-typedef float F8 __attribute__((vector_size(32)));
+// Eight doubles, the lane structure of every product whatever the vector width, held as the
+// native vectors of the set: one zmm, two ymm or four xmm registers with the same IEEE
+// operations lane by lane. (GCC's own lowering of a 64-byte vector type without AVX-512
+// spills every operation through the stack: the AVX2 path ran 7x slower than AVX-512.)
+#if defined(BTF_KERNEL_AVX512)
+constexpr int kWidth = 8;
+#elif defined(BTF_KERNEL_AVX2)
+constexpr int kWidth = 4;
+#else
+constexpr int kWidth = 2;  // SSE2, in every x86-64 CPU; elsewhere GCC's generic vectors
+#endif
+constexpr int kParts = 8 / kWidth;
+typedef double DW __attribute__((vector_size(8 * kWidth)));
+typedef float FW __attribute__((vector_size(4 * kWidth)));
+
+struct D8 {
+    DW p[kParts];
+};
+
+BTF_INLINE D8& operator+=(D8& a, const D8& b) {
+    for (int q = 0; q < kParts; ++q) a.p[q] += b.p[q];
+    return a;
+}
+
+BTF_INLINE D8 operator+(D8 a, const D8& b) {
+    return a += b;
+}
+
+BTF_INLINE D8 operator*(const D8& a, const D8& b) {
+    D8 r;
+    for (int q = 0; q < kParts; ++q) r.p[q] = a.p[q] * b.p[q];
+    return r;
+}
+
+BTF_INLINE D8 operator*(const D8& a, double s) {
+    D8 r;
+    for (int q = 0; q < kParts; ++q) r.p[q] = a.p[q] * s;
+    return r;
+}
 
 BTF_INLINE D8 loadWide(const float* p) {
+    D8 d;
 #ifdef BTF_KERNEL_AVX512
-    return D8(_mm512_cvtps_pd(_mm256_loadu_ps(p)));  // the generic code takes five instructions
+    d.p[0] = DW(_mm512_cvtps_pd(_mm256_loadu_ps(p)));  // the generic code takes five instructions
 #else
-    F8 f;
-    std::memcpy(&f, p, sizeof(f));
-    return __builtin_convertvector(f, D8);
+    for (int q = 0; q < kParts; ++q) {
+        FW f;
+        std::memcpy(&f, p + q * kWidth, sizeof(f));
+        d.p[q] = __builtin_convertvector(f, DW);
+    }
 #endif
+    return d;
 }
 
 BTF_INLINE D8 load(const double* p) {
     D8 d;
-    std::memcpy(&d, p, sizeof(d));
+    for (int q = 0; q < kParts; ++q) std::memcpy(&d.p[q], p + q * kWidth, sizeof(DW));
     return d;
 }
 
-BTF_INLINE void store(double* p, D8 d) {
-    std::memcpy(p, &d, sizeof(d));
+BTF_INLINE void store(double* p, const D8& d) {
+    for (int q = 0; q < kParts; ++q) std::memcpy(p + q * kWidth, &d.p[q], sizeof(DW));
 }
 
-BTF_INLINE double laneSum(D8 a) {
-    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+BTF_INLINE double lane(const D8& a, int l) {
+    return a.p[l / kWidth][l % kWidth];
+}
+
+BTF_INLINE double laneSum(const D8& a) {
+    return ((lane(a, 0) + lane(a, 1)) + (lane(a, 2) + lane(a, 3))) +
+           ((lane(a, 4) + lane(a, 5)) + (lane(a, 6) + lane(a, 7)));
 }
 
 // Rows [k0, k1) (multiples of 8) of the dot products of the CB columns from j and the VB
