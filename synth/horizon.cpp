@@ -144,6 +144,9 @@ void HorizonBounds::buildTable(const HorizonOptions& options) {
     if (groups_.empty()) return;
     shareAzimuths();
     const CellBounds cells = cellBounds(options.box_cells);
+    ahead_columns_ = ((cu_ - 1) >> kAheadShift) + 1;
+    ahead_blocks_ = size_t(ahead_columns_) * size_t(((cv_ - 1) >> kAheadShift) + 1);
+    ahead_.assign(lights_.size() * ahead_blocks_, -std::numeric_limits<float>::infinity());
     bytes_per_cell_ = (lights_.size() + 3) / 4;
     table_.assign(size_t(cu_) * size_t(cv_) * bytes_per_cell_, 0);
     // One azimuth at a time, its lines in parallel (a line's cells are its own), then its
@@ -249,6 +252,7 @@ struct HorizonBounds::Sweep {
     std::vector<float> rise;  // boxedRise along the azimuth
     std::vector<int> lights;
     std::vector<double> climb;  // per light of the azimuth: its rise per step
+    float* ahead = nullptr;     // per field cell and light of the sweep, ahead_'s bound
     bool swap = false, flip = false;
     int na = 0, nb = 0, near = 1;
     double slope = 0, step = 0;
@@ -303,11 +307,20 @@ void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
     const double* const z_low = cells.z_low.data();
     const double* const z_high = cells.z_high.data();
     std::vector<float> near_rise(size_t(near), kNone);  // a ring of the last `near` rises
+    // Per light, the least height from which a ray from a point of this sample's cell clears
+    // the boxes of the samples from here on: at distances (j - a -+ 1/2) step it is inside
+    // sample j's box and has climbed at least (j - a - 1/2) climb. Far to near:
+    // ahead(a) = max(box(a) + climb / 2, ahead(a + 1) - climb).
+    double ahead_of[kSweepLights];
+    for (int k = 0; k < count; ++k) ahead_of[k] = kUnset;
     const auto [first, last] = samples(line);
     for (int a = last; a >= first; --a) {
         const int b = rowOf(line, a);
         const bool padded = b >= -pad && b < nb + pad;
         near_rise[size_t(a % near)] = padded ? rises[cellIndex(a, b, pad)] : kNone;
+        const double box = padded ? double(box_max[cellIndex(a, b, pad)]) : kUnset;
+        for (int k = 0; k < count; ++k)
+            ahead_of[k] = std::max(box + 0.5 * climbs[k], ahead_of[k] - climbs[k]);
         const int aj = a + near, bj = rowOf(line, aj);
         const float top =
             aj < na + pad && bj >= -pad && bj < nb + pad ? box_max[cellIndex(aj, bj, pad)] : kNone;
@@ -320,6 +333,13 @@ void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
             for (int k = 0; k < count; ++k)
                 occluded[k] = std::max(occluded[k], bottom - margin - climbs[k] * (a + 0.5));
         const size_t c = cellIndex(a, b, 0);
+        for (int k = 0; k < count; ++k) {
+            // Rounded up to a float, 1e-12 over the double rounding of the sums (as below).
+            const double bound = ahead_of[k] + 1e-12;
+            float f = float(bound);
+            if (double(f) < bound) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+            ahead[c * size_t(kSweepLights) + size_t(k)] = f;
+        }
         // Within the near distance the ray climbs from at least the lift above the surface,
         // which rises no faster than its steepest triangle along the light there.
         const float near_slope = *std::max_element(near_rise.begin(), near_rise.end());
@@ -359,6 +379,9 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
     // missed the cache at nearly every cell.
     const size_t cell_count = size_t(cu_) * size_t(cv_);
     std::vector<uint16_t> plane(cell_count);
+    std::vector<float> cell_ahead(cell_count * size_t(kSweepLights));
+    sw.ahead = cell_ahead.data();
+    const int block_rows = ((cv_ - 1) >> kAheadShift) + 1;
     for (size_t begin = 0; begin < group.lights.size(); begin += kSweepLights) {
         const size_t end = std::min(group.lights.size(), begin + kSweepLights);
         sw.lights.assign(group.lights.begin() + std::ptrdiff_t(begin),
@@ -366,6 +389,12 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
         sw.climb.clear();
         for (int l : sw.lights) sw.climb.push_back(lights_[size_t(l)].slope * sw.step);
         std::fill(plane.begin(), plane.end(), uint16_t(0));
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, cell_ahead.size(), 1 << 16),
+                          [&](const tbb::blocked_range<size_t>& range) {
+                              std::fill(cell_ahead.begin() + std::ptrdiff_t(range.begin()),
+                                        cell_ahead.begin() + std::ptrdiff_t(range.end()),
+                                        std::numeric_limits<float>::infinity());
+                          });
         tbb::parallel_for(tbb::blocked_range<int>(-spread, sw.nb + spread + 1, 16),
                           [&](const tbb::blocked_range<int>& lines) {
                               for (int line = lines.begin(); line != lines.end(); ++line)
@@ -384,6 +413,20 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
                                   }
                               }
                           });
+        // A block's bound: the highest of its cells'.
+        tbb::parallel_for(0, block_rows, [&](int by) {
+            for (size_t k = 0; k < sw.lights.size(); ++k) {
+                float* blocks = &ahead_[size_t(sw.lights[k]) * ahead_blocks_ +
+                                        size_t(by) * size_t(ahead_columns_)];
+                for (int row = by << kAheadShift; row < std::min(cv_, (by + 1) << kAheadShift);
+                     ++row)
+                    for (int i = 0; i < cu_; ++i) {
+                        const size_t c = size_t(row) * size_t(cu_) + size_t(i);
+                        float& block = blocks[i >> kAheadShift];
+                        block = std::max(block, cell_ahead[c * size_t(kSweepLights) + k]);
+                    }
+            }
+        });
     }
 }
 
@@ -532,9 +575,15 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
     const double end = std::min(max_distance, above_all);
     const float* cell_max = &levels_[0][size_t(cy) * size_t(cu_) + size_t(cx)];
     const std::ptrdiff_t row_step = std::ptrdiff_t(step_y) * cu_;
+    const float* ahead = &ahead_[size_t(&l - lights_.data()) * ahead_blocks_];
     double s = 0.0;
     while (s < end) {
         const double ray = r.z + s * r.slope;  // the ray's lowest height in this cell
+        // Above all the azimuth's ray can pass over from this cell on: clear from here.
+        if (ray > double(ahead[size_t(cy >> kAheadShift) * size_t(ahead_columns_) +
+                               size_t(cx >> kAheadShift)]) +
+                      margin_)
+            return Shadow::InView;
         const double exit = std::max(std::min(next_x, next_y), s);
         if (!(ray > double(*cell_max) + margin_)) {
             const int cell = cellTest(r, cx, cy, s, exit);

@@ -30,7 +30,10 @@
 // starts the lift above the surface). Occluded: some lowest vertex of such a box lies above
 // the ray by the margin. Anything else the table leaves to a cell walk over a longer stretch,
 // which decides nearly all of it (a near occluder, the ray above every vertex or off the
-// field); where it does not, the caller's ray starts past the stretch it found clear.
+// field); where it does not, the caller's ray starts past the stretch it found clear. The same
+// sweep bounds, per light and 4 x 4 block of cells, the height from which a ray passing a
+// point of the block clears every box ahead of it (their tops less the ray's climb to them):
+// a walk whose ray is above that by the margin is in view at once (43% of stones' walk steps).
 #pragma once
 
 #include "synth/mesh.h"
@@ -152,6 +155,13 @@ private:
     // Per cell, 2 bits per light (horizon.cpp kInView, kOccluded, kFarClear), four to a byte.
     size_t bytes_per_cell_ = 0;
     std::vector<uint8_t> table_;
+    // Per light and block of 2^kAheadShift x 2^kAheadShift cells, a height that a ray toward
+    // the light passing a point of the block above it by the margin is in view from there on
+    // (+inf: none known): what lies ahead, less the ray's climb to it. A walk ends there.
+    static constexpr int kAheadShift = 2;
+    int ahead_columns_ = 0;
+    size_t ahead_blocks_ = 0;
+    std::vector<float> ahead_;
 };
 
 }  // namespace btf
