@@ -499,12 +499,18 @@ double sumOfSquares(const MatrixRef& data) {
     std::vector<double> partial(kPieces, 0.0);
     const Index d = data.cols(), p = data.rows();
     tbb::parallel_for(0, kPieces, [&](int piece) {
-        double s = 0.0;
+        // Eight sums of rows i mod 8, so that the loop runs as vector code, not one long chain
+        // of dependent adds.
+        double lanes[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        const Index p8 = p - p % 8;
         for (Index j = pieceBegin(d, piece); j < pieceBegin(d, piece + 1); ++j) {
             const float* column = data.col(j).data();
-            for (Index i = 0; i < p; ++i) s += double(column[i]) * column[i];
+            for (Index i = 0; i < p8; i += 8)
+                for (int l = 0; l < 8; ++l) lanes[l] += double(column[i + l]) * column[i + l];
+            for (Index i = p8; i < p; ++i) lanes[i % 8] += double(column[i]) * column[i];
         }
-        partial[piece] = s;
+        partial[piece] = ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) +
+                         ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7]));
     });
     double total = 0.0;
     for (double s : partial) total += s;
