@@ -146,7 +146,7 @@ void HorizonBounds::buildTable(const HorizonOptions& options) {
     const CellBounds cells = cellBounds(options.box_cells);
     ahead_columns_ = ((cu_ - 1) >> kAheadShift) + 1;
     ahead_blocks_ = size_t(ahead_columns_) * size_t(((cv_ - 1) >> kAheadShift) + 1);
-    ahead_.assign(lights_.size() * ahead_blocks_, -std::numeric_limits<float>::infinity());
+    ahead_.assign(groups_.size() * ahead_blocks_, -std::numeric_limits<float>::infinity());
     bytes_per_cell_ = (lights_.size() + 3) / 4;
     table_.assign(size_t(cu_) * size_t(cv_) * bytes_per_cell_, 0);
     // One azimuth at a time, its lines in parallel (a line's cells are its own), then its
@@ -252,7 +252,8 @@ struct HorizonBounds::Sweep {
     std::vector<float> rise;  // boxedRise along the azimuth
     std::vector<int> lights;
     std::vector<double> climb;  // per light of the azimuth: its rise per step
-    float* ahead = nullptr;     // per field cell and light of the sweep, ahead_'s bound
+    float* ahead = nullptr;     // the azimuth's blocks in ahead_ (null: not this sweep)
+    double ahead_climb = 0;     // the climb per step they are for: the azimuth's least
     bool swap = false, flip = false;
     int na = 0, nb = 0, near = 1;
     double slope = 0, step = 0;
@@ -264,12 +265,19 @@ struct HorizonBounds::Sweep {
         return size_t(v) * size_t(h.cu_ + 2 * pad) + size_t(u);
     }
     int rowOf(int line, int a) const { return int(std::floor(line + slope * (a + 0.5))); }
+    // The ahead_ block of the field cell at sweep coordinates (a, b).
+    size_t blockIndex(int a, int b) const {
+        const int i = flip ? na - 1 - a : a;
+        const int u = swap ? b : i, v = swap ? i : b;
+        return size_t(v >> kAheadShift) * size_t(h.ahead_columns_) + size_t(u >> kAheadShift);
+    }
     // Samples of `line` whose row is within the padded grid, with one to spare either way;
     // first > last when there are none.
     std::pair<int, int> samples(int line) const;
     // The decisions for the sweep's lights (at most kSweepLights), 2 bits each in light
-    // order, into `plane` (one entry per field cell).
-    void line(int line, uint16_t* plane) const;
+    // order, into `plane` (one entry per field cell), and the azimuth's ahead_ bounds;
+    // returns the number of field cells the line holds.
+    size_t line(int line, uint16_t* plane) const;
 };
 
 std::pair<int, int> HorizonBounds::Sweep::samples(int line) const {
@@ -288,7 +296,20 @@ std::pair<int, int> HorizonBounds::Sweep::samples(int line) const {
 // ray, max (z_j - climb x_j), over the samples beyond the near distance (`visible`, upper
 // bounds at the nearest distance each sample stands for) and over all samples (`occluded`,
 // lower bounds at the farthest), and the near samples' steepest rise.
-void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
+namespace {
+
+// *slot = max(*slot, value), atomically (lines sweep in parallel and share blocks).
+void atomicMax(float* slot, float value) {
+    float current;
+    __atomic_load(slot, &current, __ATOMIC_RELAXED);
+    while (value > current && !__atomic_compare_exchange(slot, &current, &value, true,
+                                                         __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
+    }
+}
+
+}  // namespace
+
+size_t HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
     constexpr float kNone = -std::numeric_limits<float>::infinity();
     constexpr double kUnset = -std::numeric_limits<double>::infinity();
     const int pad = cells.pad, count = int(lights.size());
@@ -307,20 +328,25 @@ void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
     const double* const z_low = cells.z_low.data();
     const double* const z_high = cells.z_high.data();
     std::vector<float> near_rise(size_t(near), kNone);  // a ring of the last `near` rises
-    // Per light, the least height from which a ray from a point of this sample's cell clears
-    // the boxes of the samples from here on: at distances (j - a -+ 1/2) step it is inside
-    // sample j's box and has climbed at least (j - a - 1/2) climb. Far to near:
-    // ahead(a) = max(box(a) + climb / 2, ahead(a + 1) - climb).
-    double ahead_of[kSweepLights];
-    for (int k = 0; k < count; ++k) ahead_of[k] = kUnset;
+    // The least height from which a ray climbing ahead_climb a step, from a point of this
+    // sample's cell, clears the boxes of the samples from here on (so does any steeper ray):
+    // at distances (j - a -+ 1/2) step it is inside sample j's box and has climbed at least
+    // (j - a - 1/2) climb. Far to near: ahead(a) = max(box(a) + climb / 2, ahead(a + 1) - climb).
+    double ahead_of = kUnset;
+    // The block the line is in and its bound so far, merged into ahead_ as the line leaves.
+    constexpr size_t kNoBlock = ~size_t(0);
+    size_t block = kNoBlock, field_cells = 0;
+    float block_bound = kNone;
+    const auto flush = [&] {
+        if (ahead && block != kNoBlock) atomicMax(&ahead[block], block_bound);
+    };
     const auto [first, last] = samples(line);
     for (int a = last; a >= first; --a) {
         const int b = rowOf(line, a);
         const bool padded = b >= -pad && b < nb + pad;
         near_rise[size_t(a % near)] = padded ? rises[cellIndex(a, b, pad)] : kNone;
         const double box = padded ? double(box_max[cellIndex(a, b, pad)]) : kUnset;
-        for (int k = 0; k < count; ++k)
-            ahead_of[k] = std::max(box + 0.5 * climbs[k], ahead_of[k] - climbs[k]);
+        ahead_of = std::max(box + 0.5 * ahead_climb, ahead_of - ahead_climb);
         const int aj = a + near, bj = rowOf(line, aj);
         const float top =
             aj < na + pad && bj >= -pad && bj < nb + pad ? box_max[cellIndex(aj, bj, pad)] : kNone;
@@ -333,13 +359,16 @@ void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
             for (int k = 0; k < count; ++k)
                 occluded[k] = std::max(occluded[k], bottom - margin - climbs[k] * (a + 0.5));
         const size_t c = cellIndex(a, b, 0);
-        for (int k = 0; k < count; ++k) {
-            // Rounded up to a float, 1e-12 over the double rounding of the sums (as below).
-            const double bound = ahead_of[k] + 1e-12;
-            float f = float(bound);
-            if (double(f) < bound) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-            ahead[c * size_t(kSweepLights) + size_t(k)] = f;
+        ++field_cells;
+        const size_t cell_block = blockIndex(a, b);
+        if (cell_block != block) {
+            flush();
+            block = cell_block;
+            block_bound = kNone;
         }
+        // As a float, above the double bound by more than the conversion's rounding (2^-24
+        // relative) and 1e-12 over the double rounding of the sums (as below).
+        block_bound = std::max(block_bound, float(ahead_of + std::abs(ahead_of) * 1.2e-7 + 1e-12));
         // Within the near distance the ray climbs from at least the lift above the surface,
         // which rises no faster than its steepest triangle along the light there.
         const float near_slope = *std::max_element(near_rise.begin(), near_rise.end());
@@ -356,6 +385,8 @@ void HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
         }
         plane[c] = uint16_t(packed);
     }
+    flush();
+    return field_cells;
 }
 
 void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellBounds& cells) {
@@ -379,9 +410,9 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
     // missed the cache at nearly every cell.
     const size_t cell_count = size_t(cu_) * size_t(cv_);
     std::vector<uint16_t> plane(cell_count);
-    std::vector<float> cell_ahead(cell_count * size_t(kSweepLights));
-    sw.ahead = cell_ahead.data();
-    const int block_rows = ((cv_ - 1) >> kAheadShift) + 1;
+    sw.ahead_climb = std::numeric_limits<double>::infinity();
+    for (int l : group.lights)
+        sw.ahead_climb = std::min(sw.ahead_climb, lights_[size_t(l)].slope * sw.step);
     for (size_t begin = 0; begin < group.lights.size(); begin += kSweepLights) {
         const size_t end = std::min(group.lights.size(), begin + kSweepLights);
         sw.lights.assign(group.lights.begin() + std::ptrdiff_t(begin),
@@ -389,17 +420,20 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
         sw.climb.clear();
         for (int l : sw.lights) sw.climb.push_back(lights_[size_t(l)].slope * sw.step);
         std::fill(plane.begin(), plane.end(), uint16_t(0));
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, cell_ahead.size(), 1 << 16),
-                          [&](const tbb::blocked_range<size_t>& range) {
-                              std::fill(cell_ahead.begin() + std::ptrdiff_t(range.begin()),
-                                        cell_ahead.begin() + std::ptrdiff_t(range.end()),
-                                        std::numeric_limits<float>::infinity());
-                          });
+        sw.ahead = begin == 0 ? &ahead_[size_t(g) * ahead_blocks_] : nullptr;
+        std::atomic<size_t> swept{0};
         tbb::parallel_for(tbb::blocked_range<int>(-spread, sw.nb + spread + 1, 16),
                           [&](const tbb::blocked_range<int>& lines) {
+                              size_t n = 0;
                               for (int line = lines.begin(); line != lines.end(); ++line)
-                                  sw.line(line, plane.data());
+                                  n += sw.line(line, plane.data());
+                              swept += n;
                           });
+        // Every cell lies on one line; should one be missed, its block's bound would be too
+        // low: then the azimuth's walks go without (the bound is only a shortcut).
+        assert(swept == cell_count);
+        if (sw.ahead && swept != cell_count)
+            std::fill_n(sw.ahead, ahead_blocks_, std::numeric_limits<float>::infinity());
         tbb::parallel_for(tbb::blocked_range<size_t>(0, cell_count, 4096),
                           [&](const tbb::blocked_range<size_t>& range) {
                               for (size_t c = range.begin(); c != range.end(); ++c) {
@@ -413,20 +447,6 @@ void HorizonBounds::sweepGroup(int g, const HorizonOptions& options, const CellB
                                   }
                               }
                           });
-        // A block's bound: the highest of its cells'.
-        tbb::parallel_for(0, block_rows, [&](int by) {
-            for (size_t k = 0; k < sw.lights.size(); ++k) {
-                float* blocks = &ahead_[size_t(sw.lights[k]) * ahead_blocks_ +
-                                        size_t(by) * size_t(ahead_columns_)];
-                for (int row = by << kAheadShift; row < std::min(cv_, (by + 1) << kAheadShift);
-                     ++row)
-                    for (int i = 0; i < cu_; ++i) {
-                        const size_t c = size_t(row) * size_t(cu_) + size_t(i);
-                        float& block = blocks[i >> kAheadShift];
-                        block = std::max(block, cell_ahead[c * size_t(kSweepLights) + k]);
-                    }
-            }
-        });
     }
 }
 
@@ -575,7 +595,7 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
     const double end = std::min(max_distance, above_all);
     const float* cell_max = &levels_[0][size_t(cy) * size_t(cu_) + size_t(cx)];
     const std::ptrdiff_t row_step = std::ptrdiff_t(step_y) * cu_;
-    const float* ahead = &ahead_[size_t(&l - lights_.data()) * ahead_blocks_];
+    const float* ahead = &ahead_[size_t(l.group) * ahead_blocks_];
     double s = 0.0;
     while (s < end) {
         const double ray = r.z + s * r.slope;  // the ray's lowest height in this cell

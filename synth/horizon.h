@@ -31,7 +31,7 @@
 // the ray by the margin. Anything else the table leaves to a cell walk over a longer stretch,
 // which decides nearly all of it (a near occluder, the ray above every vertex or off the
 // field); where it does not, the caller's ray starts past the stretch it found clear. The same
-// sweep bounds, per light and 4 x 4 block of cells, the height from which a ray passing a
+// sweep bounds, per azimuth and 4 x 4 block of cells, the height from which a ray passing a
 // point of the block clears every box ahead of it (their tops less the ray's climb to them):
 // a walk whose ray is above that by the margin is in view at once (43% of stones' walk steps).
 #pragma once
@@ -155,9 +155,10 @@ private:
     // Per cell, 2 bits per light (horizon.cpp kInView, kOccluded, kFarClear), four to a byte.
     size_t bytes_per_cell_ = 0;
     std::vector<uint8_t> table_;
-    // Per light and block of 2^kAheadShift x 2^kAheadShift cells, a height that a ray toward
-    // the light passing a point of the block above it by the margin is in view from there on
-    // (+inf: none known): what lies ahead, less the ray's climb to it. A walk ends there.
+    // Per azimuth and block of 2^kAheadShift x 2^kAheadShift cells, a height that a ray toward
+    // any light of the azimuth passing a point of the block above it by the margin is in view
+    // from there on (+inf: none known): what lies ahead, less the climb to it of the
+    // azimuth's lowest light. A walk ends there.
     static constexpr int kAheadShift = 2;
     int ahead_columns_ = 0;
     size_t ahead_blocks_ = 0;
