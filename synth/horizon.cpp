@@ -122,6 +122,12 @@ HorizonBounds::HorizonBounds(const HeightFieldMesh& mesh, const glm::vec3* light
         e.dy = v.y / horizontal;
         e.slope = v.z / horizontal;
         e.horizontal = horizontal;
+        // As cellRay derives them from dx, dy (cells per unit distance).
+        const double du = e.dx * cu_, dv = e.dy * cv_;
+        e.per_du = du != 0.0 ? 1.0 / du : 0.0;
+        e.per_dv = dv != 0.0 ? 1.0 / dv : 0.0;
+        e.per_slope = 1.0 / e.slope;
+        e.diagonal = du != dv ? 1.0 / (du - dv) : 0.0;
     }
     if (options.table && !tiled_) buildTable(options);
 }
@@ -469,7 +475,7 @@ HorizonBounds::CellRay HorizonBounds::cellRay(const glm::dvec3& o, const Light& 
     r.dv = l.dy * cv_;
     r.z = o.z;
     r.slope = l.slope;
-    r.diagonal = r.du != r.dv ? 1.0 / (r.du - r.dv) : 0.0;
+    r.diagonal = l.diagonal;
     return r;
 }
 
@@ -585,13 +591,14 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
     int cx = std::clamp(int(std::floor(r.fu)), 0, cu_ - 1);
     int cy = std::clamp(int(std::floor(r.fv)), 0, cv_ - 1);
     const int step_x = r.du > 0.0 ? 1 : -1, step_y = r.dv > 0.0 ? 1 : -1;
-    // Distances to the next cell boundary along u and v, and between boundaries.
-    double next_x = r.du != 0.0 ? ((r.du > 0.0 ? cx + 1 : cx) - r.fu) / r.du : kNever;
-    double next_y = r.dv != 0.0 ? ((r.dv > 0.0 ? cy + 1 : cy) - r.fv) / r.dv : kNever;
-    const double delta_x = r.du != 0.0 ? 1.0 / std::abs(r.du) : kNever;
-    const double delta_y = r.dv != 0.0 ? 1.0 / std::abs(r.dv) : kNever;
+    // Distances to the next cell boundary along u and v, and between boundaries (the light's
+    // reciprocals: a walk starts with no division; the rounding is far below the margin).
+    double next_x = r.du != 0.0 ? ((r.du > 0.0 ? cx + 1 : cx) - r.fu) * l.per_du : kNever;
+    double next_y = r.dv != 0.0 ? ((r.dv > 0.0 ? cy + 1 : cy) - r.fv) * l.per_dv : kNever;
+    const double delta_x = r.du != 0.0 ? std::abs(l.per_du) : kNever;
+    const double delta_y = r.dv != 0.0 ? std::abs(l.per_dv) : kNever;
     // From this distance on the ray is above every vertex by the margin.
-    const double above_all = (double(top_) + margin_ - r.z) / r.slope;
+    const double above_all = (double(top_) + margin_ - r.z) * l.per_slope;
     const double end = std::min(max_distance, above_all);
     const float* cell_max = &levels_[0][size_t(cy) * size_t(cu_) + size_t(cx)];
     const std::ptrdiff_t row_step = std::ptrdiff_t(step_y) * cu_;

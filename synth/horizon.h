@@ -106,8 +106,11 @@ private:
         double dx = 0, dy = 0;  // horizontal direction, unit
         double slope = 0;       // tan(elevation)
         double horizontal = 0;  // length of the unit direction's horizontal part
-        int group = -1;         // azimuth of the table
-        int shared = -1;        // sharedAzimuth
+        // Reciprocals of the cells per unit distance along u and v (0 where none), of the
+        // slope, and cellRay's diagonal.
+        double per_du = 0, per_dv = 0, per_slope = 0, diagonal = 0;
+        int group = -1;   // azimuth of the table
+        int shared = -1;  // sharedAzimuth
     };
     struct Group {
         double dx = 0, dy = 0;
