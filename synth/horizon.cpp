@@ -149,12 +149,15 @@ void HorizonBounds::buildTable(const HorizonOptions& options) {
     }
     if (groups_.empty()) return;
     shareAzimuths();
-    const CellBounds cells = cellBounds(options.box_cells);
+    // What the table keeps, allocated before the build's scratch: freed after it, the
+    // scratch then leaves no hole under them that the heap cannot give back (it cost 11 MiB
+    // of peak with the bounds allocated after the cell bounds).
     ahead_columns_ = ((cu_ - 1) >> kAheadShift) + 1;
     ahead_blocks_ = size_t(ahead_columns_) * size_t(((cv_ - 1) >> kAheadShift) + 1);
     ahead_.assign(groups_.size() * ahead_blocks_, -std::numeric_limits<float>::infinity());
     bytes_per_cell_ = (lights_.size() + 3) / 4;
     table_.assign(size_t(cu_) * size_t(cv_) * bytes_per_cell_, 0);
+    const CellBounds cells = cellBounds(options.box_cells);
     // One azimuth at a time, its lines in parallel (a line's cells are its own), then its
     // decisions merged into the table in parallel over cells.
     for (size_t g = 0; g < groups_.size(); ++g) sweepGroup(int(g), options, cells);

@@ -26,11 +26,12 @@ constexpr uint64_t kFileIoBytes = 118 * kMiB;
 // indices, Embree's BVH and the relief surface's normals: fitted as kLibraries (R = 8, where
 // the trace is the peak).
 constexpr uint64_t kTraceBytesPerSample = 160;
-// Per height sample while tracing with shadows on a non-tiled field: the horizon table's
-// 2 bits per light of the set (synth/horizon.h). Its build's scratch is freed before the raw
-// BTF exists.
-uint64_t horizonTableBytesPerSample(uint64_t lights) {
-    return (lights + 3) / 4;
+// While tracing with shadows on a non-tiled field, the horizon table (synth/horizon.h): 2
+// bits per height sample and light of the set, and a float per 4 x 4 block of samples and
+// light azimuth, at most one azimuth per light (81 lights: 52 azimuths). Its build's scratch
+// is freed before the raw BTF exists.
+uint64_t horizonTableBytes(uint64_t samples, uint64_t lights) {
+    return samples * ((lights + 3) / 4) + (samples + 15) / 16 * lights * sizeof(float);
 }
 // Per height sample in stage 2: the package's relief map (4 floats), built beside the PCA
 // with its build's scratch (measured), and kept to the end.
@@ -64,7 +65,7 @@ MemoryEstimate estimatePeakMemory(const Scene& scene, bool error_pass, bool file
               textureBytes(scene.diffuse) + textureBytes(scene.specular);
     m.raw_btf = (images * pixels * 3 + directions * pixels) * sizeof(float);
     m.trace = samples * kTraceBytesPerSample;
-    if (scene.shadows && !scene.tiled) m.trace += samples * horizonTableBytesPerSample(directions);
+    if (scene.shadows && !scene.tiled) m.trace += horizonTableBytes(samples, directions);
     // Stage 2 at its peak (synth/compress.h, "Memory") beside the package's relief map: one
     // channel's coarser levels, or with the error pass its level-0 and level-1 matrices.
     const std::vector<int> sizes = pyramidLevelSizes(scene.btf.resolution);

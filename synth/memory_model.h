@@ -12,9 +12,9 @@
 //   raw_btf     n^2 R^2 RGB floats + n R^2 coverage floats, n the scene's direction count
 //               (btf.directions: 81 by default, 151 for ubo2014-151);
 //   trace       the tracer's mesh, Embree BVH and shading normals: 160 bytes per height
-//               sample (fitted), plus the horizon table's ceil(n / 4) bytes (2 bits per
-//               light: 21 for 81 lights) with shadows on a
-//               non-tiled field;
+//               sample (fitted), plus with shadows on a non-tiled field the horizon table's
+//               ceil(n / 4) bytes (2 bits per light: 21 for 81 lights) and its walk bounds,
+//               a float per 16 samples and azimuth (at most n);
 //   stage2      what stage 2 holds beside the raw BTF at its peak, and the package's relief
 //               map while it is built beside the PCA, 64 bytes per height sample
 //               (synth/compress.h, "Memory"): the level-0

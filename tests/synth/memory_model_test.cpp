@@ -31,9 +31,11 @@ TEST(MemoryModel, CountsTheScenesDirectionSet) {
     EXPECT_EQ(thesis.raw_btf, uint64_t(81 * 81 * 3 + 81) * 64 * 64 * sizeof(float));
     // Stage 2's matrices have n^2 columns; the relief map beside them does not grow.
     EXPECT_GT(double(ubo.stage2) / double(thesis.stage2), 3.0);
-    // The horizon table (stones: shadows on, not tiled) is 2 bits per light of the set.
+    // The horizon table (stones: shadows on, not tiled) is 2 bits per sample and light of the
+    // set, and its walk bounds a float per 16 samples and light.
     const uint64_t samples = 64 * 64;
-    EXPECT_EQ(ubo.trace - thesis.trace, samples * ((151 + 3) / 4 - (81 + 3) / 4));
+    EXPECT_EQ(ubo.trace - thesis.trace,
+              samples * ((151 + 3) / 4 - (81 + 3) / 4) + samples / 16 * (151 - 81) * 4);
     EXPECT_EQ(ubo.libraries, thesis.libraries);
     EXPECT_EQ(ubo.scene, thesis.scene);
     // At R 64 the raw BTF, not the end's file I/O, is the peak for both sets.
