@@ -301,10 +301,6 @@ std::pair<int, int> HorizonBounds::Sweep::samples(int line) const {
     return {std::max(0, int(lo)), std::min(na - 1 + pad, int(hi))};
 }
 
-// Far to near along the line, keeping per light the highest profile point relative to its
-// ray, max (z_j - climb x_j), over the samples beyond the near distance (`visible`, upper
-// bounds at the nearest distance each sample stands for) and over all samples (`occluded`,
-// lower bounds at the farthest), and the near samples' steepest rise.
 namespace {
 
 // *slot = max(*slot, value), atomically (lines sweep in parallel and share blocks).
@@ -318,6 +314,11 @@ void atomicMax(float* slot, float value) {
 
 }  // namespace
 
+// Far to near along the line, keeping per light the highest profile point relative to its
+// ray, max (z_j - climb x_j), over the samples beyond the near distance (`visible`, upper
+// bounds at the nearest distance each sample stands for) and over all samples (`occluded`,
+// lower bounds at the farthest), and the near samples' steepest rise;
+// and the azimuth's ahead_ bound at each cell.
 size_t HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
     constexpr float kNone = -std::numeric_limits<float>::infinity();
     constexpr double kUnset = -std::numeric_limits<double>::infinity();
