@@ -4,8 +4,10 @@
 // may not change). A change that is meant to alter outputs regenerates the fixture:
 //   BTF_GOLDEN_UPDATE=1 build/bin/test_e2e_golden_outputs_test
 // and says so in its commit. Bit-identity holds for one CPU vector width: Embree and llvmpipe
-// pick their code paths by it, so the fixture records the width and is only compared on a
-// machine with the same one.
+// pick their code paths by it, so the fixture holds the hashes per width ("avx512", "avx2",
+// "sse") and a machine compares its own width's; the update rewrites only that one (a
+// change meant to alter outputs then leaves the other widths' to be re-recorded on such a
+// CPU: the test says so).
 #include "test_util.h"
 
 #include <OpenImageIO/imageio.h>
@@ -153,18 +155,21 @@ json runCases(const fs::path& dir) {
 
 TEST(GoldenOutputs, PixelsMatchTheRecordedHashes) {
     const fs::path fixture = test::sourcePath("tests/golden/outputs.json");
+    const std::string width = vectorWidth();
+    json recorded = json::object();
+    if (std::ifstream in(fixture); in) recorded = json::parse(in);
     const json got = runCases(test::tempDir("golden"));
     if (std::getenv("BTF_GOLDEN_UPDATE")) {
-        std::ofstream(fixture) << json{{"vector_width", vectorWidth()}, {"outputs", got}}.dump(2)
-                               << "\n";
-        GTEST_SKIP() << "fixture rewritten: " << fixture;
+        recorded["by_vector_width"][width] = got;
+        std::ofstream(fixture) << recorded.dump(2) << "\n";
+        GTEST_SKIP() << "fixture rewritten for " << width << " CPUs: " << fixture;
     }
-    std::ifstream in(fixture);
-    ASSERT_TRUE(in) << "missing fixture " << fixture;
-    const json want = json::parse(in);
-    if (want.at("vector_width") != vectorWidth())
-        GTEST_SKIP() << "fixture recorded on a " << want.at("vector_width") << " CPU, this one is "
-                     << vectorWidth() << ": bit-identity is not defined";
+    ASSERT_TRUE(recorded.contains("by_vector_width")) << "missing fixture " << fixture;
+    if (!recorded["by_vector_width"].contains(width))
+        GTEST_SKIP() << "no hashes recorded for " << width
+                     << " CPUs (bit-identity holds per vector width): record them with "
+                        "BTF_GOLDEN_UPDATE=1 on such a machine";
+    const json want = {{"outputs", recorded["by_vector_width"][width]}};
     for (const auto& [name, outputs] : want.at("outputs").items())
         for (const auto& [output, parts] : outputs.items())
             for (const auto& [part, hash] : parts.items()) {
