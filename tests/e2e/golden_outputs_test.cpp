@@ -169,8 +169,8 @@ TEST(GoldenOutputs, PixelsMatchTheRecordedHashes) {
         GTEST_SKIP() << "no hashes recorded for " << width
                      << " CPUs (bit-identity holds per vector width): record them with "
                         "BTF_GOLDEN_UPDATE=1 on such a machine";
-    const json want = {{"outputs", recorded["by_vector_width"][width]}};
-    for (const auto& [name, outputs] : want.at("outputs").items())
+    const json& want = recorded["by_vector_width"][width];
+    for (const auto& [name, outputs] : want.items())
         for (const auto& [output, parts] : outputs.items())
             for (const auto& [part, hash] : parts.items()) {
                 const auto* g = got.contains(name) && got[name].contains(output) &&
@@ -184,7 +184,7 @@ TEST(GoldenOutputs, PixelsMatchTheRecordedHashes) {
     // nothing new appeared unrecorded (a new output belongs in the fixture)
     for (const auto& [name, outputs] : got.items())
         for (const auto& [output, parts] : outputs.items())
-            EXPECT_TRUE(want["outputs"].contains(name) && want["outputs"][name].contains(output))
+            EXPECT_TRUE(want.contains(name) && want[name].contains(output))
                 << "unrecorded output " << name << " / " << output;
 }
 
