@@ -36,14 +36,6 @@ const float kLightingMinRoughness = 1e-4f;
 // its direction (half vector, azimuth) is not defined by float inputs (|x| < 1e-6).
 const float kLightingTinySquared = 1e-12f;
 
-// Lambert (thesis eq. 2.2-2.3): f_r = rho / pi, reflectance = rho / pi * (n.l).
-BTF_INLINE vec3 lambertReflectance(vec3 n, vec3 l, vec4 td) {
-    float cos_l = dot(n, l);
-    // light below the horizon does not reach the surface
-    if (cos_l <= 0.0f) return vec3(0.0f);
-    return max(vec3(td), vec3(0.0f)) * (kInvPi * min(cos_l, 1.0f));
-}
-
 // Oren-Nayar: Oren & Nayar 1994, "Generalization of Lambert's Reflectance Model"
 // (SIGGRAPH 94), qualitative model, in the trigonometry-free form of thesis eq. 3.1-3.4:
 //   reflectance = rho / pi * (n.l) * (A + B * max(0, cos(phi_v - phi_l)) * C)
@@ -88,55 +80,10 @@ BTF_INLINE OrenNayarView orenNayarView(vec3 n, vec3 v, vec4 td) {
     return p;
 }
 
-// orenNayarReflectance for light l, given the view's part.
-BTF_INLINE vec3 orenNayarLight(OrenNayarView p, vec3 n, vec3 l) {
-    float n_dot_l = dot(n, l);
-    // light below the horizon does not reach the surface
-    if (n_dot_l <= 0.0f) return vec3(0.0f);
-    float cos_l = min(n_dot_l, 1.0f);  // clamped as cos_v, see orenNayarView
-
-    // cos(phi_v - phi_l) from the tangent-plane projections; when either direction is
-    // (within 1e-6) along the normal its azimuth is undefined, but then C ~ sin(theta) ~ 0
-    // makes the term vanish, so 0 is the continuous choice
-    vec3 proj_l = l - n * n_dot_l;
-    float len2_product = p.proj_v_len2 * dot(proj_l, proj_l);
-    float cos_phi = 0.0f;
-    if (len2_product > kLightingTinySquared * kLightingTinySquared) {
-        cos_phi = clamp(dot(p.proj_v, proj_l) / sqrt(len2_product), -1.0f, 1.0f);
-    }
-
-    // C * (n.l), with n.l / max(v.n, l.n) in (0, 1] computed first: tan(theta_-) alone grows
-    // without bound at grazing angles, the product with n.l stays <= 1
-    float sin_product = sqrt(p.sin2_v * (1.0f - cos_l * cos_l));
-    float c_cos_l = sin_product * (cos_l / max(p.cos_v, cos_l));
-
-    return p.rho * (kInvPi * (cos_l * p.a + p.b * max(cos_phi, 0.0f) * c_cos_l));
-}
-
-BTF_INLINE vec3 orenNayarReflectance(vec3 n, vec3 l, vec3 v, vec4 td) {
-    return orenNayarLight(orenNayarView(n, v, td), n, l);
-}
-
 // Blinn-Phong: Blinn 1977, "Models of Light Reflection for Computer Synthesized Pictures"
 // (SIGGRAPH 77), specular lobe only, thesis eq. 2.7-2.8: f_r = ks (n.h)^s / (n.l), so
 // reflectance = ks (n.h)^s for a light above the horizon. (This f_r is not reciprocal; the
 // reflectance is symmetric in l and v.)
-BTF_INLINE vec3 blinnPhongReflectance(vec3 n, vec3 l, vec3 v, vec4 ts) {
-    // light below the horizon does not reach the surface
-    if (dot(n, l) <= 0.0f) return vec3(0.0f);
-    vec3 sum = l + v;
-    float len2 = dot(sum, sum);
-    // v = -l: h is undefined. With the light above the horizon the viewer is then below it,
-    // looking straight along the transmitted ray, where a reflection lobe sends nothing.
-    if (len2 < kLightingTinySquared) return vec3(0.0f);
-    float cos_h = dot(n, sum) / sqrt(len2);
-    // h at or below the horizon: no lobe. Also keeps pow's base > 0 (GLSL's pow is undefined
-    // for x < 0 and for x = 0, y <= 0); min(., 1) absorbs rounding so x^s <= 1 for huge s.
-    if (cos_h <= 0.0f) return vec3(0.0f);
-    float shininess = max(ts.w, 0.0f);
-    return max(vec3(ts), vec3(0.0f)) * pow(min(cos_h, 1.0f), shininess);
-}
-
 // Cook-Torrance: Cook & Torrance 1982, "A Reflectance Model for Computer Graphics" (ACM TOG
 // 1(1)), with the Beckmann distribution (Beckmann & Spizzichino 1963, thesis eq. 2.11),
 // Schlick's Fresnel approximation with v.h (Schlick 1994, "An Inexpensive BRDF Model for
@@ -176,54 +123,14 @@ BTF_INLINE CookTorranceView cookTorranceView(vec3 n, vec3 v, vec4 ts) {
     return p;
 }
 
-// cookTorranceReflectance for light l, given the view's part.
-BTF_INLINE vec3 cookTorranceLight(CookTorranceView p, vec3 n, vec3 l, vec3 v) {
-    float n_dot_l = dot(n, l);
-    // light below the horizon does not reach the surface
-    if (n_dot_l <= 0.0f) return vec3(0.0f);
-    if (p.below) return vec3(0.0f);
-    float cos_l = min(n_dot_l, 1.0f);
+// What depends on the light: Lambert, orenNayarLight, Blinn-Phong and cookTorranceLight,
+// written once in the types of a light's quantities (shaders/prelude.glsl), so that C++
+// also evaluates them for several lights at once, bit for bit as for one
+// (core/lighting_lanes.h).
+#include "lighting_light.glsl"
 
-    // With n.l > 0 and n.v > 0, |l + v| >= n.l + n.v > 0; it underflows only when both
-    // directions lie within 1e-6 of the horizon on opposite sides, where h is not defined by
-    // float inputs: no highlight there.
-    vec3 sum = l + v;
-    float len2 = dot(sum, sum);
-    if (len2 < kLightingTinySquared) return vec3(0.0f);
-    float len = sqrt(len2);
-    vec3 h = sum / len;
-    // n.h >= (n.l + n.v) / 2 > 0 here; the floor keeps c^4 (in D's denominator) normal.
-    // D is ~exp(-1e8 / m^2) = 0 at that floor for any m <= 1, so the floor never shows.
-    float cos_h = clamp(dot(n, h), kLightingMinCos, 1.0f);
-    // v.h = l.h = |l + v| / 2 for unit l, v (>= 5e-7 after the test above). Not dot(v, h):
-    // float l, v are unit only to ~1e-7, and v.h - l.h = (|v|^2 - |l|^2) / |l + v| grows as
-    // v nears -l; this form is symmetric in l and v, as reciprocity needs. min() keeps
-    // 1 - v.h >= 0 under rounding.
-    float cos_vh = min(0.5f * len, 1.0f);
-
-    // Beckmann D = exp(-tan^2(alpha) / m^2) / (m^2 cos^4(alpha)), thesis eq. 2.11. The
-    // exponent is <= 0, so exp never overflows. sin^2(alpha) comes from |n x h|^2, not from
-    // 1 - (n.h)^2: near the peak that difference cancels to rounding noise (6e-8), which a
-    // small m (1 / m^2 = 1e8) would turn into a wrong exponent of order 1.
-    vec3 n_cross_h = cross(n, h);
-    float sin2 = dot(n_cross_h, n_cross_h);
-    float c2 = cos_h * cos_h;
-    float d = exp(-sin2 / (c2 * p.m2)) / (p.m2 * c2 * c2);
-
-    // Schlick F = F0 + (1 - F0)(1 - v.h)^5, thesis eq. 2.12.
-    // The fifth power by multiplication: pow() of a (rounded) negative base is undefined.
-    float w = 1.0f - cos_vh;
-    float w2 = w * w;
-    vec3 fresnel = p.f0 + (vec3(1.0f) - p.f0) * (w2 * w2 * w);
-
-    // G / (n.v) with G = min(1, 2 (n.h)(n.v) / (v.h), 2 (n.h)(n.l) / (v.h)) (eq. 2.10):
-    //   = min(1 / (n.v), 2 (n.h) / (v.h) * min(1, (n.l) / (n.v))).
-    // Only the 1 / (n.v) branch can grow without bound (both directions grazing); the cosine
-    // floor caps it at 1e4.
-    float g_over_cos_v =
-        min(p.inv_cos_v, 2.0f * cos_h / cos_vh * min(1.0f, cos_l / p.cos_v_floor));
-
-    return fresnel * (d * g_over_cos_v * kInvPi);
+BTF_INLINE vec3 orenNayarReflectance(vec3 n, vec3 l, vec3 v, vec4 td) {
+    return orenNayarLight(orenNayarView(n, v, td), n, l);
 }
 
 BTF_INLINE vec3 cookTorranceReflectance(vec3 n, vec3 l, vec3 v, vec4 ts) {

@@ -17,6 +17,10 @@
 //   constants BTF_CONST (constexpr in C++, so that static_asserts can compare them), and
 //   integer functions that C++ tables are built from BTF_CONST_FN (constexpr in C++);
 // - pow(x, y) is undefined in GLSL for x < 0, and for x = 0 with y <= 0: guard its base.
+//
+// A light's quantities (shaders/lighting_light.glsl) have the types lfloat, lvec3 and lbool:
+// float, vec3 and bool here, lanes of several lights in core/lighting_lanes.h. Code in them
+// has no branches and chooses with pick(condition, a, b); || and && combine lbools.
 #ifndef BTF_PRELUDE_GLSL
 #define BTF_PRELUDE_GLSL
 
@@ -56,6 +60,10 @@ using glm::reflect;
 using glm::sin;
 using glm::sqrt;
 
+using lfloat = float;
+using lvec3 = glm::vec3;
+using lbool = bool;
+
 #define OUT(T) T&
 #define INOUT(T) T&
 #define BTF_INLINE inline
@@ -63,6 +71,10 @@ using glm::sqrt;
 #define BTF_CONST_FN constexpr
 
 #else  // GLSL
+
+#define lfloat float
+#define lvec3 vec3
+#define lbool bool
 
 #define OUT(T) out T
 #define INOUT(T) inout T
@@ -74,6 +86,15 @@ using glm::sqrt;
 
 const float kPi = 3.14159265358979f;
 const float kInvPi = 0.318309886183791f;
+
+// condition ? a : b, as lanes of several lights write it (core/lighting_lanes.h).
+BTF_INLINE float pick(bool condition, float a, float b) {
+    return condition ? a : b;
+}
+
+BTF_INLINE vec3 pick(bool condition, vec3 a, vec3 b) {
+    return condition ? a : b;
+}
 
 // Neither NaN nor infinite (GLSL has no isfinite).
 BTF_INLINE bool isFiniteValue(float x) {

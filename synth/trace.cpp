@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/lighting.h"
+#include "core/lighting_lanes.h"
 #include "core/limits.h"
 #include "core/log.h"
 #include "core/math.h"
@@ -125,7 +126,8 @@ namespace {
 
 // The diffuse + specular reflectance of a shading point for its lights: the models' view
 // parts (shaders/lighting.glsl, OrenNayarView and CookTorranceView) are computed once for
-// all of them; the parts give the one-call models' values bit for bit.
+// all of them, and their light parts take one light or lanes of several
+// (core/lighting_lanes.h); either gives the one-call models' values bit for bit.
 template <int kDiffuse, int kSpecular>
 class PointLighting {
 public:
@@ -146,6 +148,21 @@ public:
             r += glsl::cookTorranceLight(specular_, p_.ns, l, p_.wo);
         else if constexpr (kSpecular != SPECULAR_NONE)
             r += glsl::specularReflectance(kSpecular, p_.ns, l, p_.wo, p_.ts);
+        return r;
+    }
+
+    // The same for glsl::lanes::kLightLanes lights, lane by lane.
+    glsl::lanes::lvec3 operator()(const glsl::lanes::lvec3& l) const {
+        namespace lanes = glsl::lanes;
+        lanes::lvec3 r(0.0f);
+        if constexpr (kDiffuse == DIFFUSE_OREN_NAYAR)
+            r = r + lanes::orenNayarLight(diffuse_, p_.ns, l);
+        else if constexpr (kDiffuse == DIFFUSE_LAMBERT)
+            r = r + lanes::lambertReflectance(p_.ns, l, p_.td);
+        if constexpr (kSpecular == SPECULAR_COOK_TORRANCE)
+            r = r + lanes::cookTorranceLight(specular_, p_.ns, l, p_.wo);
+        else if constexpr (kSpecular == SPECULAR_BLINN_PHONG)
+            r = r + lanes::blinnPhongReflectance(p_.ns, l, p_.wo, p_.ts);
         return r;
     }
 
@@ -206,6 +223,9 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
     if (horizon)
         std::fill_n(in_view_from.begin(), horizon->azimuthCount(),
                     std::numeric_limits<double>::infinity());
+    // The lights that reach the point, then their reflectances kLightLanes at a time.
+    std::array<int, kMaxDirections> lit;
+    int lit_count = 0;
     for (int i = light_count - 1; i >= 0; --i) {
         const glm::vec3& l = lights[i];
         // Every reflectance carries max(n.l, 0): no light, no shadow ray.
@@ -217,8 +237,22 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
                                          in_view_from.data(), i, l, c, record))
                 continue;
         }
-        ++c.reflectance_evaluations;
-        acc[i] += weight * lighting(l);
+        lit[size_t(lit_count++)] = i;
+    }
+    c.reflectance_evaluations += uint64_t(lit_count);
+    constexpr int kLanes = glsl::lanes::kLightLanes;
+    for (int first = 0; first < lit_count; first += kLanes) {
+        const int count = std::min(kLanes, lit_count - first);
+        glsl::lanes::lvec3 l;
+        for (int k = 0; k < kLanes; ++k) {
+            // A short last group repeats its last light; those lanes are not used.
+            const glm::vec3& d = lights[lit[size_t(first + std::min(k, count - 1))]];
+            l.x.v[k] = d.x;
+            l.y.v[k] = d.y;
+            l.z.v[k] = d.z;
+        }
+        const glsl::lanes::lvec3 r = lighting(l);
+        for (int k = 0; k < count; ++k) acc[lit[size_t(first + k)]] += weight * r[k];
     }
 }
 
