@@ -44,8 +44,19 @@ BTF_INLINE D8 operator*(const D8& a, double s) {
 
 BTF_INLINE D8 loadWide(const float* p) {
     D8 d;
-#ifdef BTF_KERNEL_AVX512
-    d.p[0] = DW(_mm512_cvtps_pd(_mm256_loadu_ps(p)));  // the generic code takes five instructions
+    // One conversion instruction per vector: GCC's generic conversion of a memcpy'd float
+    // vector takes five for AVX-512, and for AVX2 two half-width conversions, an insert and
+    // a trip through the stack (the AVX2 path spent 2x its arithmetic's time converting).
+#if defined(BTF_KERNEL_AVX512)
+    d.p[0] = DW(_mm512_cvtps_pd(_mm256_loadu_ps(p)));
+#elif defined(BTF_KERNEL_AVX2)
+    for (int q = 0; q < kParts; ++q) d.p[q] = DW(_mm256_cvtps_pd(_mm_loadu_ps(p + q * kWidth)));
+#elif defined(BTF_BLOCK_PRODUCT_ISA)  // x86-64: SSE2
+    for (int q = 0; q < kParts; ++q) {
+        double two_floats;  // the 8 bytes of p[2q], p[2q + 1]
+        std::memcpy(&two_floats, p + q * kWidth, sizeof(two_floats));
+        d.p[q] = DW(_mm_cvtps_pd(_mm_castpd_ps(_mm_set_sd(two_floats))));
+    }
 #else
     for (int q = 0; q < kParts; ++q) {
         FW f;
