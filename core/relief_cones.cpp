@@ -146,8 +146,8 @@ bool considerCorrected(const Grid& g, const Spacing& sp, int i, int k, float hs,
     const float y = float(dk) * sp.dv;
     const float reach = min_ratio * (hp - hs);
     if (x * x + y * y >= reach * reach) return false;  // cheap first test of ratio < min_ratio
-    const float ratio = std::sqrt(x * x + y * y) / (hp - hs);  // hp - hs > 0: finite
-    if (!(ratio < min_ratio)) return false;
+    // The mask's bit before the ratio's square root and division: it rejects three in four
+    // of the samples that pass the test above (stones), and every test must pass either way.
     if (mask) {
         int xs = i + di, ys = k + dk;
         if (g.tiled) {
@@ -156,6 +156,8 @@ bool considerCorrected(const Grid& g, const Spacing& sp, int i, int k, float hs,
         }
         if (!(mask[size_t(ys) * g.w + xs] >> octantOf(di, dk) & 1u)) return false;
     }
+    const float ratio = std::sqrt(x * x + y * y) / (hp - hs);  // hp - hs > 0: finite
+    if (!(ratio < min_ratio)) return false;
     if (!fallsAway(g, i + di, k + dk, di, dk)) return false;
     min_ratio = ratio;
     return true;
