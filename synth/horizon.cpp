@@ -8,6 +8,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 namespace btf {
@@ -44,22 +45,57 @@ std::vector<float> windowExtreme(const std::vector<float>& in, int columns, int 
     const int last = (along_columns ? columns : rows) - 1;
     constexpr float kInf = std::numeric_limits<float>::infinity();
     std::vector<float> out(size_t(out_columns) * size_t(out_rows));
+    // Every output takes its window's values in ascending order from -inf (max) or +inf
+    // (min), as std::max / std::min one at a time; the loops run along rows so that they
+    // vectorize (the window of a row of the vertical pass is the same for the whole row).
+    const auto fold = [take_max](float e, float v) { return take_max ? std::max(e, v) : std::min(e, v); };
     tbb::parallel_for(0, out_rows, [&](int r) {
-        for (int c = 0; c < out_columns; ++c) {
-            const int cell = (along_columns ? c : r) - pad;
+        float* const row = &out[size_t(r) * size_t(out_columns)];
+        if (!along_columns) {
+            const int first = r - pad - box, end = r - pad + box + extra;
+            const bool inside = first >= 0 && end <= last;
+            std::fill_n(row, out_columns, take_max || !inside ? -kInf : kInf);
+            if (!take_max && !inside) return;
+            for (int t = std::max(first, 0); t <= std::min(end, last); ++t) {
+                const float* const src = &in[size_t(t) * size_t(columns)];
+                for (int c = 0; c < out_columns; ++c) row[c] = fold(row[c], src[c]);
+            }
+            return;
+        }
+        const float* const src = &in[size_t(r) * size_t(columns)];
+        // Outputs whose window lies inside the row: one pass per window offset.
+        const int inner_begin = std::min(out_columns, pad + box),
+                  inner_end = std::max(inner_begin, std::min(out_columns, last + pad - box - extra + 1));
+        std::fill(row + inner_begin, row + inner_end, take_max ? -kInf : kInf);
+        for (int d = -box; d <= box + extra; ++d) {
+            const float* const shifted = src + d - pad;
+            for (int c = inner_begin; c < inner_end; ++c) row[c] = fold(row[c], shifted[c]);
+        }
+        // The rest, whose windows reach past the row's ends.
+        const auto edge = [&](int c) {
+            const int cell = c - pad;
             const int first = cell - box, end = cell + box + extra;
             const bool inside = first >= 0 && end <= last;
-            float e = take_max ? -kInf : inside ? kInf : -kInf;
-            for (int t = std::max(first, 0); t <= std::min(end, last) && (take_max || inside);
-                 ++t) {
-                const float v = along_columns ? in[size_t(r) * size_t(columns) + size_t(t)]
-                                              : in[size_t(t) * size_t(columns) + size_t(c)];
-                e = take_max ? std::max(e, v) : std::min(e, v);
-            }
-            out[size_t(r) * size_t(out_columns) + size_t(c)] = e;
-        }
+            float e = take_max || !inside ? -kInf : kInf;
+            if (take_max || inside)
+                for (int t = std::max(first, 0); t <= std::min(end, last); ++t) e = fold(e, src[t]);
+            row[c] = e;
+        };
+        for (int c = 0; c < inner_begin; ++c) edge(c);
+        for (int c = inner_end; c < out_columns; ++c) edge(c);
     });
     return out;
+}
+
+// std::nextafter(x, +inf), inline: the next float above x (+inf and NaN stay as they are).
+float nextUp(float x) {
+    if (!(x < std::numeric_limits<float>::infinity())) return x;
+    if (x == 0.0f) return std::numeric_limits<float>::denorm_min();
+    uint32_t u;
+    std::memcpy(&u, &x, sizeof u);
+    u = x > 0.0f ? u + 1 : u - 1;
+    std::memcpy(&x, &u, sizeof u);
+    return x;
 }
 
 }  // namespace
@@ -240,8 +276,7 @@ std::vector<float> HorizonBounds::boxedRise(double dx, double dy, int box) const
             const double h01 = mesh_.vertexHeight(i, k + 1), h11 = mesh_.vertexHeight(i + 1, k + 1);
             const double r = std::max(((h10 - h00) * dx) / wx_ + ((h11 - h10) * dy) / wy_,
                                       ((h11 - h01) * dx) / wx_ + ((h01 - h00) * dy) / wy_);
-            rise[size_t(k) * size_t(cu_) + size_t(i)] = std::nextafter(
-                float(r + 1e-9 * std::abs(r)), std::numeric_limits<float>::infinity());
+            rise[size_t(k) * size_t(cu_) + size_t(i)] = nextUp(float(r + 1e-9 * std::abs(r)));
         }
     });
     return windowExtreme(windowExtreme(rise, cu_, cv_, box, box, true, true, 0), cu_ + 2 * box, cv_,
