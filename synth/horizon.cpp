@@ -48,7 +48,9 @@ std::vector<float> windowExtreme(const std::vector<float>& in, int columns, int 
     // Every output takes its window's values in ascending order from -inf (max) or +inf
     // (min), as std::max / std::min one at a time; the loops run along rows so that they
     // vectorize (the window of a row of the vertical pass is the same for the whole row).
-    const auto fold = [take_max](float e, float v) { return take_max ? std::max(e, v) : std::min(e, v); };
+    const auto fold = [take_max](float e, float v) {
+        return take_max ? std::max(e, v) : std::min(e, v);
+    };
     tbb::parallel_for(0, out_rows, [&](int r) {
         float* const row = &out[size_t(r) * size_t(out_columns)];
         if (!along_columns) {
@@ -65,7 +67,8 @@ std::vector<float> windowExtreme(const std::vector<float>& in, int columns, int 
         const float* const src = &in[size_t(r) * size_t(columns)];
         // Outputs whose window lies inside the row: one pass per window offset.
         const int inner_begin = std::min(out_columns, pad + box),
-                  inner_end = std::max(inner_begin, std::min(out_columns, last + pad - box - extra + 1));
+                  inner_end =
+                      std::max(inner_begin, std::min(out_columns, last + pad - box - extra + 1));
         std::fill(row + inner_begin, row + inner_end, take_max ? -kInf : kInf);
         for (int d = -box; d <= box + extra; ++d) {
             const float* const shifted = src + d - pad;
@@ -372,7 +375,8 @@ size_t HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
     const float* const rises = rise.data();
     const double* const z_low = cells.z_low.data();
     const double* const z_high = cells.z_high.data();
-    std::vector<float> near_rise(size_t(near), kNone);  // a ring of the last `near` rises
+    // Rings of the last `near` samples' rises and boxes' tops (slot a % near for sample a).
+    std::vector<float> near_rise(size_t(near), kNone), near_box(size_t(near), kNone);
     // The least height from which a ray climbing ahead_climb a step, from a point of this
     // sample's cell, clears the boxes of the samples from here on (so does any steeper ray):
     // at distances (j - a -+ 1/2) step it is inside sample j's box and has climbed at least
@@ -386,20 +390,28 @@ size_t HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
         if (ahead && block != kNoBlock) atomicMax(&ahead[block], block_bound);
     };
     const auto [first, last] = samples(line);
-    for (int a = last; a >= first; --a) {
+    for (int a = last, slot = last >= 0 ? last % near : 0; a >= first;
+         --a, slot = slot == 0 ? near - 1 : slot - 1) {
         const int b = rowOf(line, a);
         const bool padded = b >= -pad && b < nb + pad;
-        near_rise[size_t(a % near)] = padded ? rises[cellIndex(a, b, pad)] : kNone;
-        const double box = padded ? double(box_max[cellIndex(a, b, pad)]) : kUnset;
+        const size_t padded_cell = padded ? cellIndex(a, b, pad) : 0;
+        // The top of the box `near` samples on: the ring's, where that sample was swept.
+        const int aj = a + near;
+        float top = near_box[size_t(slot)];
+        if (aj > last) {
+            const int bj = rowOf(line, aj);
+            top = aj < na + pad && bj >= -pad && bj < nb + pad ? box_max[cellIndex(aj, bj, pad)]
+                                                               : kNone;
+        }
+        near_rise[size_t(slot)] = padded ? rises[padded_cell] : kNone;
+        near_box[size_t(slot)] = padded ? box_max[padded_cell] : kNone;
+        const double box = padded ? double(box_max[padded_cell]) : kUnset;
         ahead_of = std::max(box + 0.5 * ahead_climb, ahead_of - ahead_climb);
-        const int aj = a + near, bj = rowOf(line, aj);
-        const float top =
-            aj < na + pad && bj >= -pad && bj < nb + pad ? box_max[cellIndex(aj, bj, pad)] : kNone;
         if (top != kNone)
             for (int k = 0; k < count; ++k)
                 visible[k] = std::max(visible[k], top + margin - climbs[k] * (aj - 0.5));
         if (a >= na || b < 0 || b >= nb) continue;
-        const float bottom = box_min[cellIndex(a, b, pad)];
+        const float bottom = box_min[padded_cell];
         if (bottom != kNone)
             for (int k = 0; k < count; ++k)
                 occluded[k] = std::max(occluded[k], bottom - margin - climbs[k] * (a + 0.5));
