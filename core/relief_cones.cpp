@@ -375,6 +375,22 @@ private:
         return {l, bx, by, dx * dx + dy * dy, top};
     }
 
+    // mayLimit(node(...)) with the node's highest sample of any octant: a cheaper test that
+    // node() and mayLimit would also fail (a node's octants' top is at most that).
+    bool mayHold(const State& st, int l, int bx, int by, int sx, int sy) const {
+        const std::array<float, 8>& m = tree_.node(l, bx, by);
+        float top = m[0];
+        for (int o = 1; o < 8; ++o) top = std::max(top, m[o]);
+        if (!(top > st.hs)) return false;
+        const int x0 = (bx << l) + sx - st.i, x1 = std::min(((bx + 1) << l), g_.w) - 1 + sx - st.i;
+        const int y0 = (by << l) + sy - st.k, y1 = std::min(((by + 1) << l), g_.h) - 1 + sy - st.k;
+        const int gx = x0 > 0 ? x0 : (x1 < 0 ? -x1 : 0);
+        const int gy = y0 > 0 ? y0 : (y1 < 0 ? -y1 : 0);
+        const float dx = float(gx) * sp_.du, dy = float(gy) * sp_.dv;
+        const float reach = st.min_ratio * (top - st.hs);
+        return dx * dx + dy * dy < reach * reach;
+    }
+
     // Whether the node may hold a sample that lowers min_ratio: dist / (top - hs) < min_ratio
     // at its nearest point.
     static bool mayLimit(const State& st, const Node& n) {
@@ -407,6 +423,7 @@ private:
             for (int cx = 0; cx < 2; ++cx) {
                 const int bx = 2 * nd.bx + cx, by = 2 * nd.by + cy;
                 if (bx >= tree_.width(nd.l - 1) || by >= tree_.height(nd.l - 1)) continue;
+                if (!mayHold(st, nd.l - 1, bx, by, sx, sy)) continue;
                 const Node child = node(st, nd.l - 1, bx, by, sx, sy);
                 if (!mayLimit(st, child)) continue;
                 key[n] = child.d2 / ((child.top - st.hs) * (child.top - st.hs));  // top > hs
