@@ -530,27 +530,38 @@ HorizonBounds::CellRay HorizonBounds::cellRay(const glm::dvec3& o, const Light& 
     return r;
 }
 
-int HorizonBounds::cellTest(const CellRay& r, int cx, int cy, double s0, double s1) const {
+__attribute__((always_inline)) inline int HorizonBounds::cellTest(const CellRay& r, int cx, int cy,
+                                                                  double s0, double s1) const {
     const int i = tiled_ ? ((cx % cu_) + cu_) % cu_ : cx,
               k = tiled_ ? ((cy % cv_) + cv_) % cv_ : cy;
     const double h00 = mesh_.vertexHeight(i, k), h10 = mesh_.vertexHeight(i + 1, k);
     const double h01 = mesh_.vertexHeight(i, k + 1), h11 = mesh_.vertexHeight(i + 1, k + 1);
     // The cell's local (fu, fv) along the line; the diagonal fu = fv splits its triangles.
     const double fu0 = r.fu - cx, fv0 = r.fv - cy;
-    double points[3] = {s0, s1, s1};
-    if (r.diagonal != 0.0) {
-        const double d = (fv0 - fu0) * r.diagonal;
-        if (d > s0 && d < s1) points[2] = d;
-    }
-    int result = 1;
-    for (const double s : points) {
+    // The gap between the ray and the surface at s: -1 below by the margin, +1 above by
+    // it, 0 within it.
+    const auto side = [&](double s) {
         const double fu = std::clamp(fu0 + s * r.du, 0.0, 1.0),
                      fv = std::clamp(fv0 + s * r.dv, 0.0, 1.0);
         const double h = fu >= fv ? h00 + fu * (h10 - h00) + fv * (h11 - h10)
                                   : h00 + fv * (h01 - h00) + fu * (h11 - h01);
         const double gap = r.z + s * r.slope - h;
-        if (gap < -margin_) return -1;
-        if (!(gap > margin_)) result = 0;
+        return gap < -margin_ ? -1 : gap > margin_ ? 1 : 0;
+    };
+    // Both are linear on each triangle: the ends of the stretch and, where the line crosses
+    // the diagonal within it, the crossing decide.
+    const int first = side(s0);
+    if (first < 0) return -1;
+    const int second = side(s1);
+    if (second < 0) return -1;
+    int result = std::min(first, second);
+    if (r.diagonal != 0.0) {
+        const double d = (fv0 - fu0) * r.diagonal;
+        if (d > s0 && d < s1) {
+            const int crossing = side(d);
+            if (crossing < 0) return -1;
+            result = std::min(result, crossing);
+        }
     }
     return result;
 }
