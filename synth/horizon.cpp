@@ -693,7 +693,7 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
             cell_max += row_step;
         }
         // Past the field's border nothing lies in the way (the table is for untiled fields).
-        if (cx < 0 || cy < 0 || cx >= cu_ || cy >= cv_) return Shadow::InView;
+        if (unsigned(cx) >= unsigned(cu_) || unsigned(cy) >= unsigned(cv_)) return Shadow::InView;
     }
     if (s >= above_all) return Shadow::InView;
     if (clear) *clear = s;
