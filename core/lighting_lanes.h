@@ -5,7 +5,8 @@
 // bit (tests/core/lighting_lanes_test.cpp): each lane operation is the IEEE operation the
 // scalar code performs (+ - * / and sqrt are exactly rounded; min, max and clamp as GLM
 // defines them), exp and pow call the scalar functions lane by lane, and no operation is
-// fused (this header's users compile without fused multiply-adds, as the scalar code).
+// fused (the project builds for baseline x86-64, which has no fused multiply-add; a build
+// for a CPU with one would have to keep the compiler from contracting either side).
 //
 // The lanes are GCC/Clang vector extensions of 4 floats: SSE2 on x86-64, which every such
 // CPU has, so the code needs no dispatch by instruction set.

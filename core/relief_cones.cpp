@@ -12,6 +12,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdlib>
@@ -361,34 +362,22 @@ private:
         float d2, top;
     };
 
+    // The top is first the node's highest sample of any octant: a node that cannot limit
+    // with it cannot with its octants' (at most that), and their work is skipped.
     Node node(const State& st, int l, int bx, int by, int sx, int sy) const {
         const int x0 = (bx << l) + sx - st.i, x1 = std::min(((bx + 1) << l), g_.w) - 1 + sx - st.i;
         const int y0 = (by << l) + sy - st.k, y1 = std::min(((by + 1) << l), g_.h) - 1 + sy - st.k;
+        const int gx = x0 > 0 ? x0 : (x1 < 0 ? -x1 : 0);
+        const int gy = y0 > 0 ? y0 : (y1 < 0 ? -y1 : 0);
+        const float dx = float(gx) * sp_.du, dy = float(gy) * sp_.dv;
+        const std::array<float, 8>& m = tree_.node(l, bx, by);
+        Node n{l, bx, by, dx * dx + dy * dy, *std::max_element(m.begin(), m.end())};
+        if (!mayLimit(st, n)) return n;
         const unsigned bits = octantsOfBox(x0, x1, y0, y1);
-        const std::array<float, 8>& m = tree_.node(l, bx, by);
-        float top = -1.0f;
+        n.top = -1.0f;
         for (int o = 0; o < 8; ++o)
-            if (bits >> o & 1u) top = std::max(top, m[o]);
-        const int gx = x0 > 0 ? x0 : (x1 < 0 ? -x1 : 0);
-        const int gy = y0 > 0 ? y0 : (y1 < 0 ? -y1 : 0);
-        const float dx = float(gx) * sp_.du, dy = float(gy) * sp_.dv;
-        return {l, bx, by, dx * dx + dy * dy, top};
-    }
-
-    // mayLimit(node(...)) with the node's highest sample of any octant: a cheaper test that
-    // node() and mayLimit would also fail (a node's octants' top is at most that).
-    bool mayHold(const State& st, int l, int bx, int by, int sx, int sy) const {
-        const std::array<float, 8>& m = tree_.node(l, bx, by);
-        float top = m[0];
-        for (int o = 1; o < 8; ++o) top = std::max(top, m[o]);
-        if (!(top > st.hs)) return false;
-        const int x0 = (bx << l) + sx - st.i, x1 = std::min(((bx + 1) << l), g_.w) - 1 + sx - st.i;
-        const int y0 = (by << l) + sy - st.k, y1 = std::min(((by + 1) << l), g_.h) - 1 + sy - st.k;
-        const int gx = x0 > 0 ? x0 : (x1 < 0 ? -x1 : 0);
-        const int gy = y0 > 0 ? y0 : (y1 < 0 ? -y1 : 0);
-        const float dx = float(gx) * sp_.du, dy = float(gy) * sp_.dv;
-        const float reach = st.min_ratio * (top - st.hs);
-        return dx * dx + dy * dy < reach * reach;
+            if (bits >> o & 1u) n.top = std::max(n.top, m[o]);
+        return n;
     }
 
     // Whether the node may hold a sample that lowers min_ratio: dist / (top - hs) < min_ratio
@@ -423,7 +412,6 @@ private:
             for (int cx = 0; cx < 2; ++cx) {
                 const int bx = 2 * nd.bx + cx, by = 2 * nd.by + cy;
                 if (bx >= tree_.width(nd.l - 1) || by >= tree_.height(nd.l - 1)) continue;
-                if (!mayHold(st, nd.l - 1, bx, by, sx, sy)) continue;
                 const Node child = node(st, nd.l - 1, bx, by, sx, sy);
                 if (!mayLimit(st, child)) continue;
                 key[n] = child.d2 / ((child.top - st.hs) * (child.top - st.hs));  // top > hs

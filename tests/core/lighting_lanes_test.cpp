@@ -3,6 +3,8 @@
 // the synthesizer shades its lights in lanes, and its images must not change.
 #include "core/lighting_lanes.h"
 
+#include "random_directions.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,14 +29,7 @@ uint32_t bits(float x) {
     return u;
 }
 
-vec3 randomUnit(std::mt19937& rng) {
-    std::normal_distribution<float> gauss;
-    for (;;) {
-        const vec3 w(gauss(rng), gauss(rng), gauss(rng));
-        const float len = glm::length(w);
-        if (len > 1e-3f) return w / len;
-    }
-}
+using test::randomUnit;
 
 // Directions that meet the models' special cases: along n, in n's tangent plane (grazing,
 // either side), a hair above and below it, v itself, -v (no half vector), and n mirrored.
@@ -121,7 +116,8 @@ void expectLanesMatch(const char* name, OneLight one, Lanes in_lanes) {
         }
     }
     EXPECT_EQ(mismatches, 0) << name << ": of " << compared;
-    EXPECT_GT(compared, 50000);
+    // 400 cases x 42 lights x 4 lanes x 3 channels: the loops ran over what they should.
+    EXPECT_EQ(compared, 201600);
 }
 
 TEST(LightingLanes, LambertMatchesOneLightBitForBit) {

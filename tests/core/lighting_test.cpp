@@ -4,6 +4,8 @@
 #include "core/lighting.h"
 #include "core/math.h"
 
+#include "random_directions.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -39,14 +41,7 @@ vec3 directionAround(const vec3& n, float theta, float phi) {
     return glm::normalize(t * (s * std::cos(phi)) + b * (s * std::sin(phi)) + n * std::cos(theta));
 }
 
-vec3 randomUnit(std::mt19937& rng) {
-    std::normal_distribution<float> gauss;
-    for (;;) {
-        const vec3 w(gauss(rng), gauss(rng), gauss(rng));
-        const float len = glm::length(w);
-        if (len > 1e-3f) return w / len;
-    }
-}
+using test::randomUnit;
 
 // A direction in the hemisphere around n with n.w >= min_cos.
 vec3 randomHemisphere(std::mt19937& rng, const vec3& n, float min_cos) {

@@ -9,6 +9,8 @@
 #include "runtime/gl_program.h"
 #include "test_util.h"
 
+#include "random_directions.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -72,14 +74,7 @@ const char* const kOutputNames[kOutputsPerInput] = {
     "shade 0/1", "shade 0/2",  "shade 1/0",   "shade 1/1",     "shade 1/2",
     "shade 2/0", "shade 2/1",  "shade 2/2"};
 
-vec3 randomUnit(std::mt19937& rng) {
-    std::normal_distribution<float> gauss;
-    for (;;) {
-        const vec3 w(gauss(rng), gauss(rng), gauss(rng));
-        const float len = glm::length(w);
-        if (len > 1e-3f) return w / len;
-    }
-}
+using test::randomUnit;
 
 // Unit direction at polar angle theta from n, azimuth phi (Duff et al. 2017 basis).
 vec3 directionAround(const vec3& n, float theta, float phi) {
