@@ -27,11 +27,16 @@
 #include <OpenEXR/ImfOutputPart.h>
 #include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <exception>
+#include <mutex>
+#include <thread>
 
 namespace btf {
 
@@ -239,6 +244,21 @@ Imf::FrameBuffer frameBuffer(const StoredPart& part, std::vector<Imath::half>& h
     return buffer;
 }
 
+// Threads for the parts' ZIP blocks: the caller's share of the machine (its task arena,
+// capped by --threads), 0 (the calling thread alone) for one. A block's bytes and their order
+// do not depend on it. OpenEXR's pool, shared by every writer in the process (batch jobs
+// write side by side), is sized once to the machine.
+int compressionThreads() {
+    static std::once_flag pool;
+    std::call_once(pool, [] {
+        Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+    });
+    const int threads = std::min(
+        tbb::this_task_arena::max_concurrency(),
+        int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+    return threads > 1 ? threads : 0;
+}
+
 }  // namespace
 
 void writePackage(const std::filesystem::path& path, const Package& package) {
@@ -250,7 +270,8 @@ void writePackage(const std::filesystem::path& path, const Package& package) {
 
     AtomicFile file(path);
     try {
-        Imf::MultiPartOutputFile out(file.tempPath().c_str(), headers.data(), int(headers.size()));
+        Imf::MultiPartOutputFile out(file.tempPath().c_str(), headers.data(), int(headers.size()),
+                                     false, compressionThreads());
         std::vector<Imath::half> halves;
         for (size_t i = 0; i < parts.size(); ++i) {
             Imf::OutputPart part(out, int(i));

@@ -15,6 +15,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <cstring>
@@ -348,8 +349,10 @@ TEST(Package, WriterRefusesAnInvalidPackageAndLeavesNoFile) {
 TEST(Package, TheFileKeepsItsLayoutAndTheSamePackageGivesTheSameBytes) {
     const fs::path dir = test::tempDir("package-layout");
     const Package& p = fixture().package;
-    writePackage(dir / "a.btf.exr", p);
-    writePackage(dir / "b.btf.exr", p);
+    // Its ZIP blocks compressed by the calling thread alone, then by OpenEXR's pool.
+    tbb::task_arena one(1), two(2);
+    one.execute([&] { writePackage(dir / "a.btf.exr", p); });
+    two.execute([&] { writePackage(dir / "b.btf.exr", p); });
     EXPECT_EQ(test::readFile(dir / "a.btf.exr"), test::readFile(dir / "b.btf.exr"));
 
     auto in = OIIO::ImageInput::open((dir / "a.btf.exr").string());
