@@ -14,11 +14,14 @@
 //     R = 32, 64 and 128, with the anonymous and file-backed parts of the peak beside it.
 //
 //   bench-synth_target [SCENE.json] [--spps 1,4,16] [--resolutions 32,64,128]
-//                      [--record-views N] [--quick]
+//                      [--record-views N] [--pairs N] [--quick]
 //
 // --record-views N records the naive rays of every N-th view only (the bare loop's rays per
 // second then times the whole set's count): 16 spp records about 7 GB otherwise. Default: all
-// views at spp <= 4, every 4th above. --quick: spp 1 and 4, R 32 and 64.
+// views at spp <= 4, every 4th above. --quick: spp 1 and 4, R 32 and 64. --pairs N (default
+// 3): at the scene's spp the bare loop and btf-synth run in turn N times, bare synth bare
+// synth ..., and the row is the pair whose ratio is the median: a machine whose speed drifts
+// (the same run took 7.3 to 9.1 s here within minutes) moves a pair's two halves together.
 #include "bench/bare_loop.h"
 #include "bench/bench_util.h"
 #include "core/log.h"
@@ -43,6 +46,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -55,6 +60,7 @@ struct Options {
     std::vector<int> spps{1, 4, 16};
     std::vector<int> resolutions{32, 64, 128};
     int record_views = 0;  // 0: by spp
+    int pairs = 3;         // bare loop / btf-synth pairs at the scene's spp
 };
 
 // CPU seconds (user + system, all threads) of this process so far: on a shared machine it
@@ -148,15 +154,20 @@ struct SppRow {
     double bare = 0, trace = 0, stage2 = 0;              // wall seconds
     double bare_cpu = 0, trace_cpu = 0, stage2_cpu = 0;  // CPU seconds
     ChildRun synth;
+    // Every bare loop / btf-synth pair's ratios, wall and CPU, in the order they ran.
+    std::vector<double> pair_wall, pair_cpu;
 };
 
-SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
+SppRow measureSpp(const Options& o, int spp, int pairs, const fs::path& tmp) {
     SppRow row;
     row.spp = spp;
     const Scene scene = loadScene(o.scene, {"btf.spp=" + std::to_string(spp)});
     RawBtf raw;
+    const Tracer tracer(scene);
+    RayRecorder recorder;
+    std::vector<const std::vector<RecordedRay>*> logs;
+    uint64_t recorded_rays = 0;
     {
-        const Tracer tracer(scene);
         // The tracer alone as btf-synth runs it (shadow tests the horizon table decides need
         // no ray), then the naive rays recorded and replayed bare. Every decided test is one
         // naive shadow ray (tests/synth/horizon_test.cpp checks the count).
@@ -171,25 +182,25 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
         const int step = o.record_views > 0 ? o.record_views : spp <= 4 ? 1 : 4;
         TraceOptions record{false, {}, nullptr, false};
         for (int v = 0; v < kDirectionCount; v += step) record.views.push_back(v);
-        RayRecorder recorder;
         record.record = &recorder;
         TraceStats recorded;
         { const RawBtf unused = tracer.traceBtf(record, &recorded); }
         uint64_t calls = 0;
         for (const auto& log : recorder) calls += log.size();
-        std::vector<const std::vector<RecordedRay>*> logs;
         for (const auto& log : recorder) logs.push_back(&log);
-        cpu = cpuSeconds();
-        const double bare = bench::bareLoop(tracer.mesh(), logs);
-        const double bare_cpu = cpuSeconds() - cpu;
-        const uint64_t recorded_rays =
-            recorded.primary_rays + recorded.shadow_rays + recorded.bounce_rays;
+        recorded_rays = recorded.primary_rays + recorded.shadow_rays + recorded.bounce_rays;
         // The tracer's Embree calls: calls per logical ray (tiled rays split per tile) from
         // the recorded views.
         row.calls = uint64_t(double(calls) * double(traced) / double(recorded_rays));
-        row.bare = bare * double(row.rays) / double(recorded_rays);
-        row.bare_cpu = bare_cpu * double(row.rays) / double(recorded_rays);
     }
+    // The bare loop over the recorded rays, scaled to the whole set's count.
+    const auto bare = [&] {
+        const double cpu = cpuSeconds();
+        const double wall = bench::bareLoop(tracer.mesh(), logs);
+        const double scale = double(row.rays) / double(recorded_rays);
+        return std::pair{wall * scale, (cpuSeconds() - cpu) * scale};
+    };
+    std::tie(row.bare, row.bare_cpu) = bare();
     malloc_trim(0);
     {
         Timer timer;
@@ -200,9 +211,28 @@ SppRow measureSpp(const Options& o, int spp, const fs::path& tmp) {
     }
     raw = RawBtf();
     malloc_trim(0);
-    row.synth = runSynth({o.scene, "-o", (tmp / "synth.btf.exr").string(), "-q", "--set",
-                          "btf.spp=" + std::to_string(spp)});
-    return row;
+    const auto synth = [&] {
+        return runSynth({o.scene, "-o", (tmp / "synth.btf.exr").string(), "-q", "--set",
+                         "btf.spp=" + std::to_string(spp)});
+    };
+    row.synth = synth();
+    std::vector<std::pair<SppRow, double>> runs;  // each pair's figures and wall ratio
+    for (int p = 0; p < pairs; ++p) {
+        if (p > 0) {
+            std::tie(row.bare, row.bare_cpu) = bare();
+            row.synth = synth();
+        }
+        row.pair_wall.push_back(row.synth.seconds / row.bare);
+        row.pair_cpu.push_back(row.synth.cpu / row.bare_cpu);
+        runs.emplace_back(row, row.pair_wall.back());
+    }
+    // The pair of the median wall ratio (the upper one of an even count).
+    std::sort(runs.begin(), runs.end(),
+              [](const auto& a, const auto& b) { return a.second < b.second; });
+    SppRow median = runs[runs.size() / 2].first;
+    median.pair_wall = row.pair_wall;
+    median.pair_cpu = row.pair_cpu;
+    return median;
 }
 
 void printSpp(const std::vector<SppRow>& rows, int scene_spp) {
@@ -236,6 +266,18 @@ void printSpp(const std::vector<SppRow>& rows, int scene_spp) {
                     double(r.calls) / double(std::max<uint64_t>(r.hits, 1)),
                     pair(r.stage2, r.stage2_cpu).c_str(), s2.c_str(),
                     r.spp == scene_spp ? "  <- the scene's" : "");
+    }
+    for (const SppRow& r : rows) {
+        if (r.pair_wall.size() < 2) continue;
+        std::printf("spp %d, %zu pairs in turn (bare loop, btf-synth), synth/bare of each:", r.spp,
+                    r.pair_wall.size());
+        for (size_t p = 0; p < r.pair_wall.size(); ++p)
+            std::printf(" %.3f (%.3f)", r.pair_wall[p], r.pair_cpu[p]);
+        std::vector<double> wall = r.pair_wall, cpu = r.pair_cpu;
+        std::sort(wall.begin(), wall.end());
+        std::sort(cpu.begin(), cpu.end());
+        std::printf("; median %.3f (%.3f): the row above\n", wall[wall.size() / 2],
+                    cpu[cpu.size() / 2]);
     }
     std::printf(
         "calls/hit: the tracer's Embree calls per covered sample. Targets at the scene's spp: "
@@ -296,6 +338,8 @@ Options parse(int argc, char** argv) {
             o.resolutions = list("--resolutions");
         else if (a == "--record-views" && i + 1 < argc)
             o.record_views = bench::parseCount(argv[++i], "--record-views", 1, kDirectionCount);
+        else if (a == "--pairs" && i + 1 < argc)
+            o.pairs = bench::parseCount(argv[++i], "--pairs", 1, 25);
         else if (a == "--quick") {
             o.spps = {1, 4};
             o.resolutions = {32, 64};
@@ -318,7 +362,7 @@ int run(int argc, char** argv) {
                 tbb::this_task_arena::max_concurrency());
     std::vector<SppRow> rows;
     for (int spp : o.spps) {
-        rows.push_back(measureSpp(o, spp, tmp));
+        rows.push_back(measureSpp(o, spp, spp == scene_spp ? o.pairs : 1, tmp));
         std::fflush(stdout);
     }
     printSpp(rows, scene_spp);
