@@ -573,6 +573,38 @@ const uint8_t* HorizonBounds::record(const glm::vec3& origin) const {
     return &table_[(size_t(k) * size_t(cu_) + size_t(i)) * bytes_per_cell_];
 }
 
+namespace {
+
+// Per record byte (4 lights), the nibbles of its InView and of its Occluded lights.
+struct RecordNibbles {
+    uint8_t in_view[256], occluded[256];
+    RecordNibbles() {
+        for (unsigned b = 0; b < 256; ++b) {
+            in_view[b] = occluded[b] = 0;
+            for (unsigned k = 0; k < 4; ++k) {
+                const unsigned d = (b >> (2 * k)) & 3u;
+                in_view[b] = uint8_t(in_view[b] | (d == kInView) << k);
+                occluded[b] = uint8_t(occluded[b] | (d == kOccluded) << k);
+            }
+        }
+    }
+};
+const RecordNibbles kRecordNibbles;
+
+}  // namespace
+
+void HorizonBounds::tableDecisions(const uint8_t* record, uint64_t* in_view, uint64_t* occluded,
+                                   int words) const {
+    std::fill_n(in_view, words, uint64_t(0));
+    std::fill_n(occluded, words, uint64_t(0));
+    assert(int(bytes_per_cell_) <= 16 * words);
+    for (size_t t = 0; t < bytes_per_cell_; ++t) {
+        const unsigned shift = unsigned(4 * (t % 16));
+        in_view[t / 16] |= uint64_t(kRecordNibbles.in_view[record[t]]) << shift;
+        occluded[t / 16] |= uint64_t(kRecordNibbles.occluded[record[t]]) << shift;
+    }
+}
+
 HorizonBounds::Shadow HorizonBounds::test(const glm::vec3& origin, int light,
                                           bool near_walk) const {
     return test(record(origin), origin, light, near_walk);

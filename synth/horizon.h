@@ -82,6 +82,11 @@ public:
     // test() for many lights from one origin: the table's record for the origin's cell, found
     // once (null without a table), then each light's decision from it.
     const uint8_t* record(const glm::vec3& origin) const;
+    // The table's decisions in a record, as bit sets of `words` 64-bit words: bit i % 64 of
+    // word i / 64 of in_view (occluded) set where it finds light i InView (Occluded) from
+    // any point of the cell; test() decides the lights in neither.
+    void tableDecisions(const uint8_t* record, uint64_t* in_view, uint64_t* occluded,
+                        int words) const;
     // With `tnear`, a test the table leaves undecided walks a stretch first, and where it
     // stays undecided *tnear is the ray parameter (unit direction toward the light) up to
     // which the ray is clear by the margin: a ray over [*tnear, inf) decides it as a whole

@@ -80,6 +80,50 @@ struct ShadePoint {
     bool can_bounce;  // a bounce ray from here can meet something
 };
 
+// A set of lights: bit i % 64 of word i / 64 for light i.
+struct LightBits {
+    static constexpr int kWords = (kMaxDirections + 63) / 64;
+    std::array<uint64_t, kWords> w{};
+
+    void set(int i) { w[size_t(i >> 6)] |= uint64_t(1) << (i & 63); }
+    bool intersects(const LightBits& o) const {
+        uint64_t any = 0;
+        for (int k = 0; k < kWords; ++k) any |= w[size_t(k)] & o.w[size_t(k)];
+        return any != 0;
+    }
+    int count() const {
+        int n = 0;
+        for (uint64_t x : w) n += __builtin_popcountll(x);
+        return n;
+    }
+    // f(i) for every light of the set, the highest index first.
+    template <typename F>
+    void forEachDescending(F&& f) const {
+        for (int k = kWords - 1; k >= 0; --k)
+            for (uint64_t x = w[size_t(k)]; x != 0;) {
+                const int bit = 63 - __builtin_clzll(x);
+                x &= ~(uint64_t(1) << bit);
+                f(64 * k + bit);
+            }
+    }
+};
+
+// The set's light directions as arrays of components, padded with zero vectors (which face
+// nothing) to whole groups of 4 for the facing tests.
+struct LightArrays {
+    static constexpr int kCapacity = (kMaxDirections + 3) / 4 * 4;
+    int count = 0;
+    alignas(16) float x[kCapacity] = {}, y[kCapacity] = {}, z[kCapacity] = {};
+
+    LightArrays(const glm::vec3* lights, int n) : count(n) {
+        for (int i = 0; i < n; ++i) {
+            x[i] = lights[i].x;
+            y[i] = lights[i].y;
+            z[i] = lights[i].z;
+        }
+    }
+};
+
 // The view's rays: orthographic along -wo through the rectified image (thesis eq. 3.9).
 struct ViewSetup {
     RectifyingProjection projection;
@@ -90,6 +134,8 @@ struct ViewSetup {
     // a ray for every test.
     const HorizonBounds* horizon = nullptr;
     bool near_walk = true;  // HorizonBounds::test's
+    // The lights shadeLights is given, as arrays; nullptr: it reads the vectors one by one.
+    const LightArrays* light_arrays = nullptr;
 };
 
 }  // namespace
@@ -106,6 +152,9 @@ struct Tracer::Impl {
     std::optional<ReliefMap> relief;  // none on a flat field: every normal is +z there
     // For the lights of the set, where shadow rays can meet something.
     std::optional<HorizonBounds> horizon;
+    // Per light of the set, the lights below it in its shared azimuth (same direction, lower
+    // or equal slope, higher index: HorizonBounds::sharedAzimuth), with the horizon.
+    std::vector<LightBits> shared_below;
     Slot ambient, diffuse, specular;
     float ray_offset;                 // lift of secondary ray origins off the hit's plane
     float origin_height;              // primary rays start just above the highest point
@@ -178,14 +227,14 @@ glm::vec3 reflectance(const ShadePoint& p, const glm::vec3& l) {
     return PointLighting<kDiffuse, kSpecular>(p)(l);
 }
 
-// The shadow test of light i (direction l) from p: the horizon table and walk decide what a
-// ray would report (synth/horizon.h), a decision in view passes on to the higher lights of
-// its azimuth (in_view_from: per shared azimuth, the least such slope), else a ray decides.
+// The shadow test of light i (direction l) from p, which the horizon's table left undecided
+// (or from a point without one): the walk decides what a ray would report (synth/horizon.h),
+// a decision in view by it or the table passes on to the higher lights of its azimuth
+// (by_margin: the lights so decided so far, the lower ones first), else a ray decides.
 bool inView(const Tracer::Impl& im, const ShadePoint& p, const HorizonBounds* horizon,
-            bool near_walk, const uint8_t* horizon_record, double* in_view_from, int i,
+            bool near_walk, const uint8_t* horizon_record, LightBits& by_margin, int i,
             const glm::vec3& l, Counters& c, std::vector<RecordedRay>* record) {
-    const int a = horizon ? horizon->sharedAzimuth(i) : -1;
-    if (a >= 0 && horizon->slope(i) >= in_view_from[a]) {
+    if (horizon && by_margin.intersects(im.shared_below[size_t(i)])) {
         ++c.horizon_decisions;
         return true;
     }
@@ -195,12 +244,48 @@ bool inView(const Tracer::Impl& im, const ShadePoint& p, const HorizonBounds* ho
                 : HorizonBounds::Shadow::Undecided;
     if (shadow != HorizonBounds::Shadow::Undecided) {
         ++c.horizon_decisions;
-        if (shadow == HorizonBounds::Shadow::InView && a >= 0)
-            in_view_from[a] = std::min(in_view_from[a], horizon->slope(i));
+        if (shadow == HorizonBounds::Shadow::InView) by_margin.set(i);
         return shadow == HorizonBounds::Shadow::InView;
     }
     ++c.shadow_rays;
     return !im.mesh.occluded(p.origin, l, tnear, kInfinity, record);
+}
+
+// The lights toward which every reflectance has a factor above 0: n_s . l > 0 (every model
+// carries max(n.l, 0)) and, where the solid can block, n_g . l > 0 (a light behind the
+// triangle's own plane). glm::dot's sums, lane by lane.
+LightBits facingLights(const ShadePoint& p, const glm::vec3* lights, int count,
+                       const LightArrays* arrays) {
+    LightBits facing;
+    if (!arrays) {
+        for (int i = 0; i < count; ++i)
+            if (!(glm::dot(p.ns, lights[i]) <= 0.0f) &&
+                !(p.occludable && glm::dot(p.ng, lights[i]) <= 0.0f))
+                facing.set(i);
+        return facing;
+    }
+    typedef float V4 __attribute__((vector_size(16)));
+    typedef int32_t M4 __attribute__((vector_size(16)));
+    const auto load = [](const float* a) {
+        V4 v;
+        std::memcpy(&v, a, sizeof v);
+        return v;
+    };
+    const auto splat = [](float s) { return V4{s, s, s, s}; };
+    const V4 sx = splat(p.ns.x), sy = splat(p.ns.y), sz = splat(p.ns.z);
+    const V4 gx = splat(p.ng.x), gy = splat(p.ng.y), gz = splat(p.ng.z);
+    const M4 occludable = M4{} - int32_t(p.occludable);
+    for (int i = 0; i < count; i += 4) {
+        const V4 x = load(arrays->x + i), y = load(arrays->y + i), z = load(arrays->z + i);
+        const M4 away = ((sx * x + sy * y) + sz * z <= V4{}) |
+                        (occludable & ((gx * x + gy * y) + gz * z <= V4{}));
+        unsigned bits = 0;
+        for (int k = 0; k < 4; ++k) bits |= unsigned(away[k] == 0) << k;
+        facing.w[size_t(i >> 6)] |= uint64_t(bits) << (i & 63);
+    }
+    // The padding's lanes face nothing; a count short of the group's end clears the rest.
+    if (count % 64 != 0) facing.w[size_t(count >> 6)] &= (uint64_t(1) << (count & 63)) - 1;
+    return facing;
 }
 
 // Adds weight * E0-scaled direct light from every light to acc (next-event estimation at
@@ -216,29 +301,38 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
     const HorizonBounds* const horizon = trace_shadows ? view.horizon : nullptr;
     const uint8_t* horizon_record = horizon ? horizon->record(p.origin) : nullptr;
     const PointLighting<kDiffuse, kSpecular> lighting(p);
-    // Per shared azimuth, the least slope of a light the horizon found in view: the lights
-    // above it are in view too (HorizonBounds::sharedAzimuth). The loop runs from the last
-    // light down, the set's lights being theta-major, so lower lights come first.
-    std::array<double, kMaxDirections> in_view_from;
-    if (horizon)
-        std::fill_n(in_view_from.begin(), horizon->azimuthCount(),
-                    std::numeric_limits<double>::infinity());
-    // The lights that reach the point, then their reflectances kLightLanes at a time.
-    std::array<int, kMaxDirections> lit;
-    int lit_count = 0;
-    for (int i = light_count - 1; i >= 0; --i) {
-        const glm::vec3& l = lights[i];
-        // Every reflectance carries max(n.l, 0): no light, no shadow ray.
-        if (glm::dot(p.ns, l) <= 0.0f) continue;
-        if (p.occludable) {
-            // Light behind the triangle's own plane: the solid blocks it.
-            if (glm::dot(p.ng, l) <= 0.0f) continue;
-            if (trace_shadows && !inView(im, p, horizon, view.near_walk, horizon_record,
-                                         in_view_from.data(), i, l, c, record))
-                continue;
+    const LightBits facing = facingLights(p, lights, light_count, view.light_arrays);
+    // The lights that reach the point: the table's decisions for its cell, then the rest one
+    // by one, the set's lights being theta-major and the lower lights first, so that one
+    // found in view by the margin decides the higher ones of its azimuth.
+    LightBits lit = facing;
+    if (trace_shadows) {
+        LightBits by_margin, open = facing;
+        if (horizon_record) {
+            LightBits in_view, occluded;
+            horizon->tableDecisions(horizon_record, in_view.w.data(), occluded.w.data(),
+                                    LightBits::kWords);
+            int decided = 0;
+            for (int k = 0; k < LightBits::kWords; ++k) {
+                const size_t w = size_t(k);
+                by_margin.w[w] = facing.w[w] & in_view.w[w];
+                open.w[w] = facing.w[w] & ~(in_view.w[w] | occluded.w[w]);
+                decided += __builtin_popcountll(facing.w[w] & (in_view.w[w] | occluded.w[w]));
+            }
+            c.horizon_decisions += uint64_t(decided);
+            lit = by_margin;
+        } else {
+            lit = LightBits{};
         }
-        lit[size_t(lit_count++)] = i;
+        open.forEachDescending([&](int i) {
+            if (inView(im, p, horizon, view.near_walk, horizon_record, by_margin, i, lights[i], c,
+                       record))
+                lit.set(i);
+        });
     }
+    std::array<int, kMaxDirections> lit_lights;
+    int lit_count = 0;
+    lit.forEachDescending([&](int i) { lit_lights[size_t(lit_count++)] = i; });
     c.reflectance_evaluations += uint64_t(lit_count);
     constexpr int kLanes = glsl::lanes::kLightLanes;
     for (int first = 0; first < lit_count; first += kLanes) {
@@ -246,13 +340,13 @@ void shadeLights(const Tracer::Impl& im, const ShadePoint& p, const glm::vec3& w
         glsl::lanes::lvec3 l;
         for (int k = 0; k < kLanes; ++k) {
             // A short last group repeats its last light; those lanes are not used.
-            const glm::vec3& d = lights[lit[size_t(first + std::min(k, count - 1))]];
+            const glm::vec3& d = lights[lit_lights[size_t(first + std::min(k, count - 1))]];
             l.x.v[k] = d.x;
             l.y.v[k] = d.y;
             l.z.v[k] = d.z;
         }
         const glsl::lanes::lvec3 r = lighting(l);
-        for (int k = 0; k < count; ++k) acc[lit[size_t(first + k)]] += weight * r[k];
+        for (int k = 0; k < count; ++k) acc[lit_lights[size_t(first + k)]] += weight * r[k];
     }
 }
 
@@ -402,6 +496,13 @@ Tracer::Impl::Impl(const Scene& s, const ReliefMap* relief_map)
         std::vector<glm::vec3> lights;
         for (const Direction& d : directions.directions()) lights.push_back(d.vector());
         horizon.emplace(mesh, lights.data(), int(lights.size()), ray_offset);
+        shared_below.resize(lights.size());
+        for (int i = 0; i < int(lights.size()); ++i)
+            for (int j = i + 1; j < int(lights.size()); ++j)
+                if (horizon->sharedAzimuth(i) >= 0 &&
+                    horizon->sharedAzimuth(j) == horizon->sharedAzimuth(i) &&
+                    horizon->slope(j) <= horizon->slope(i))
+                    shared_below[size_t(i)].set(j);
     }
 }
 
@@ -500,6 +601,7 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
     RawBtf raw(r, im.directions);
     std::vector<glm::vec3> lights;
     for (const Direction& d : im.directions.directions()) lights.push_back(d.vector());
+    const LightArrays light_arrays(lights.data(), lights_count);
 
     // Tasks of about 256 pixels: (view, block of rows).
     const int rows_per_task = std::clamp(256 / r, 1, r);
@@ -525,6 +627,7 @@ RawBtf Tracer::traceBtf(const TraceOptions& options, TraceStats* stats) const {
                     (im.horizon->hasTable() || options.horizon_walk))
                     setup.horizon = &*im.horizon;
                 setup.near_walk = options.horizon_near_walk;
+                setup.light_arrays = &light_arrays;
                 float* mask = raw.viewMask(view);
                 for (int py = row0; py < std::min(r, row0 + rows_per_task); ++py) {
                     for (int px = 0; px < r; ++px) {
