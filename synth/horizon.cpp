@@ -427,17 +427,24 @@ size_t HorizonBounds::Sweep::line(int line, uint16_t* plane) const {
         // relative) and 1e-12 over the double rounding of the sums (as below).
         block_bound = std::max(block_bound, float(ahead_of + std::abs(ahead_of) * 1.2e-7 + 1e-12));
         // Within the near distance the ray climbs from at least the lift above the surface,
-        // which rises no faster than its steepest triangle along the light there.
-        const float near_slope = *std::max_element(near_rise.begin(), near_rise.end());
+        // which rises no faster than its steepest triangle along the light there (found
+        // where a light's far profile is clear: most cells leave every light to the walk).
+        float near_slope = kNone;
+        bool near_known = false;
         const double high = z_high[c], low = z_low[c];
         unsigned packed = 0;
         for (int k = 0; k < count; ++k) {
             // A guard of 1e-12 over the double rounding of these sums (of order 1e-16).
             unsigned d = kUndecided;
-            if (occluded[k] > high - climbs[k] * a + 1e-12)
+            if (occluded[k] > high - climbs[k] * a + 1e-12) {
                 d = kOccluded;
-            else if (visible[k] < low - climbs[k] * a - 1e-12)
+            } else if (visible[k] < low - climbs[k] * a - 1e-12) {
+                if (!near_known) {
+                    for (const float r : near_rise) near_slope = std::max(near_slope, r);
+                    near_known = true;
+                }
                 d = slopes[k] > double(near_slope) ? kInView : kFarClear;
+            }
             packed |= d << (2 * k);
         }
         plane[c] = uint16_t(packed);
