@@ -703,17 +703,19 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
     const double end = std::min(max_distance, above_all);
     const float* cell_max = &levels_[0][size_t(cy) * size_t(cu_) + size_t(cx)];
     const std::ptrdiff_t row_step = std::ptrdiff_t(step_y) * cu_;
-    const float* ahead = &ahead_[size_t(l.group) * ahead_blocks_];
+    const float* const ahead = &ahead_[size_t(l.group) * ahead_blocks_];
+    // The row of blocks the walk is in (moved on as it steps along v).
+    const float* ahead_row = ahead + size_t(cy >> kAheadShift) * size_t(ahead_columns_);
+    // The ray less the margin: the tests below compare it with the bounds as they are.
+    const double z_clear = r.z - margin_;
     double s = 0.0;
     while (s < end) {
-        const double ray = r.z + s * r.slope;  // the ray's lowest height in this cell
+        const double ray =
+            z_clear + s * r.slope;  // the ray's lowest height in this cell, less the margin
         // Above all the azimuth's ray can pass over from this cell on: clear from here.
-        if (ray > double(ahead[size_t(cy >> kAheadShift) * size_t(ahead_columns_) +
-                               size_t(cx >> kAheadShift)]) +
-                      margin_)
-            return Shadow::InView;
+        if (ray > double(ahead_row[cx >> kAheadShift])) return Shadow::InView;
         const double exit = std::max(std::min(next_x, next_y), s);
-        if (!(ray > double(*cell_max) + margin_)) {
+        if (!(ray > double(*cell_max))) {
             const int cell = cellTest(r, cx, cy, s, exit);
             if (cell < 0) return Shadow::Occluded;
             if (cell == 0) {
@@ -730,6 +732,7 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
             cy += step_y;
             next_y += delta_y;
             cell_max += row_step;
+            ahead_row = ahead + size_t(cy >> kAheadShift) * size_t(ahead_columns_);
         }
         // Past the field's border nothing lies in the way (the table is for untiled fields).
         if (unsigned(cx) >= unsigned(cu_) || unsigned(cy) >= unsigned(cv_)) return Shadow::InView;
