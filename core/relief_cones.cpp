@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <optional>
 
@@ -371,13 +372,24 @@ private:
         const int gy = y0 > 0 ? y0 : (y1 < 0 ? -y1 : 0);
         const float dx = float(gx) * sp_.du, dy = float(gy) * sp_.dv;
         const std::array<float, 8>& m = tree_.node(l, bx, by);
-        Node n{l, bx, by, dx * dx + dy * dy, *std::max_element(m.begin(), m.end())};
+        Node n{l, bx, by, dx * dx + dy * dy, highest(m)};
         if (!mayLimit(st, n)) return n;
         const unsigned bits = octantsOfBox(x0, x1, y0, y1);
         n.top = -1.0f;
         for (int o = 0; o < 8; ++o)
             if (bits >> o & 1u) n.top = std::max(n.top, m[o]);
         return n;
+    }
+
+    // The largest of a node's octant tops (their maximum as std::max_element finds it:
+    // the tops are heights or -1, never NaN), two halves of 4 at a time.
+    static float highest(const std::array<float, 8>& m) {
+        typedef float V4 __attribute__((vector_size(16)));
+        V4 a, b;
+        std::memcpy(&a, m.data(), sizeof a);
+        std::memcpy(&b, m.data() + 4, sizeof b);
+        const V4 c = a < b ? b : a;
+        return std::max(std::max(c[0], c[1]), std::max(c[2], c[3]));
     }
 
     // Whether the node may hold a sample that lowers min_ratio: dist / (top - hs) < min_ratio
