@@ -167,18 +167,30 @@ SppRow measureSpp(const Options& o, int spp, int pairs, const fs::path& tmp) {
     RayRecorder recorder;
     std::vector<const std::vector<RecordedRay>*> logs;
     uint64_t recorded_rays = 0;
+    // The tracer alone as btf-synth runs it (shadow tests the horizon table decides need no
+    // ray), then stage 2 on its raw BTF, before the naive rays are recorded (at 4 spp they
+    // hold 1.7 GB).
+    TraceStats stats;
+    const double trace_cpu = cpuSeconds();
+    raw = tracer.traceBtf({false, {}, nullptr}, &stats);
+    row.trace_cpu = cpuSeconds() - trace_cpu;
+    row.trace = stats.trace_seconds;
+    const uint64_t traced = stats.primary_rays + stats.shadow_rays + stats.bounce_rays;
+    row.rays = traced + stats.horizon_decisions;
+    row.hits = stats.hits;
+    malloc_trim(0);
     {
-        // The tracer alone as btf-synth runs it (shadow tests the horizon table decides need
-        // no ray), then the naive rays recorded and replayed bare. Every decided test is one
-        // naive shadow ray (tests/synth/horizon_test.cpp checks the count).
-        TraceStats stats;
-        double cpu = cpuSeconds();
-        raw = tracer.traceBtf({false, {}, nullptr}, &stats);
-        row.trace_cpu = cpuSeconds() - cpu;
-        row.trace = stats.trace_seconds;
-        const uint64_t traced = stats.primary_rays + stats.shadow_rays + stats.bounce_rays;
-        row.rays = traced + stats.horizon_decisions;
-        row.hits = stats.hits;
+        Timer timer;
+        const double cpu = cpuSeconds();
+        runStage2Consuming(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false, {}});
+        row.stage2 = timer.seconds();
+        row.stage2_cpu = cpuSeconds() - cpu;
+    }
+    raw = RawBtf();
+    malloc_trim(0);
+    {
+        // The naive rays recorded and replayed bare. Every decided test is one naive shadow
+        // ray (tests/synth/horizon_test.cpp checks the count).
         const int step = o.record_views > 0 ? o.record_views : spp <= 4 ? 1 : 4;
         TraceOptions record{false, {}, nullptr, false};
         for (int v = 0; v < kDirectionCount; v += step) record.views.push_back(v);
@@ -201,16 +213,6 @@ SppRow measureSpp(const Options& o, int spp, int pairs, const fs::path& tmp) {
         return std::pair{wall * scale, (cpuSeconds() - cpu) * scale};
     };
     std::tie(row.bare, row.bare_cpu) = bare();
-    malloc_trim(0);
-    {
-        Timer timer;
-        const double cpu = cpuSeconds();
-        runStage2Consuming(raw, scene, tmp / "stage2.btf.exr", Stage2Options{false, {}});
-        row.stage2 = timer.seconds();
-        row.stage2_cpu = cpuSeconds() - cpu;
-    }
-    raw = RawBtf();
-    malloc_trim(0);
     const auto synth = [&] {
         return runSynth({o.scene, "-o", (tmp / "synth.btf.exr").string(), "-q", "--set",
                          "btf.spp=" + std::to_string(spp)});
