@@ -91,11 +91,6 @@ struct LightBits {
         for (int k = 0; k < kWords; ++k) any |= w[size_t(k)] & o.w[size_t(k)];
         return any != 0;
     }
-    int count() const {
-        int n = 0;
-        for (uint64_t x : w) n += __builtin_popcountll(x);
-        return n;
-    }
     // f(i) for every light of the set, the highest index first.
     template <typename F>
     void forEachDescending(F&& f) const {
