@@ -21,7 +21,8 @@
 // views at spp <= 4, every 4th above. --quick: spp 1 and 4, R 32 and 64. --pairs N (default
 // 3): at the scene's spp the bare loop and btf-synth run in turn N times, bare synth bare
 // synth ..., and the row is the pair whose ratio is the median: a machine whose speed drifts
-// (the same run took 7.3 to 9.1 s here within minutes) moves a pair's two halves together.
+// (the same bare loop took 7.3 to 9.1 s here within minutes) moves a pair's two halves
+// together.
 #include "bench/bare_loop.h"
 #include "bench/bench_util.h"
 #include "core/log.h"
@@ -212,18 +213,11 @@ SppRow measureSpp(const Options& o, int spp, int pairs, const fs::path& tmp) {
         const double scale = double(row.rays) / double(recorded_rays);
         return std::pair{wall * scale, (cpuSeconds() - cpu) * scale};
     };
-    std::tie(row.bare, row.bare_cpu) = bare();
-    const auto synth = [&] {
-        return runSynth({o.scene, "-o", (tmp / "synth.btf.exr").string(), "-q", "--set",
-                         "btf.spp=" + std::to_string(spp)});
-    };
-    row.synth = synth();
     std::vector<std::pair<SppRow, double>> runs;  // each pair's figures and wall ratio
     for (int p = 0; p < pairs; ++p) {
-        if (p > 0) {
-            std::tie(row.bare, row.bare_cpu) = bare();
-            row.synth = synth();
-        }
+        std::tie(row.bare, row.bare_cpu) = bare();
+        row.synth = runSynth({o.scene, "-o", (tmp / "synth.btf.exr").string(), "-q", "--set",
+                              "btf.spp=" + std::to_string(spp)});
         row.pair_wall.push_back(row.synth.seconds / row.bare);
         row.pair_cpu.push_back(row.synth.cpu / row.bare_cpu);
         runs.emplace_back(row, row.pair_wall.back());
@@ -275,11 +269,7 @@ void printSpp(const std::vector<SppRow>& rows, int scene_spp) {
                     r.pair_wall.size());
         for (size_t p = 0; p < r.pair_wall.size(); ++p)
             std::printf(" %.3f (%.3f)", r.pair_wall[p], r.pair_cpu[p]);
-        std::vector<double> wall = r.pair_wall, cpu = r.pair_cpu;
-        std::sort(wall.begin(), wall.end());
-        std::sort(cpu.begin(), cpu.end());
-        std::printf("; median %.3f (%.3f): the row above\n", wall[wall.size() / 2],
-                    cpu[cpu.size() / 2]);
+        std::printf("; the row above is the pair of the median wall ratio\n");
     }
     std::printf(
         "calls/hit: the tracer's Embree calls per covered sample. Targets at the scene's spp: "

@@ -710,8 +710,8 @@ HorizonBounds::Shadow HorizonBounds::nearWalk(const glm::vec3& origin, const Lig
     const double z_clear = r.z - margin_;
     double s = 0.0;
     while (s < end) {
-        const double ray =
-            z_clear + s * r.slope;  // the ray's lowest height in this cell, less the margin
+        // The ray's lowest height in this cell, less the margin.
+        const double ray = z_clear + s * r.slope;
         // Above all the azimuth's ray can pass over from this cell on: clear from here.
         if (ray > double(ahead_row[cx >> kAheadShift])) return Shadow::InView;
         const double exit = std::max(std::min(next_x, next_y), s);

@@ -367,9 +367,11 @@ TEST(Package, TheFileKeepsItsLayoutAndTheSamePackageGivesTheSameBytes) {
         full_w = std::max(full_w, image->width);
         full_h = std::max(full_h, image->height);
     }
+    int tallest = 0;
     for (size_t s = 0; s < parts.size(); ++s) {
         ASSERT_TRUE(in->seek_subimage(int(s), 0)) << parts[s].first;
         const OIIO::ImageSpec& spec = in->spec();
+        tallest = std::max(tallest, spec.height);
         const std::string name = parts[s].first;
         EXPECT_EQ(spec.get_string_attribute("oiio:subimagename"), name);
         EXPECT_EQ(spec.get_string_attribute("compression"), "zip") << name;
@@ -384,6 +386,9 @@ TEST(Package, TheFileKeepsItsLayoutAndTheSamePackageGivesTheSameBytes) {
         const char* rgba[] = {"R", "G", "B", "A"};
         for (int c = 0; c < spec.nchannels; ++c) EXPECT_EQ(spec.channelnames[size_t(c)], rgba[c]);
     }
+    // A ZIP block holds 16 scan lines: a taller part has several for the pool to share, so
+    // the byte comparison above covers the threaded write.
+    EXPECT_GT(tallest, 16);
     ASSERT_TRUE(in->seek_subimage(0, 0));
     const OIIO::ImageSpec& head = in->spec();
     const auto type = [&](const char* attribute) {
