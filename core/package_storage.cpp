@@ -8,6 +8,9 @@
 #include "core/scene.h"
 
 #include <Imath/half.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <array>
@@ -36,6 +39,9 @@ const std::array<float, 256>& srgbTable() {
     }();
     return table;
 }
+
+// Values a parallel pass over a part's data gives each task.
+constexpr size_t kValuesPerTask = size_t(1) << 15;
 
 float srgbQuantize(float v) {
     return srgb8Value(srgb8Code(v));
@@ -113,44 +119,65 @@ uint8_t srgb8Code(float linear) {
 
 PartEncoding colourMapEncoding(const Image& image) {
     if (image.texelCount() <= 1) return PartEncoding::Float;
-    bool eight_bit = true, unit = true;
-    for (size_t i = 0; i < image.data.size(); ++i) {
-        const float v = image.data[i];
-        if (!(std::abs(v) <= kHalfMax)) return PartEncoding::Float;
-        const bool alpha = image.channels == 4 && i % 4 == 3;
-        // an 8-bit file reads as code x (1 / 255) in float (core/image.h), within 1e-4 of a
-        // code after scaling; farther off, the values did not come from 8 bits
-        if (std::abs(v * 255.0f - std::round(v * 255.0f)) > 1e-4f) eight_bit = false;
-        if (v < 0.0f || v > 1.0f ||
-            (v > 0.0f && (alpha ? alphaQuantize(v) : srgbQuantize(v)) == 0.0f))
-            unit = false;
-    }
-    return eight_bit ? PartEncoding::Unorm8 : unit ? PartEncoding::Srgb8 : PartEncoding::Half;
+    // What the values allow, over chunks in parallel (a 512^2 map took tens of ms serially).
+    struct Allows {
+        bool large = false, eight_bit = true, unit = true;
+    };
+    const Allows allows = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, image.data.size(), kValuesPerTask), Allows{},
+        [&](const tbb::blocked_range<size_t>& range, Allows a) {
+            for (size_t i = range.begin(); i != range.end() && !a.large; ++i) {
+                const float v = image.data[i];
+                if (!(std::abs(v) <= kHalfMax)) a.large = true;
+                const bool alpha = image.channels == 4 && i % 4 == 3;
+                // an 8-bit file reads as code x (1 / 255) in float (core/image.h), within
+                // 1e-4 of a code after scaling; farther off, the values did not come from 8
+                // bits
+                if (std::abs(v * 255.0f - std::round(v * 255.0f)) > 1e-4f) a.eight_bit = false;
+                if (v < 0.0f || v > 1.0f ||
+                    (v > 0.0f && (alpha ? alphaQuantize(v) : srgbQuantize(v)) == 0.0f))
+                    a.unit = false;
+            }
+            return a;
+        },
+        [](const Allows& a, const Allows& b) {
+            return Allows{a.large || b.large, a.eight_bit && b.eight_bit, a.unit && b.unit};
+        });
+    if (allows.large) return PartEncoding::Float;
+    return allows.eight_bit ? PartEncoding::Unorm8
+           : allows.unit    ? PartEncoding::Srgb8
+                            : PartEncoding::Half;
 }
 
 void quantizeImage(Image& image, PartEncoding encoding) {
-    for (size_t i = 0; i < image.data.size(); ++i) {
-        float& v = image.data[i];
-        switch (encoding) {
-            case PartEncoding::Float:
-                break;
-            case PartEncoding::Half: {
-                const float h = roundToHalf(v);
-                // a value just above 1 stays above 1, so the map is not taken for an LDR one
-                v = v > 1.0f && h <= 1.0f ? roundToHalf(1.0f + 1.0f / 1024.0f) : h;
-                break;
+    if (encoding == PartEncoding::Float) return;
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, image.data.size(), kValuesPerTask),
+        [&](const tbb::blocked_range<size_t>& range) {
+            for (size_t i = range.begin(); i != range.end(); ++i) {
+                float& v = image.data[i];
+                switch (encoding) {
+                    case PartEncoding::Float:
+                        break;
+                    case PartEncoding::Half: {
+                        const float h = roundToHalf(v);
+                        // a value just above 1 stays above 1, so the map is not taken for an
+                        // LDR one
+                        v = v > 1.0f && h <= 1.0f ? roundToHalf(1.0f + 1.0f / 1024.0f) : h;
+                        break;
+                    }
+                    case PartEncoding::Srgb8:
+                        v = image.channels == 4 && i % 4 == 3 ? alphaQuantize(v) : srgbQuantize(v);
+                        break;
+                    case PartEncoding::Unorm16:
+                        v = unorm16Value(unorm16Code(v));
+                        break;
+                    case PartEncoding::Unorm8:
+                        v = unorm8Value(unorm8Code(v));
+                        break;
+                }
             }
-            case PartEncoding::Srgb8:
-                v = image.channels == 4 && i % 4 == 3 ? alphaQuantize(v) : srgbQuantize(v);
-                break;
-            case PartEncoding::Unorm16:
-                v = unorm16Value(unorm16Code(v));
-                break;
-            case PartEncoding::Unorm8:
-                v = unorm8Value(unorm8Code(v));
-                break;
-        }
-    }
+        });
 }
 
 void quantizeForStorage(Scene& scene) {

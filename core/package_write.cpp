@@ -28,10 +28,13 @@
 #include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <exception>
@@ -94,37 +97,54 @@ StoredPart encodePart(const std::string& name, const Image& image, PartEncoding 
     const bool relief = encoding == PartEncoding::Unorm16 && name == "relief";
     if (relief) part.channels = 2;
     const size_t count = image.texelCount() * size_t(part.channels);
-    for (size_t i = 0; i < count; ++i) {
-        const size_t t = i / size_t(part.channels);
-        const int c = int(i % size_t(part.channels));
-        const float v = image.data[t * size_t(image.channels) + size_t(c)];
+    if (encoding == PartEncoding::Unorm16)
+        part.codes.resize(count);
+    else
+        part.floats.resize(count);
+    const auto value = [&](size_t i) {
+        return image
+            .data[i / size_t(part.channels) * size_t(image.channels) + i % size_t(part.channels)];
+    };
+    // Stores value i; false where the encoding does not keep it exactly.
+    const auto store = [&](size_t i) {
+        const float v = value(i);
         switch (encoding) {
             case PartEncoding::Float:
-                part.floats.push_back(v);
-                break;
+                part.floats[i] = v;
+                return true;
             case PartEncoding::Half:
-                if (!(std::abs(v) <= kHalfMax) || roundToHalf(v) != v)
-                    notExact(where, name, v, encoding);
-                part.floats.push_back(v);
-                break;
+                part.floats[i] = v;
+                return std::abs(v) <= kHalfMax && roundToHalf(v) == v;
             case PartEncoding::Srgb8:
             case PartEncoding::Unorm8: {
-                const bool linear =
-                    encoding == PartEncoding::Unorm8 || (image.channels == 4 && c == 3);
+                const bool linear = encoding == PartEncoding::Unorm8 ||
+                                    (image.channels == 4 && i % size_t(part.channels) == 3);
                 const int code = linear ? int(unorm8Code(v)) : int(srgb8Code(v));
-                if ((linear ? unorm8Value(code) : srgb8Value(code)) != v)
-                    notExact(where, name, v, encoding);
-                part.floats.push_back(float(code));
-                break;
+                part.floats[i] = float(code);
+                return (linear ? unorm8Value(code) : srgb8Value(code)) == v;
             }
             case PartEncoding::Unorm16: {
                 const uint16_t code = unorm16Code(v);
-                if (unorm16Value(code) != v) notExact(where, name, v, encoding);
-                part.codes.push_back(code);
-                break;
+                part.codes[i] = code;
+                return unorm16Value(code) == v;
             }
         }
-    }
+        return false;
+    };
+    // In parallel (a serial pass over stones' parts took tens of ms); the error names the
+    // first value not kept, as a serial pass would.
+    std::atomic<size_t> first_bad{count};
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, size_t(1) << 15),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t i = range.begin(); i != range.end(); ++i)
+                              if (!store(i)) {
+                                  size_t seen = first_bad.load();
+                                  while (i < seen && !first_bad.compare_exchange_weak(seen, i)) {
+                                  }
+                                  break;
+                              }
+                      });
+    if (first_bad.load() < count) notExact(where, name, value(first_bad.load()), encoding);
     return part;
 }
 

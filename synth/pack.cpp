@@ -2,6 +2,7 @@
 
 #include "core/directions.h"
 #include "core/error.h"
+#include "core/package_storage.h"
 #include "core/package_surface.h"
 #include "core/projection.h"
 #include "core/relief_map.h"
@@ -11,15 +12,29 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 #include <string>
 
 namespace btf {
 
-Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relief) {
-    // The scene's parts (header fields, relief map, Ta / Td / Ts), then the BTF's.
+Package packSurface(const Scene& scene, const Image* relief) {
     Package p = surfacePackage(scene, relief);
+    addDirectionParts(p, scene.depth, scene.tiled);
+    // Builds the compact index codes that compactBtfParts will read from their cache.
+    if (compactStorage(scene)) compactIndexCodes(p.info.directionSet());
+    return p;
+}
+
+Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relief) {
+    return packBtf(btf, scene, packSurface(scene, relief));
+}
+
+Package packBtf(const CompressedBtf& btf, const Scene& scene, Package surface) {
+    // The scene's parts (header fields, relief map, Ta / Td / Ts, index and projection maps),
+    // then the BTF's.
+    Package p = std::move(surface);
     PackageInfo& info = p.info;
     info.resolution = btf.resolution;
     info.level_sizes = btf.level_sizes;
@@ -68,7 +83,6 @@ Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relie
                 p.mean.at(light, view, c) = btf.mean[(size_t(view) * views + light) * 3 + c];
     p.mean_fit = btf.mean_fit;
 
-    addDirectionParts(p, scene.depth, scene.tiled);
     if (compactStorage(scene)) compactBtfParts(p);
     return p;
 }

@@ -14,10 +14,17 @@ namespace btf {
 
 // Builds the package in memory (no file written). The scene supplies the textures, the
 // height map, depth, models and the JSON/seed for the header; the compressed BTF the rest.
-// `relief`, when given, is packageReliefMap(scene) (core/package_surface.h) computed beforehand (stage 2 builds it while
-// the PCA runs). Throws Error if the scene's textures cannot be packed (a channel count other
+// `relief`, when given, is packageReliefMap(scene) (core/package_surface.h) computed
+// beforehand. Throws Error if the scene's textures cannot be packed (a channel count other
 // than 1, 3 or 4, or the relief map refuses the height map).
 Package packBtf(const CompressedBtf& btf, const Scene& scene, const Image* relief = nullptr);
+
+// The parts of packBtf's package that come from the scene alone: the header's scene fields,
+// the relief map, Ta, Td, Ts, the index and projection maps (stage 2 builds them while the
+// PCA runs, so that only the BTF's parts are left for after it).
+Package packSurface(const Scene& scene, const Image* relief = nullptr);
+// packBtf on the parts packSurface(scene) built: the same package.
+Package packBtf(const CompressedBtf& btf, const Scene& scene, Package surface);
 
 // RGB MSE of the package's own reconstruction (core/package.h reconstructImage: all levels
 // and the direct mean) against `raw` over the pixels `raw` covers, mean over the channels: the

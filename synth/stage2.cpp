@@ -69,18 +69,20 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
     const double rss_at_start = double(currentResidentBytes());
     CompressStats compress_stats;
     const bool in_place = consume && !options.measure_errors;
-    // The relief map (cone ratios: seconds at 512^2) does not depend on the BTF: build it
-    // beside the PCA, whose solves leave a core idle at their serial steps; its build's scratch
-    // (64 B per height sample) sits on stage 2's peak (synth/memory_model.h counts it).
-    Image relief;
+    // The relief map (cone ratios: seconds at 512^2) and the package's other parts from the
+    // scene alone do not depend on the BTF: build them beside the PCA, whose solves leave a
+    // core idle at their serial steps; the relief build's scratch (64 B per height sample)
+    // sits on stage 2's peak (synth/memory_model.h counts it).
+    Package surface;
     Stage2Seconds seconds;
-    const auto buildRelief = [&] {
+    const auto buildSurface = [&] {
         Timer relief_timer;
-        relief = packageReliefMap(scene);
+        const Image relief = packageReliefMap(scene);
         seconds.relief_map = relief_timer.seconds();
+        surface = packSurface(scene, &relief);
     };
     tbb::task_group side;
-    side.run(buildRelief);
+    side.run(buildSurface);
     Timer compress_timer;
     CompressedBtf btf;
     try {
@@ -92,9 +94,9 @@ nlohmann::json stage2(const RawBtf& raw, const Scene& scene, const std::filesyst
         throw;
     }
     seconds.compress = compress_timer.seconds();
-    side.wait();  // rethrows the relief map's error, if any
+    side.wait();  // rethrows the surface parts' error, if any
     Timer pack_timer;
-    Package pkg = packBtf(btf, scene, &relief);
+    Package pkg = packBtf(btf, scene, std::move(surface));
     pkg.info.content_hash = options.content_hash;
     seconds.pack = pack_timer.seconds();
     Timer write_timer;
