@@ -87,12 +87,15 @@ inline constexpr double kCoverageWeightTolerance = 1e-3;
 // (within the seed-to-seed spread) at a fraction of the products.
 inline constexpr int kCoverageWeightSteps = 1;
 // The tolerance of a level's cold (first) solve (Spectra's test, which the block Lanczos
-// solver shares), where PcaOptions' default is 1e-9. Against 1e-9, at each scene's own settings and at stones'
-// border none / black and 1 spp, the package's RGB, Y, Cb and Cr MSE moved by at most 8e-8
-// of themselves, 10^5 times below the 0.88% between two Monte Carlo seeds of stones, while
-// the PCA took 4-22% less time (stones 15%, one run each; level 0's Cb: 25 products
-// instead of 44).
-inline constexpr double kLevelPcaTolerance = 1e-4;
+// solver shares), where PcaOptions' default is 1e-9. Against 1e-9, at each scene's own
+// settings and at stones' border none / black and 1 spp, 1e-4 moved the package's RGB, Y, Cb
+// and Cr MSE by at most 8e-8 of themselves while the PCA took 4-22% less time. 1e-2 against
+// 1e-4, every scene at its own settings: 9-26% fewer products (stones 728 -> 640), the MSE
+// moved by at most 1.4e-4 of themselves (islands' Y), each channel 5-10^4 times less than
+// between Monte Carlo seeds 0 and 1 of the same scene (stones: RGB 0.72%, Y 0.73%, Cb
+// 1.8e-5, Cr 1.5e-4 between seeds; 4.0e-6, 4.3e-6, 3.8e-6, 8.5e-7 by the tolerance).
+// 1e-1 moved stones' RGB MSE by 0.23%.
+inline constexpr double kLevelPcaTolerance = 1e-2;
 
 // How the coverage-weighted passes run (see "Coverage weighting"): the defaults are the
 // stage's; bench-stage2 --compare runs other choices beside them on the same raw BTF.

@@ -11,7 +11,7 @@ namespace btf {
 
 // Raised whenever a change alters what btf-synth writes for the same scene (and so the golden
 // outputs): packages made by an older program are then redone by a batch, never reused.
-inline constexpr int kSynthesisVersion = 4;
+inline constexpr int kSynthesisVersion = 5;
 
 // "btf-synth synthesis 1, package 1, raw 1": the versions the hash covers.
 std::string programVersion();
