@@ -122,6 +122,16 @@ TEST(PackageStorage, ColourMapsChooseTheirEncodingByValue) {
     quantizeImage(edge, PartEncoding::Half);
     EXPECT_GT(edge.data[0], 1.0f);
     EXPECT_EQ(colourMapEncoding(edge), PartEncoding::Half);
+    // A map of many parallel chunks: one value in the last chunk decides as it does alone.
+    Image big(256, 256, 4);
+    for (size_t i = 0; i < big.data.size(); ++i) big.data[i] = float(i % 256) * (1.0f / 255);
+    EXPECT_EQ(colourMapEncoding(big), PartEncoding::Unorm8);
+    big.data[big.data.size() - 2] = 0.3f;  // in [0, 1], off the 8-bit codes
+    EXPECT_EQ(colourMapEncoding(big), PartEncoding::Srgb8);
+    big.data[big.data.size() - 3] = 2.0f;
+    EXPECT_EQ(colourMapEncoding(big), PartEncoding::Half);
+    big.data[big.data.size() - 4] = 1e5f;
+    EXPECT_EQ(colourMapEncoding(big), PartEncoding::Float);
 }
 
 TEST(PackageStorage, CompactRoundTripIsBitExact) {
@@ -228,12 +238,16 @@ TEST(PackageStorage, WriterRefusesValuesTheStorageCannotKeep) {
     setLogLevel(LogLevel::Quiet);
     Package p = packScene(makeScene(20, PackageStorage::Compact), syntheticSurfaceBtf(16, 0.1f, 3));
     p.eigen.data[5] = 0.1f;  // not a half
+    // A later one, chunks of the parallel encoding away: the error names the first.
+    ASSERT_GT(p.eigen.data.size(), size_t(1) << 17);
+    p.eigen.data[p.eigen.data.size() - 5] = 0.3f;
     const fs::path file = test::tempDir("package-compact-refuse") / "bad.btf.exr";
     try {
         writePackage(file, p);
         ADD_FAILURE() << "a non-half eigen value was written";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("part 'eigen'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("holds 0.100000"), std::string::npos) << e.what();
     }
     EXPECT_FALSE(fs::exists(file));
 }
