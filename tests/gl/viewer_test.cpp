@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
 
@@ -52,6 +54,35 @@ std::string view(const std::string& prefix, const std::string& arguments, int* s
     return output;
 }
 
+std::string readText(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// btf-view in a window under xvfb-run, judged by its own output and exit status only:
+// xvfb-run adds lines and changes the status of its own (it once failed to remove its
+// temporary folder after btf-view had exited, printing a second line and exiting 5), so the
+// viewer's output and status go to files in `dir` from inside the display's session. Where
+// the viewer never ran (Xvfb did not start), the status is -1 and the output is xvfb-run's.
+std::string viewInWindow(int first_display, const std::string& environment,
+                         const std::string& arguments, const fs::path& dir, int* status) {
+    const fs::path log = dir / "btf-view.log", code = dir / "btf-view.status";
+    fs::remove(log);
+    fs::remove(code);
+    const std::string inner = environment + test::binPath("btf-view").string() + " " + arguments +
+                              " > " + log.string() + " 2>&1; echo $? > " + code.string();
+    // The inner command is passed in single quotes: no path or flag of these tests has one.
+    EXPECT_EQ(inner.find('\''), std::string::npos) << inner;
+    std::string xvfb_output;
+    test::runCommand(xvfb(first_display) + "sh -c '" + inner + "'", &xvfb_output);
+    if (!fs::exists(code)) {
+        *status = -1;
+        return "btf-view did not run under xvfb-run: " + xvfb_output;
+    }
+    *status = std::stoi(readText(code));
+    return readText(log);
+}
+
 // The flags shared by the windowed and the headless run of a comparison.
 const std::string kViewFlags = "--size 160x120 --view 40,30 --light 35,120";
 
@@ -60,12 +91,11 @@ TEST(Viewer, ScreenshotHasTheWindowSizeAndShowsTheSurface) {
     const fs::path package = makePackage("screenshot");
     const fs::path shot = package.parent_path() / "shot.png";
     int status = 0;
-    const std::string output = view(xvfb(110),
-                                    package.string() +
-                                        " --size 320x240 --view 45,30 --light 40,200 --frames 3 "
-                                        "--screenshot " +
-                                        shot.string(),
-                                    &status);
+    const std::string output = viewInWindow(
+        110, "",
+        package.string() + " --size 320x240 --view 45,30 --light 40,200 --frames 3 --screenshot " +
+            shot.string(),
+        package.parent_path(), &status);
     ASSERT_EQ(status, 0) << output;
     ASSERT_TRUE(fs::exists(shot)) << output;
     const Image image = readImage(shot);
@@ -117,7 +147,8 @@ TEST(Viewer, ScreenshotEqualsTheHeadlessImage) {
         const std::string flags = package.string() + " " + kViewFlags + " " + mode_flags;
         int status = 0;
         std::string output =
-            view(xvfb(120), flags + " --frames 2 --screenshot " + shot.string(), &status);
+            viewInWindow(120, "", flags + " --frames 2 --screenshot " + shot.string(),
+                         package.parent_path(), &status);
         ASSERT_EQ(status, 0) << output;
         output = view("", flags + " --headless -o " + reference.string(), &status);
         ASSERT_EQ(status, 0) << output;
@@ -169,8 +200,9 @@ TEST(Viewer, TooOldGlIsOneLine) {
     const fs::path shot = package.parent_path() / "shot.png";
     int status = 0;
     // Mesa reports the version it is told to: a 3.3 driver cannot give a 4.5 core context.
-    const std::string output = view(xvfb(130) + "env MESA_GL_VERSION_OVERRIDE=3.3 ",
-                                    package.string() + " --screenshot " + shot.string(), &status);
+    const std::string output = viewInWindow(130, "env MESA_GL_VERSION_OVERRIDE=3.3 ",
+                                            package.string() + " --screenshot " + shot.string(),
+                                            package.parent_path(), &status);
     EXPECT_NE(status, 0) << output;
     EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
     EXPECT_NE(output.find("OpenGL 4.5 core not available for a window"), std::string::npos)
