@@ -23,9 +23,14 @@ namespace fs = std::filesystem;
 
 // xvfb-run with a 24-bit screen (GLX needs a TrueColor visual) larger than any window below.
 // -a takes the first free server number from `first`; each test starts from its own so that
-// tests running at once do not race for the same number.
-std::string xvfb(int first) {
-    return "xvfb-run -a -n " + std::to_string(first) + " -s '-screen 0 1280x1024x24' ";
+// tests running at once do not race for the same number. -f keeps the X authority file in the
+// test's own folder: without it xvfb-run makes a temporary folder under /tmp of its own and
+// fails when it cannot remove it (in CI: "problem while cleaning up temporary directory").
+std::string xvfb(int first, const fs::path& dir) {
+    const fs::path authority = dir / "Xauthority";
+    std::ofstream(authority).close();
+    return "xvfb-run -a -n " + std::to_string(first) + " -f " + authority.string() +
+           " -s '-screen 0 1280x1024x24' ";
 }
 
 bool haveXvfb() {
@@ -60,7 +65,7 @@ std::string readText(const fs::path& path) {
 }
 
 // btf-view in a window under xvfb-run, judged by its own output and exit status only:
-// xvfb-run adds lines and changes the status of its own (it once failed to remove its
+// xvfb-run adds lines and changes the status of its own (it failed once in CI to remove its
 // temporary folder after btf-view had exited, printing a second line and exiting 5), so the
 // viewer's output and status go to files in `dir` from inside the display's session. Where
 // the viewer never ran (Xvfb did not start), the status is -1 and the output is xvfb-run's.
@@ -74,7 +79,7 @@ std::string viewInWindow(int first_display, const std::string& environment,
     // The inner command is passed in single quotes: no path or flag of these tests has one.
     EXPECT_EQ(inner.find('\''), std::string::npos) << inner;
     std::string xvfb_output;
-    test::runCommand(xvfb(first_display) + "sh -c '" + inner + "'", &xvfb_output);
+    test::runCommand(xvfb(first_display, dir) + "sh -c '" + inner + "'", &xvfb_output);
     if (!fs::exists(code)) {
         *status = -1;
         return "btf-view did not run under xvfb-run: " + xvfb_output;
