@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -84,7 +85,10 @@ std::string viewInWindow(int first_display, const std::string& environment,
         *status = -1;
         return "btf-view did not run under xvfb-run: " + xvfb_output;
     }
-    *status = std::stoi(readText(code));
+    const std::string code_text = readText(code);
+    char* end = nullptr;
+    const long value = std::strtol(code_text.c_str(), &end, 10);
+    *status = end != code_text.c_str() ? int(value) : -1;  // -1: no status written
     return readText(log);
 }
 
