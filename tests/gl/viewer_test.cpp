@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <utility>
 
@@ -60,11 +59,6 @@ std::string view(const std::string& prefix, const std::string& arguments, int* s
     return output;
 }
 
-std::string readText(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 // btf-view in a window under xvfb-run, judged by its own output and exit status only:
 // xvfb-run adds lines and changes the status of its own (it failed once in CI to remove its
 // temporary folder after btf-view had exited, printing a second line and exiting 5), so the
@@ -85,11 +79,11 @@ std::string viewInWindow(int first_display, const std::string& environment,
         *status = -1;
         return "btf-view did not run under xvfb-run: " + xvfb_output;
     }
-    const std::string code_text = readText(code);
+    const std::string code_text = test::readFile(code);
     char* end = nullptr;
     const long value = std::strtol(code_text.c_str(), &end, 10);
     *status = end != code_text.c_str() ? int(value) : -1;  // -1: no status written
-    return readText(log);
+    return test::readFile(log);
 }
 
 // The flags shared by the windowed and the headless run of a comparison.
